@@ -1,0 +1,62 @@
+//! `ascent predict`: forecasts for every aircraft of a scene file at one frame.
+
+use std::path::PathBuf;
+
+use ascent::data::{select_histories, SceneFile};
+use ascent::output;
+
+/// Output format of `predict`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum Format {
+    Json,
+    Csv,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Weights file (safetensors); default: the weights embedded in the binary.
+    #[arg(long)]
+    weights: Option<PathBuf>,
+    /// Frame to predict from (default: the file's last frame).
+    #[arg(long)]
+    frame: Option<i64>,
+    #[arg(long, value_enum, default_value = "json")]
+    format: Format,
+    /// Where the forward pass runs.
+    #[arg(long, value_enum, default_value = "auto")]
+    backend: super::Backend,
+    /// Write here instead of standard output (atomically: no partial file on error).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// TrajAir scene file: `Frame ID x y z [Headwind Crosswind]`, km, 1 frame per second.
+    input: PathBuf,
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let weights = super::load_weights(a.weights.as_ref())?;
+    let scene = SceneFile::read(&a.input)?;
+    let selection = select_histories(&scene, &weights.config, a.frame)?;
+    let histories: Vec<_> = selection.aircraft.iter().map(|(_, h)| h.clone()).collect();
+    let (predictions, ran) = super::forward(&weights, a.backend, &histories)?;
+    let text = match a.format {
+        Format::Json => {
+            let v = output::to_json(&weights.config, &selection, &predictions, &ran);
+            serde_json::to_string_pretty(&v)? + "\n"
+        }
+        Format::Csv => output::to_csv(&selection, &predictions),
+    };
+    for s in &selection.skipped {
+        eprintln!("skipped aircraft {}: {}", s.id, s.reason);
+    }
+    eprintln!(
+        "predicted {} aircraft at frame {} on {ran} ({} skipped)",
+        selection.aircraft.len(),
+        selection.frame,
+        selection.skipped.len()
+    );
+    match &a.out {
+        Some(path) => output::write_atomically(path, text.as_bytes())?,
+        None => print!("{text}"),
+    }
+    Ok(())
+}

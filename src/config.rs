@@ -1,0 +1,122 @@
+//! The model's configuration, stored as JSON in every weights file (see `docs/MODEL.md`).
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// The geodetic definition of a scene frame: a local tangent plane at `origin`, x along
+/// `x_bearing_deg` (clockwise from true north), y to its left, z km above mean sea level.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Scene {
+    pub name: String,
+    pub origin_lat_deg: f64,
+    pub origin_lon_deg: f64,
+    pub x_bearing_deg: f64,
+}
+
+impl Scene {
+    /// Pittsburgh-Butler Regional (KBTP), the TrajAir airport: origin at the runway 08 threshold,
+    /// x towards the runway 26 threshold.
+    pub fn kbtp() -> Self {
+        Scene {
+            name: "KBTP".into(),
+            origin_lat_deg: 40.774548,
+            origin_lon_deg: -79.959237,
+            x_bearing_deg: 71.900_111_5,
+        }
+    }
+}
+
+/// Shapes and constants of one ASCENT network. Field names are those of `docs/MODEL.md`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    pub d_model: usize,
+    pub n_layers: usize,
+    pub n_heads: usize,
+    pub ffn_dim: usize,
+    pub head_hidden: usize,
+    pub hist_len: usize,
+    pub hist_dt_s: f64,
+    pub fut_len: usize,
+    pub fut_dt_s: f64,
+    pub modes: usize,
+    pub speed_scale_km_s: f64,
+    pub ln_eps: f64,
+    pub scene: Scene,
+}
+
+impl Default for Config {
+    /// The paper's TrajAir setting: 11 s of history at 1 Hz, 12 steps of 10 s, K = 5.
+    fn default() -> Self {
+        Config {
+            d_model: 128,
+            n_layers: 2,
+            n_heads: 8,
+            ffn_dim: 256,
+            head_hidden: 256,
+            hist_len: 11,
+            hist_dt_s: 1.0,
+            fut_len: 12,
+            fut_dt_s: 10.0,
+            modes: 5,
+            speed_scale_km_s: 0.1,
+            ln_eps: 1e-5,
+            scene: Scene::kbtp(),
+        }
+    }
+}
+
+impl Config {
+    /// Width of one attention head.
+    pub fn head_dim(&self) -> usize {
+        self.d_model / self.n_heads
+    }
+
+    /// Checks the constraints the forward pass relies on.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |m: String| Err(Error::Config(m));
+        if self.d_model == 0 || self.n_heads == 0 || self.d_model % self.n_heads != 0 {
+            return bad(format!(
+                "d_model ({}) must be a positive multiple of n_heads ({})",
+                self.d_model, self.n_heads
+            ));
+        }
+        if self.hist_len < 2 {
+            return bad(format!(
+                "hist_len must be at least 2, got {}",
+                self.hist_len
+            ));
+        }
+        for (name, v) in [
+            ("n_layers", self.n_layers),
+            ("ffn_dim", self.ffn_dim),
+            ("head_hidden", self.head_hidden),
+            ("fut_len", self.fut_len),
+            ("modes", self.modes),
+        ] {
+            if v == 0 {
+                return bad(format!("{name} must be positive"));
+            }
+        }
+        for (name, v) in [
+            ("hist_dt_s", self.hist_dt_s),
+            ("fut_dt_s", self.fut_dt_s),
+            ("speed_scale_km_s", self.speed_scale_km_s),
+            ("ln_eps", self.ln_eps),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(format!("{name} must be positive and finite, got {v}"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Parameters of the network with this config.
+    pub fn parameter_count(&self) -> usize {
+        crate::weights::layout(self)
+            .iter()
+            .map(|(_, shape)| shape.iter().product::<usize>())
+            .sum()
+    }
+}

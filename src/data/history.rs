@@ -1,0 +1,111 @@
+//! Picks, for one frame of a scene file, the history of every aircraft that can be predicted, and
+//! the reason for every one that cannot.
+
+use crate::config::Config;
+use crate::data::scene_file::SceneFile;
+use crate::error::{Error, Result};
+use crate::forecast::History;
+
+/// An aircraft left out of a prediction, and why.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Skipped {
+    pub id: String,
+    pub reason: String,
+}
+
+/// The aircraft to predict at `frame`.
+#[derive(Clone, Debug)]
+pub struct Selection {
+    pub frame: i64,
+    /// (id, history) of every aircraft with a full history, in id order.
+    pub aircraft: Vec<(String, History)>,
+    /// Every other aircraft of the file, with the reason.
+    pub skipped: Vec<Skipped>,
+}
+
+/// Frames between history samples, from `hist_dt_s` at one frame per second.
+pub fn frame_step(config: &Config) -> Result<i64> {
+    let step = config.hist_dt_s.round();
+    if (config.hist_dt_s - step).abs() > 1e-9 || step < 1.0 {
+        return Err(Error::Config(format!(
+            "hist_dt_s = {} is not a whole number of 1 s frames",
+            config.hist_dt_s
+        )));
+    }
+    Ok(step as i64)
+}
+
+/// Histories at `frame` (default: the file's last frame). Samples are `hist_dt_s` apart, ending at
+/// `frame`; an aircraft needs all of them.
+pub fn select_histories(
+    scene: &SceneFile,
+    config: &Config,
+    frame: Option<i64>,
+) -> Result<Selection> {
+    let step = frame_step(config)?;
+    let last = scene
+        .last_frame()
+        .ok_or_else(|| Error::parse(&scene.path, 1, "the file has no data rows"))?;
+    let frame = frame.unwrap_or(last);
+    if !scene.rows.iter().any(|r| r.frame == frame) {
+        let first = scene.rows.iter().map(|r| r.frame).min().unwrap_or(last);
+        return Err(Error::parse(
+            &scene.path,
+            1,
+            format!("frame {frame} is not in the file (its frames run from {first} to {last})"),
+        ));
+    }
+    let t = config.hist_len as i64;
+    let needed: Vec<i64> = (0..t).map(|i| frame - step * (t - 1 - i)).collect();
+    let mut aircraft = Vec::new();
+    let mut skipped = Vec::new();
+    for (id, track) in scene.tracks() {
+        let skip = |reason: String| Skipped {
+            id: id.to_string(),
+            reason,
+        };
+        if !track.contains_key(&frame) {
+            let before = track.range(..frame).next_back().map(|(f, _)| *f);
+            skipped.push(skip(match before {
+                Some(f) => format!("not seen at frame {frame} (last seen at frame {f})"),
+                None => format!(
+                    "not seen at frame {frame} (first seen at frame {})",
+                    track.keys().next().copied().unwrap_or(frame)
+                ),
+            }));
+            continue;
+        }
+        let missing: Vec<i64> = needed
+            .iter()
+            .copied()
+            .filter(|f| !track.contains_key(f))
+            .collect();
+        if missing.is_empty() {
+            let points = needed
+                .iter()
+                .map(|f| {
+                    let p = track[f];
+                    [p[0] as f32, p[1] as f32, p[2] as f32]
+                })
+                .collect();
+            aircraft.push((id.to_string(), History::new(points)));
+            continue;
+        }
+        let first = *track.keys().next().expect("non-empty track");
+        let reason = if first > needed[0] {
+            format!(
+                "history too short: tracked since frame {first}, needs frames {} to {frame} every {step}",
+                needed[0]
+            )
+        } else {
+            let list: Vec<String> = missing.iter().map(|f| f.to_string()).collect();
+            format!("gap in history: frame(s) {} missing", list.join(", "))
+        };
+        skipped.push(skip(reason));
+    }
+    Ok(Selection {
+        frame,
+        aircraft,
+        skipped,
+    })
+}

@@ -1,0 +1,63 @@
+//! The crate's error type: every message names the file and line, the tensor, or the device, and
+//! says what to do about it.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in `ascent`.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A text input (scene file, CSV) is malformed at a given line.
+    #[error("{path}:{line}: {msg}")]
+    Parse {
+        path: PathBuf,
+        line: usize,
+        msg: String,
+    },
+    /// A weights file does not fit the model: missing, unknown or misshapen tensor, bad dtype,
+    /// non-finite values, bad config.
+    #[error("{origin}: {msg}")]
+    Weights { origin: String, msg: String },
+    /// A config is inconsistent (e.g. `d_model` not divisible by `n_heads`).
+    #[error("invalid config: {0}")]
+    Config(String),
+    /// An aircraft's history cannot be fed to the model.
+    #[error("aircraft {index}: {msg}")]
+    Input { index: usize, msg: String },
+    /// The GPU path failed: no adapter, device lost, validation error.
+    #[error("{0} (use `--backend cpu` to run the CPU reference instead)")]
+    Gpu(String),
+}
+
+/// Shorthand used throughout the crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl Error {
+    pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.into(),
+            source,
+        }
+    }
+
+    pub(crate) fn parse(path: impl Into<PathBuf>, line: usize, msg: impl Into<String>) -> Self {
+        Error::Parse {
+            path: path.into(),
+            line,
+            msg: msg.into(),
+        }
+    }
+
+    pub(crate) fn weights(origin: impl Into<String>, msg: impl Into<String>) -> Self {
+        Error::Weights {
+            origin: origin.into(),
+            msg: msg.into(),
+        }
+    }
+}

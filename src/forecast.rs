@@ -1,0 +1,108 @@
+//! What goes into a forward pass (one [`History`] per aircraft) and what comes out
+//! ([`Predictions`], K trajectories with probabilities per aircraft).
+
+use crate::config::Config;
+use crate::error::{Error, Result};
+
+/// One aircraft's history: `hist_len` points (x, y, z) in km in the scene frame, oldest first,
+/// `hist_dt_s` apart. The last point is the current position.
+#[derive(Clone, Debug, PartialEq)]
+pub struct History {
+    pub points: Vec<[f32; 3]>,
+}
+
+impl History {
+    pub fn new(points: Vec<[f32; 3]>) -> Self {
+        History { points }
+    }
+}
+
+/// Checks that every history has `hist_len` finite points; the error names the aircraft's index.
+pub fn validate_histories(config: &Config, histories: &[History]) -> Result<()> {
+    for (index, h) in histories.iter().enumerate() {
+        if h.points.len() != config.hist_len {
+            return Err(Error::Input {
+                index,
+                msg: format!(
+                    "history has {} points, the model needs {}",
+                    h.points.len(),
+                    config.hist_len
+                ),
+            });
+        }
+        if let Some(i) = h
+            .points
+            .iter()
+            .position(|p| p.iter().any(|v| !v.is_finite()))
+        {
+            return Err(Error::Input {
+                index,
+                msg: format!("history point {i} is not finite: {:?}", h.points[i]),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Forecasts for a batch of aircraft, stored flat so that a GPU readback lands in it directly.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Predictions {
+    /// K, trajectories per aircraft.
+    pub modes: usize,
+    /// T_f, steps per trajectory.
+    pub fut_len: usize,
+    /// Seconds between steps; step j is at `(j + 1) * fut_dt_s` after the last history point.
+    pub fut_dt_s: f64,
+    /// `aircraft × modes × fut_len` points (x, y, z), km, scene frame.
+    pub positions: Vec<[f32; 3]>,
+    /// `aircraft × modes` probabilities; each aircraft's sum to 1.
+    pub probabilities: Vec<f32>,
+}
+
+impl Predictions {
+    /// An empty batch shaped by `config`.
+    pub fn empty(config: &Config) -> Self {
+        Predictions {
+            modes: config.modes,
+            fut_len: config.fut_len,
+            fut_dt_s: config.fut_dt_s,
+            positions: Vec::new(),
+            probabilities: Vec::new(),
+        }
+    }
+
+    /// Number of aircraft.
+    pub fn len(&self) -> usize {
+        self.probabilities.len() / self.modes.max(1)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Trajectory `mode` of aircraft `aircraft`: `fut_len` points.
+    pub fn trajectory(&self, aircraft: usize, mode: usize) -> &[[f32; 3]] {
+        let start = (aircraft * self.modes + mode) * self.fut_len;
+        &self.positions[start..start + self.fut_len]
+    }
+
+    /// Probability of trajectory `mode` of aircraft `aircraft`.
+    pub fn probability(&self, aircraft: usize, mode: usize) -> f32 {
+        self.probabilities[aircraft * self.modes + mode]
+    }
+
+    /// Mode indices of `aircraft`, most probable first (ties keep index order).
+    pub fn ranked(&self, aircraft: usize) -> Vec<usize> {
+        let mut idx: Vec<usize> = (0..self.modes).collect();
+        idx.sort_by(|&a, &b| {
+            self.probability(aircraft, b)
+                .total_cmp(&self.probability(aircraft, a))
+        });
+        idx
+    }
+
+    /// Time of step `j` in seconds after the last history point.
+    pub fn time_s(&self, step: usize) -> f64 {
+        (step + 1) as f64 * self.fut_dt_s
+    }
+}
