@@ -1,0 +1,115 @@
+//! Shared test helpers: realistic random tracks, small configs, and one tolerance rule.
+#![allow(dead_code)]
+
+use ascent::rng::Rng;
+use ascent::{Config, History};
+
+/// Prints and returns a fixed seed, so a failure names the seed that reproduces it.
+pub fn seed(name: &str, s: u64) -> u64 {
+    eprintln!("{name}: seed {s}");
+    s
+}
+
+/// A small config for fast tests; shapes differ from the default so layout bugs show.
+pub fn small_config() -> Config {
+    Config {
+        d_model: 32,
+        n_heads: 4,
+        ffn_dim: 48,
+        head_hidden: 40,
+        modes: 3,
+        ..Config::default()
+    }
+}
+
+/// A realistic track near KBTP: 60-120 kt, turning up to standard rate, climbing or descending
+/// up to 900 fpm, with 10 m of position noise. Never zeros.
+pub fn random_track(rng: &mut Rng, len: usize, dt_s: f64) -> History {
+    let kt = 0.000514444;
+    let mut x = rng.range(-5.0, 6.0);
+    let mut y = rng.range(-5.0, 5.0);
+    let mut z = rng.range(0.45, 1.8);
+    let mut h = rng.range(-std::f64::consts::PI, std::f64::consts::PI);
+    let v = rng.range(60.0, 120.0) * kt;
+    let turn = rng.range(-3.0, 3.0).to_radians();
+    let climb = rng.range(-900.0, 900.0) / 60.0 * 0.0003048;
+    let points = (0..len)
+        .map(|_| {
+            let p = [
+                (x + rng.normal() * 0.01) as f32,
+                (y + rng.normal() * 0.01) as f32,
+                z as f32,
+            ];
+            x += v * dt_s * h.cos();
+            y += v * dt_s * h.sin();
+            z += climb * dt_s;
+            h += turn * dt_s;
+            p
+        })
+        .collect();
+    History::new(points)
+}
+
+/// `n` random tracks for `config`.
+pub fn random_tracks(config: &Config, n: usize, seed: u64) -> Vec<History> {
+    let mut rng = Rng::new(seed);
+    (0..n)
+        .map(|_| random_track(&mut rng, config.hist_len, config.hist_dt_s))
+        .collect()
+}
+
+/// Relative and absolute tolerance: |a − e| ≤ abs + rel·|e|. NaN always fails.
+#[derive(Clone, Copy, Debug)]
+pub struct Tolerance {
+    pub rel: f64,
+    pub abs: f64,
+}
+
+impl Tolerance {
+    /// Stage-by-stage comparison of f32 kernels against the f64 reference.
+    pub const STAGE: Tolerance = Tolerance {
+        rel: 1e-4,
+        abs: 1e-5,
+    };
+    /// Final positions in km.
+    pub const POSITION_KM: Tolerance = Tolerance {
+        rel: 0.0,
+        abs: 1e-4,
+    };
+    /// Exact up to f64 rounding.
+    pub const EXACT: Tolerance = Tolerance {
+        rel: 1e-12,
+        abs: 1e-12,
+    };
+
+    /// Panics with the count of failures, the worst index, actual and expected.
+    pub fn check(&self, what: &str, actual: &[f64], expected: &[f64]) {
+        assert_eq!(actual.len(), expected.len(), "{what}: lengths differ");
+        let mut fails = 0;
+        let mut worst: Option<(usize, f64)> = None;
+        for (i, (&a, &e)) in actual.iter().zip(expected).enumerate() {
+            let err = (a - e).abs();
+            let bound = self.abs + self.rel * e.abs();
+            let excess = if a.is_nan() || e.is_nan() {
+                f64::INFINITY
+            } else {
+                err / bound
+            };
+            if excess.is_nan() || excess > 1.0 {
+                fails += 1;
+            }
+            if worst.is_none_or(|(_, w)| excess > w) {
+                worst = Some((i, excess));
+            }
+        }
+        if fails > 0 {
+            let (i, _) = worst.unwrap();
+            panic!(
+                "{what}: {fails} of {} values out of tolerance {self:?}; worst at {i}: actual {} expected {}",
+                actual.len(),
+                actual[i],
+                expected[i]
+            );
+        }
+    }
+}

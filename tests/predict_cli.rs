@@ -1,0 +1,159 @@
+//! `ascent predict` end to end: output formats, skipped aircraft, and clear errors with exit 1.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+const WEIGHTS: &str = "tests/fixtures/random-small.safetensors";
+const SAMPLE: &str = "examples/kbtp-sample.txt";
+
+fn ascent(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ascent"))
+        .args(args)
+        .output()
+        .expect("run ascent")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ascent-predict-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+#[test]
+fn json_lists_every_aircraft_predicted_or_skipped() {
+    let o = ascent(&["predict", "--backend", "cpu", "--weights", WEIGHTS, SAMPLE]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let cfg = &v["config"];
+    let (k, tf) = (
+        cfg["modes"].as_u64().unwrap() as usize,
+        cfg["fut_len"].as_u64().unwrap() as usize,
+    );
+    let predicted = v["aircraft"].as_array().unwrap();
+    let skipped = v["skipped"].as_array().unwrap();
+    let ids = std::fs::read_to_string(SAMPLE)
+        .unwrap()
+        .lines()
+        .filter_map(|l| l.split_whitespace().nth(1).map(str::to_string))
+        .collect::<std::collections::BTreeSet<_>>();
+    assert_eq!(
+        predicted.len() + skipped.len(),
+        ids.len(),
+        "every aircraft is accounted for"
+    );
+    assert!(!predicted.is_empty() && !skipped.is_empty());
+    for s in skipped {
+        assert!(!s["reason"].as_str().unwrap().is_empty());
+    }
+    for a in predicted {
+        let modes = a["modes"].as_array().unwrap();
+        assert_eq!(modes.len(), k);
+        let probs: Vec<f64> = modes
+            .iter()
+            .map(|m| m["probability"].as_f64().unwrap())
+            .collect();
+        assert!(
+            probs.windows(2).all(|w| w[0] >= w[1]),
+            "modes sorted by probability: {probs:?}"
+        );
+        assert!((probs.iter().sum::<f64>() - 1.0).abs() < 1e-5);
+        let pts = modes[0]["points"].as_array().unwrap();
+        assert_eq!(pts.len(), tf);
+        assert_eq!(
+            pts[0][0].as_f64().unwrap(),
+            cfg["fut_dt_s"].as_f64().unwrap()
+        );
+    }
+}
+
+#[test]
+fn csv_has_one_row_per_aircraft_mode_and_step() {
+    let out = tmp("out.csv");
+    let o = ascent(&[
+        "predict",
+        "--backend",
+        "cpu",
+        "--weights",
+        WEIGHTS,
+        "--format",
+        "csv",
+        "--out",
+        out.to_str().unwrap(),
+        SAMPLE,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "id,rank,mode,probability,step,t_s,x_km,y_km,z_km"
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let aircraft: std::collections::BTreeSet<&str> = rows.iter().map(|r| r[0]).collect();
+    assert_eq!(
+        rows.len(),
+        aircraft.len() * 3 * 12,
+        "small fixture: K = 3, T_f = 12"
+    );
+    assert!(rows
+        .iter()
+        .all(|r| r.len() == 9 && r[8].parse::<f64>().unwrap().is_finite()));
+}
+
+#[test]
+fn earlier_frame_and_unknown_frame() {
+    let o = ascent(&[
+        "predict",
+        "--weights",
+        WEIGHTS,
+        "--backend",
+        "cpu",
+        "--frame",
+        "20",
+        SAMPLE,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["frame"], 20);
+    let o = ascent(&["predict", "--weights", WEIGHTS, "--frame", "99999", SAMPLE]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("frame 99999 is not in the file"));
+}
+
+#[test]
+fn malformed_input_names_file_and_line_and_writes_nothing() {
+    let bad = tmp("bad.txt");
+    std::fs::write(&bad, "0 1 0.1 0.2 0.6 2 1\n1 1 0.1 nan 0.6 2 1\n").unwrap();
+    let out = tmp("never.json");
+    let o = ascent(&[
+        "predict",
+        "--weights",
+        WEIGHTS,
+        "--out",
+        out.to_str().unwrap(),
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("bad.txt:2") && err.contains("not finite"),
+        "{err}"
+    );
+    assert!(!out.exists(), "no partial output file");
+
+    std::fs::write(&bad, "0 1 0.1 0.2\n").unwrap();
+    let o = ascent(&["predict", "--weights", WEIGHTS, bad.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("bad.txt:1: expected 5 or 7 fields"));
+}
+
+#[test]
+fn weights_that_do_not_fit_name_the_tensor() {
+    let bad = tmp("bad.safetensors");
+    std::fs::write(&bad, b"not a weights file at all").unwrap();
+    let o = ascent(&["predict", "--weights", bad.to_str().unwrap(), SAMPLE]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("bad.safetensors"));
+    let o = ascent(&["predict", "--weights", "/nonexistent.safetensors", SAMPLE]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent.safetensors"));
+}
