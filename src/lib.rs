@@ -10,6 +10,7 @@ pub mod cpu;
 pub mod data;
 pub mod error;
 pub mod forecast;
+pub mod gpu;
 pub mod output;
 pub mod rng;
 pub mod weights;

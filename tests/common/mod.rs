@@ -113,3 +113,30 @@ impl Tolerance {
         }
     }
 }
+
+/// A GPU engine for `weights`, or `None` (with a loud message) when this machine has no adapter.
+/// With `ASCENT_REQUIRE_GPU=1` (CI) a missing adapter fails the test instead.
+pub fn gpu_engine(
+    weights: &ascent::Weights,
+    opts: &ascent::gpu::EngineOptions,
+) -> Option<ascent::gpu::Engine> {
+    match ascent::gpu::Engine::new(weights, opts) {
+        Ok(e) => {
+            eprintln!(
+                "GPU: {} ({:?}), path {}",
+                e.adapter_info().name,
+                e.adapter_info().backend,
+                e.path()
+            );
+            Some(e)
+        }
+        Err(err) => {
+            let required = std::env::var("ASCENT_REQUIRE_GPU").is_ok_and(|v| v == "1");
+            if required {
+                panic!("ASCENT_REQUIRE_GPU=1 but no GPU engine could be built: {err}");
+            }
+            eprintln!("SKIPPED: no GPU adapter ({err}); set ASCENT_REQUIRE_GPU=1 to fail instead");
+            None
+        }
+    }
+}

@@ -1,0 +1,52 @@
+// integrate.wgsl: spec steps 9-10. Integrates each mode's speed, yaw and pitch in the local frame
+// (the angles come as unnormalized (sin, cos) pairs) and rotates the points back into the scene
+// frame. Writes `out` positions for the aircraft of the batch.
+//
+// a: k, fut_len, aux_off, speed_off (tile·k × T_f), yaw_off (tile·k × 2T_f), pitch_off
+
+const MIN_PAIR_NORM: f32 = 1e-12;
+
+// (cos, sin) of an angle given as (a, b) = (sin, cos), up to scale.
+fn unit_pair(a: f32, b: f32) -> vec2<f32> {
+    let n = length(vec2<f32>(a, b));
+    if (n < MIN_PAIR_NORM) {
+        return vec2<f32>(1.0, 0.0);
+    }
+    return vec2<f32>(b / n, a / n);
+}
+
+fn op_integrate(s: Stage, lid: u32) {
+    let k = s.a[0];
+    let tf = s.a[1];
+    let aux = s.a[2];
+    let speed = s.a[3];
+    let yaw = s.a[4];
+    let pitch = s.a[5];
+    for (var idx = lid; idx < params.tile * k; idx += WG) {
+        let a = idx / k;
+        let m = idx % k;
+        let base = aux + a * AUX_WORDS;
+        let cg = act_ld(base);
+        let sg = act_ld(base + 1u);
+        let ct = act_ld(base + 2u);
+        let st = act_ld(base + 3u);
+        let p = vec3<f32>(act_ld(base + 4u), act_ld(base + 5u), act_ld(base + 6u));
+        let b = wg_index * params.tile + a;
+        let valid = aircraft_valid(a);
+        var q = vec3<f32>(0.0);
+        for (var j = 0u; j < tf; j++) {
+            let step = params.speed_scale * act_ld(speed + idx * tf + j) * params.fut_dt;
+            let y = unit_pair(act_ld(yaw + idx * 2u * tf + 2u * j), act_ld(yaw + idx * 2u * tf + 2u * j + 1u));
+            let pt = unit_pair(act_ld(pitch + idx * 2u * tf + 2u * j), act_ld(pitch + idx * 2u * tf + 2u * j + 1u));
+            q += step * vec3<f32>(pt.x * y.x, pt.x * y.y, pt.y);
+            let u = vec3<f32>(ct * q.x - st * q.z, q.y, st * q.x + ct * q.z);
+            let f = p + vec3<f32>(cg * u.x - sg * u.y, sg * u.x + cg * u.y, u.z);
+            if (valid) {
+                let at = ((b * k + m) * tf + j) * 3u;
+                out[at] = f.x;
+                out[at + 1u] = f.y;
+                out[at + 2u] = f.z;
+            }
+        }
+    }
+}

@@ -1,0 +1,62 @@
+// layer_norm.wgsl: LayerNorm over the d channels of each row, two-pass mean and biased variance.
+// Each row is split over LN_LANES invocations for the sums, then normalized by all of them.
+//
+// a: rows, d, x_off, y_off, w_off, b_off, eps (f32 bits), scratch_off
+// scratch: rows·LN_LANES partial sums, then rows means and rows inverse deviations.
+
+const LN_LANES: u32 = 8u;
+
+fn op_layer_norm(s: Stage, lid: u32) {
+    let rows = s.a[0];
+    let d = s.a[1];
+    let x_off = s.a[2];
+    let y_off = s.a[3];
+    let w_off = s.a[4];
+    let b_off = s.a[5];
+    let eps = bitcast<f32>(s.a[6]);
+    let part = s.a[7];
+    let mean_at = part + rows * LN_LANES;
+    let inv_at = mean_at + rows;
+    for (var idx = lid; idx < rows * LN_LANES; idx += WG) {
+        let r = idx / LN_LANES;
+        var sum = 0.0;
+        for (var c = idx % LN_LANES; c < d; c += LN_LANES) {
+            sum += act_ld(x_off + r * d + c);
+        }
+        act_st(part + idx, sum);
+    }
+    sync();
+    for (var r = lid; r < rows; r += WG) {
+        var sum = 0.0;
+        for (var l = 0u; l < LN_LANES; l++) {
+            sum += act_ld(part + r * LN_LANES + l);
+        }
+        act_st(mean_at + r, sum / f32(d));
+    }
+    sync();
+    for (var idx = lid; idx < rows * LN_LANES; idx += WG) {
+        let r = idx / LN_LANES;
+        let mean = act_ld(mean_at + r);
+        var sum = 0.0;
+        for (var c = idx % LN_LANES; c < d; c += LN_LANES) {
+            let v = act_ld(x_off + r * d + c) - mean;
+            sum += v * v;
+        }
+        act_st(part + idx, sum);
+    }
+    sync();
+    for (var r = lid; r < rows; r += WG) {
+        var sum = 0.0;
+        for (var l = 0u; l < LN_LANES; l++) {
+            sum += act_ld(part + r * LN_LANES + l);
+        }
+        act_st(inv_at + r, inverseSqrt(sum / f32(d) + eps));
+    }
+    sync();
+    for (var idx = lid; idx < rows * d; idx += WG) {
+        let r = idx / d;
+        let c = idx % d;
+        let v = (act_ld(x_off + idx) - act_ld(mean_at + r)) * act_ld(inv_at + r);
+        act_st(y_off + idx, v * weights[w_off + c] + weights[b_off + c]);
+    }
+}

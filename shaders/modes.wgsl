@@ -1,0 +1,17 @@
+// modes.wgsl: spec step 7, E_m = A + Q_m for every mode of every aircraft of the tile.
+//
+// a: d, k, x_off (A, tile × d), q (weights, k × d), y_off (E, tile·k × d)
+
+fn op_modes(s: Stage, lid: u32) {
+    let d = s.a[0];
+    let k = s.a[1];
+    let x_off = s.a[2];
+    let q = s.a[3];
+    let y_off = s.a[4];
+    for (var idx = lid; idx < params.tile * k * d; idx += WG) {
+        let c = idx % d;
+        let m = (idx / d) % k;
+        let a = idx / (d * k);
+        act_st(y_off + idx, act_ld(x_off + a * d + c) + weights[q + m * d + c]);
+    }
+}

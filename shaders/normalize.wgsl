@@ -1,0 +1,76 @@
+// normalize.wgsl: spec steps 1-3. The trig-free heading frame from the latest movement with a
+// horizontal component, the local frame, and the tokens X_i = W_in·l_i + b_in + w_t·τ_i + b_t.
+// It also stores, per aircraft, the frame, the current position and the pose features for the
+// later ops (the `aux` block).
+//
+// a: d, x_off (tokens), aux_off, w_in, b_in, w_t, b_t
+// aux per aircraft (AUX_WORDS): cγ, sγ, cθ, sθ, p.x, p.y, p.z, 0, then e = (p, sγ, cγ, sθ, cθ)
+
+const AUX_WORDS: u32 = 16u;
+const MIN_HORIZONTAL_KM: f32 = 1e-6;
+
+fn hist_point(b: u32, i: u32) -> vec3<f32> {
+    let at = (b * params.hist_len + i) * 3u;
+    return vec3<f32>(history[at], history[at + 1u], history[at + 2u]);
+}
+
+fn op_normalize(s: Stage, lid: u32) {
+    let d = s.a[0];
+    let x_off = s.a[1];
+    let aux = s.a[2];
+    let w_in = s.a[3];
+    let b_in = s.a[4];
+    let w_t = s.a[5];
+    let b_t = s.a[6];
+    let t = params.hist_len;
+    for (var a = lid; a < params.tile; a += WG) {
+        let b = aircraft(a);
+        var f = vec4<f32>(1.0, 0.0, 1.0, 0.0);
+        for (var i = t - 1u; i >= 1u; i--) {
+            let dv = hist_point(b, i) - hist_point(b, i - 1u);
+            let h = length(dv.xy);
+            if (h >= MIN_HORIZONTAL_KM) {
+                let n = length(vec2<f32>(h, dv.z));
+                f = vec4<f32>(dv.x / h, dv.y / h, h / n, dv.z / n);
+                break;
+            }
+        }
+        let p = hist_point(b, t - 1u);
+        let base = aux + a * AUX_WORDS;
+        act_st(base, f.x);
+        act_st(base + 1u, f.y);
+        act_st(base + 2u, f.z);
+        act_st(base + 3u, f.w);
+        act_st(base + 4u, p.x);
+        act_st(base + 5u, p.y);
+        act_st(base + 6u, p.z);
+        act_st(base + 7u, 0.0);
+        act_st(base + 8u, p.x);
+        act_st(base + 9u, p.y);
+        act_st(base + 10u, p.z);
+        act_st(base + 11u, f.y);
+        act_st(base + 12u, f.x);
+        act_st(base + 13u, f.w);
+        act_st(base + 14u, f.z);
+        act_st(base + 15u, 0.0);
+    }
+    sync();
+    for (var idx = lid; idx < params.tile * t * d; idx += WG) {
+        let c = idx % d;
+        let i = (idx / d) % t;
+        let a = idx / (d * t);
+        let base = aux + a * AUX_WORDS;
+        let cg = act_ld(base);
+        let sg = act_ld(base + 1u);
+        let ct = act_ld(base + 2u);
+        let st = act_ld(base + 3u);
+        let p = vec3<f32>(act_ld(base + 4u), act_ld(base + 5u), act_ld(base + 6u));
+        let dv = hist_point(aircraft(a), i) - p;
+        let u = vec3<f32>(cg * dv.x + sg * dv.y, -sg * dv.x + cg * dv.y, dv.z);
+        let l = vec3<f32>(ct * u.x + st * u.z, u.y, -st * u.x + ct * u.z);
+        let tau = f32(i) / f32(t - 1u);
+        let v = weights[w_in + c] * l.x + weights[w_in + d + c] * l.y + weights[w_in + 2u * d + c] * l.z
+            + weights[b_in + c] + weights[w_t + c] * tau + weights[b_t + c];
+        act_st(x_off + idx, v);
+    }
+}

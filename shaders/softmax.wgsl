@@ -1,0 +1,27 @@
+// softmax.wgsl: spec step 11, the mode probabilities from the score logits (maximum subtracted
+// first). Writes `out` probabilities for the aircraft of the batch.
+//
+// a: k, score_off (tile·k)
+
+fn op_softmax(s: Stage, lid: u32) {
+    let k = s.a[0];
+    let score = s.a[1];
+    for (var a = lid; a < params.tile; a += WG) {
+        if (!aircraft_valid(a)) {
+            continue;
+        }
+        let row = score + a * k;
+        var m = act_ld(row);
+        for (var j = 1u; j < k; j++) {
+            m = max(m, act_ld(row + j));
+        }
+        var sum = 0.0;
+        for (var j = 0u; j < k; j++) {
+            sum += exp(act_ld(row + j) - m);
+        }
+        let b = wg_index * params.tile + a;
+        for (var j = 0u; j < k; j++) {
+            out[params.prob_off + b * k + j] = exp(act_ld(row + j) - m) / sum;
+        }
+    }
+}

@@ -1,0 +1,13 @@
+// staged.wgsl: the multi-dispatch path. Each dispatch runs one plan entry (params.stage) for every
+// workgroup, with activations in a storage buffer; all dispatches go in one compute pass and one
+// submission.
+
+@compute @workgroup_size(WG)
+fn forward_stage(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
+    set_wg_index(wid);
+    if (wg_index >= params.n_wg) {
+        return;
+    }
+    act_begin();
+    run_stage(params.stage, lid);
+}

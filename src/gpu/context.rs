@@ -1,0 +1,145 @@
+//! Finding an adapter and opening a device, with wgpu's asynchronous errors made synchronous:
+//! error scopes around each call, and a device-lost flag instead of a panic.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+
+use crate::error::{Error, Result};
+
+/// Which adapter to use.
+#[derive(Clone, Debug, Default)]
+pub struct AdapterChoice {
+    /// Backends to look at; `None`: those of `WGPU_BACKEND`, else all.
+    pub backends: Option<wgpu::Backends>,
+    /// Take the first adapter whose name contains this (case-insensitive).
+    pub name: Option<String>,
+}
+
+/// An open device with its queue and what we know of the adapter.
+pub struct Context {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub info: wgpu::AdapterInfo,
+    pub limits: wgpu::Limits,
+    lost: Arc<AtomicBool>,
+    uncaptured: Arc<Mutex<Option<String>>>,
+}
+
+fn instance(backends: Option<wgpu::Backends>) -> wgpu::Instance {
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+    if let Some(b) = backends {
+        desc.backends = b;
+    }
+    wgpu::Instance::new(desc)
+}
+
+/// Every adapter wgpu finds for `backends` (`None`: `WGPU_BACKEND` or all).
+pub fn list_adapters(backends: Option<wgpu::Backends>) -> Vec<wgpu::AdapterInfo> {
+    let inst = instance(backends);
+    let b = backends.unwrap_or_else(|| wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all()));
+    pollster::block_on(inst.enumerate_adapters(b))
+        .iter()
+        .map(|a| a.get_info())
+        .collect()
+}
+
+impl Context {
+    /// Opens the chosen adapter with its own limits (so the largest workgroup memory it offers is
+    /// available to the planner).
+    pub fn new(choice: &AdapterChoice) -> Result<Context> {
+        let inst = instance(choice.backends);
+        let b = choice
+            .backends
+            .unwrap_or_else(|| wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all()));
+        let adapters = pollster::block_on(inst.enumerate_adapters(b));
+        let adapter = match &choice.name {
+            Some(n) => {
+                let n = n.to_lowercase();
+                adapters
+                    .into_iter()
+                    .find(|a| a.get_info().name.to_lowercase().contains(&n))
+                    .ok_or_else(|| Error::Gpu(format!("no GPU adapter named like `{n}` (see `ascent info`)")))?
+            }
+            None => pollster::block_on(inst.request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                force_fallback_adapter: false,
+                compatible_surface: None,
+                apply_limit_buckets: false,
+            }))
+            .map_err(|e| Error::Gpu(format!("no GPU adapter found ({e}); on Linux without a GPU install Mesa (mesa-vulkan-drivers or libgl1-mesa-dri)")))?,
+        };
+        let info = adapter.get_info();
+        let limits = adapter.limits();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("ascent"),
+            required_features: wgpu::Features::empty(),
+            required_limits: limits.clone(),
+            experimental_features: wgpu::ExperimentalFeatures::default(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .map_err(|e| {
+            Error::Gpu(format!(
+                "cannot open a device on adapter `{}`: {e}",
+                info.name
+            ))
+        })?;
+        let lost = Arc::new(AtomicBool::new(false));
+        let flag = lost.clone();
+        device.set_device_lost_callback(move |_, _| flag.store(true, Ordering::SeqCst));
+        let uncaptured = Arc::new(Mutex::new(None));
+        let slot = uncaptured.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            let mut s = slot.lock().unwrap_or_else(|p| p.into_inner());
+            s.get_or_insert_with(|| e.to_string());
+        }));
+        Ok(Context {
+            device,
+            queue,
+            info,
+            limits,
+            lost,
+            uncaptured,
+        })
+    }
+
+    /// Runs `f` inside validation and out-of-memory error scopes and reports what they caught.
+    pub fn checked<T>(&self, what: &str, f: impl FnOnce() -> T) -> Result<T> {
+        self.check_alive()?;
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let v = f();
+        let verr = pollster::block_on(validation.pop());
+        let merr = pollster::block_on(oom.pop());
+        if let Some(e) = verr.or(merr) {
+            return Err(Error::Gpu(format!(
+                "{what} failed on `{}`: {e}",
+                self.info.name
+            )));
+        }
+        self.check_alive()?;
+        Ok(v)
+    }
+
+    /// An error if the device was lost or reported an error outside any scope.
+    pub fn check_alive(&self) -> Result<()> {
+        if self.lost.load(Ordering::SeqCst) {
+            return Err(Error::Gpu(format!(
+                "the GPU device `{}` was lost",
+                self.info.name
+            )));
+        }
+        let slot = self
+            .uncaptured
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .take();
+        if let Some(e) = slot {
+            return Err(Error::Gpu(format!(
+                "GPU error on `{}`: {e}",
+                self.info.name
+            )));
+        }
+        Ok(())
+    }
+}

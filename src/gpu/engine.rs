@@ -1,0 +1,720 @@
+//! The GPU engine: built once from weights (pipelines, bind group layout, weights and plan
+//! uploaded), then `predict` many times. Each call writes the histories and params, records one
+//! compute pass (one dispatch on the fused path, one per plan entry on the staged path), submits
+//! once and reads back once. Buffers grow with the batch and are reused.
+
+use std::borrow::Cow;
+use std::time::Instant;
+
+use super::context::{AdapterChoice, Context};
+use super::packed::PackedWeights;
+use super::params::{Params, Stage};
+use super::plan::Plan;
+use super::shaders::Module;
+use crate::config::Config;
+use crate::error::{Error, Result};
+use crate::forecast::{validate_histories, History, Predictions};
+use crate::weights::Weights;
+
+/// Which implementation of the forward pass runs on the GPU.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExecPath {
+    /// One dispatch; activations in workgroup memory.
+    Fused,
+    /// One dispatch per plan entry in one submission; activations in a storage buffer. Taken when
+    /// the config's activations do not fit the device's workgroup memory.
+    Staged,
+}
+
+impl std::fmt::Display for ExecPath {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            ExecPath::Fused => "fused (1 dispatch, workgroup memory)",
+            ExecPath::Staged => "staged (1 dispatch per op, storage memory)",
+        })
+    }
+}
+
+/// How to pick the path.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PathChoice {
+    /// Fused when it fits the device, else staged.
+    #[default]
+    Auto,
+    Fused,
+    Staged,
+}
+
+/// Options of [`Engine::new`].
+#[derive(Clone, Debug)]
+pub struct EngineOptions {
+    pub adapter: AdapterChoice,
+    pub path: PathChoice,
+    /// Aircraft per workgroup on the fused path (`None`: [`DEFAULT_TILE`], or the largest that
+    /// fits below it).
+    pub tile: Option<usize>,
+    /// Invocations per workgroup.
+    pub workgroup_size: u32,
+    /// Copy every stage's output for the first aircraft of each workgroup (see [`Engine::taps`]).
+    pub taps: bool,
+}
+
+/// Aircraft per workgroup unless told otherwise (measured: see BENCHMARKS.md).
+pub const DEFAULT_TILE: usize = 1;
+/// Invocations per workgroup unless told otherwise.
+pub const DEFAULT_WORKGROUP_SIZE: u32 = 128;
+
+impl Default for EngineOptions {
+    fn default() -> Self {
+        EngineOptions {
+            adapter: AdapterChoice::default(),
+            path: PathChoice::Auto,
+            tile: None,
+            workgroup_size: DEFAULT_WORKGROUP_SIZE,
+            taps: false,
+        }
+    }
+}
+
+/// What the last [`Engine::predict`] did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stats {
+    pub aircraft: usize,
+    pub dispatches: u32,
+    pub submissions: u32,
+    pub workgroups: u32,
+    pub path: ExecPath,
+    pub tile: usize,
+    pub adapter: String,
+    pub backend: String,
+    /// Wall time of the call: upload, forward, readback.
+    pub elapsed_ms: f64,
+}
+
+struct Io {
+    capacity: usize,
+    history: wgpu::Buffer,
+    out: wgpu::Buffer,
+    readback: wgpu::Buffer,
+    taps: wgpu::Buffer,
+    taps_readback: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+}
+
+/// The WGSL forward pass of ASCENT on one GPU adapter.
+///
+/// `Engine` is `Send` and `Sync`; `predict` takes `&mut self` because it reuses its buffers, so an
+/// app that predicts from several threads shares it as `Mutex<Engine>` (one forward at a time per
+/// device is also what the GPU does best), or builds one engine per thread.
+pub struct Engine {
+    ctx: Context,
+    config: Config,
+    plan: Plan,
+    path: ExecPath,
+    wg: u32,
+    pipeline: wgpu::ComputePipeline,
+    layout: wgpu::BindGroupLayout,
+    weights: wgpu::Buffer,
+    plan_buf: wgpu::Buffer,
+    params: wgpu::Buffer,
+    params_stride: u64,
+    scratch: Option<wgpu::Buffer>,
+    io: Option<Io>,
+    host_in: Vec<f32>,
+    taps_host: Vec<f32>,
+    taps: bool,
+    stats: Stats,
+}
+
+const PARAMS_SIZE: u64 = std::mem::size_of::<Params>() as u64;
+
+impl Engine {
+    /// Opens the adapter, plans the forward pass for its limits, uploads the weights and builds
+    /// the pipeline. Fails with [`Error::Gpu`] (never a panic) when there is no adapter or the
+    /// device rejects something.
+    pub fn new(weights: &Weights, opts: &EngineOptions) -> Result<Engine> {
+        let ctx = Context::new(&opts.adapter)?;
+        let config = weights.config.clone();
+        let lim = &ctx.limits;
+        let wg = opts.workgroup_size;
+        if wg == 0
+            || wg > lim.max_compute_invocations_per_workgroup
+            || wg > lim.max_compute_workgroup_size_x
+        {
+            return Err(Error::Gpu(format!(
+                "workgroup size {wg} is outside the adapter's limit of {} invocations",
+                lim.max_compute_invocations_per_workgroup
+                    .min(lim.max_compute_workgroup_size_x)
+            )));
+        }
+        if lim.max_storage_buffers_per_shader_stage < 7 {
+            return Err(Error::Gpu(format!(
+                "the adapter offers {} storage buffers per shader stage, the engine needs 7",
+                lim.max_storage_buffers_per_shader_stage
+            )));
+        }
+        let packed = PackedWeights::new(weights);
+        let budget = (lim.max_compute_workgroup_storage_size / 4) as usize;
+        let fused = |tile: usize| Plan::build(&config, &packed, tile, budget);
+        let fused_plan = match opts.tile {
+            Some(t) => fused(t.max(1)),
+            None => (1..=DEFAULT_TILE).rev().find_map(fused),
+        };
+        let (path, plan) = match (opts.path, fused_plan) {
+            (PathChoice::Staged, _) | (PathChoice::Auto, None) => {
+                let plan = Plan::build(&config, &packed, 1, usize::MAX / 4)
+                    .ok_or_else(|| Error::Gpu("cannot plan the staged path".into()))?;
+                (ExecPath::Staged, plan)
+            }
+            (_, Some(p)) => (ExecPath::Fused, p),
+            (PathChoice::Fused, None) => {
+                return Err(Error::Gpu(format!(
+                    "the fused path does not fit: this config needs more than the adapter's {} bytes of workgroup memory",
+                    lim.max_compute_workgroup_storage_size
+                )))
+            }
+        };
+        let dev = &ctx.device;
+        let (pipeline, layout) = ctx.checked("building the compute pipeline", || {
+            build_pipeline(dev, path, wg, plan.act_words)
+        })?;
+        let mk = |label: &str, bytes: &[u8], usage: wgpu::BufferUsages| {
+            use wgpu::util::DeviceExt;
+            dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytes,
+                usage,
+            })
+        };
+        let (weights_buf, plan_buf) = ctx.checked("uploading the weights", || {
+            (
+                mk(
+                    "weights (all tensors, matrices transposed)",
+                    bytemuck::cast_slice(&packed.data),
+                    wgpu::BufferUsages::STORAGE,
+                ),
+                mk(
+                    "plan",
+                    bytemuck::cast_slice(&plan.stages),
+                    wgpu::BufferUsages::STORAGE,
+                ),
+            )
+        })?;
+        let align = lim.min_uniform_buffer_offset_alignment as u64;
+        let params_stride = PARAMS_SIZE.div_ceil(align) * align;
+        let n_params = if path == ExecPath::Staged {
+            plan.stages.len() as u64
+        } else {
+            1
+        };
+        let params = dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("params"),
+            size: params_stride * n_params,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let stats = Stats {
+            aircraft: 0,
+            dispatches: 0,
+            submissions: 0,
+            workgroups: 0,
+            path,
+            tile: plan.tile,
+            adapter: ctx.info.name.clone(),
+            backend: format!("{:?}", ctx.info.backend),
+            elapsed_ms: 0.0,
+        };
+        Ok(Engine {
+            ctx,
+            config,
+            plan,
+            path,
+            wg,
+            pipeline,
+            layout,
+            weights: weights_buf,
+            plan_buf,
+            params,
+            params_stride,
+            scratch: None,
+            io: None,
+            host_in: Vec::new(),
+            taps_host: Vec::new(),
+            taps: opts.taps,
+            stats,
+        })
+    }
+
+    /// The model config the engine runs.
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// The path chosen for this config and device.
+    pub fn path(&self) -> ExecPath {
+        self.path
+    }
+
+    /// The plan (stages, memory layout, taps).
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// What the last call did.
+    pub fn stats(&self) -> &Stats {
+        &self.stats
+    }
+
+    /// The adapter in use.
+    pub fn adapter_info(&self) -> &wgpu::AdapterInfo {
+        &self.ctx.info
+    }
+
+    /// In taps mode, tap `name` of the last call for workgroup `wg` (its first aircraft is
+    /// `wg · tile`); `None` if taps are off or there is no such tap.
+    pub fn taps(&self, name: &str, wg: usize) -> Option<&[f32]> {
+        let tap = self.plan.taps.iter().find(|t| t.name == name)?;
+        let start = wg * self.plan.tap_words + tap.offset;
+        self.taps_host.get(start..start + tap.len)
+    }
+
+    fn ensure_io(&mut self, batch: usize) -> Result<()> {
+        if self.io.as_ref().is_some_and(|io| io.capacity >= batch) {
+            return Ok(());
+        }
+        let cap = batch.next_power_of_two();
+        let c = &self.config;
+        let n_wg = cap.div_ceil(self.plan.tile);
+        let f = 4u64;
+        let out_words = cap * c.modes * (c.fut_len * 3 + 1);
+        let tap_words = if self.taps {
+            n_wg * self.plan.tap_words
+        } else {
+            1
+        };
+        let max_binding = self.ctx.limits.max_storage_buffer_binding_size as u64;
+        let scratch_bytes = (n_wg * self.plan.act_words) as u64 * f;
+        if self.path == ExecPath::Staged && scratch_bytes > max_binding {
+            return Err(Error::Gpu(format!(
+                "a batch of {batch} needs {scratch_bytes} bytes of activation memory on the staged path, over the adapter's {max_binding}; predict smaller batches"
+            )));
+        }
+        let dev = &self.ctx.device;
+        let buf = |label: &str, words: usize, usage: wgpu::BufferUsages| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: (words.max(4) as u64) * f,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        use wgpu::BufferUsages as U;
+        let io = self.ctx.checked("allocating the per-call buffers", || {
+            let history = buf("histories", cap * c.hist_len * 3, U::STORAGE | U::COPY_DST);
+            let out = buf(
+                "trajectories and probabilities",
+                out_words,
+                U::STORAGE | U::COPY_SRC,
+            );
+            let readback = buf("readback", out_words, U::MAP_READ | U::COPY_DST);
+            let taps = buf("taps", tap_words, U::STORAGE | U::COPY_SRC);
+            let taps_readback = buf("taps readback", tap_words, U::MAP_READ | U::COPY_DST);
+            let scratch = (self.path == ExecPath::Staged).then(|| {
+                buf(
+                    "activations (staged path)",
+                    n_wg * self.plan.act_words,
+                    U::STORAGE,
+                )
+            });
+            (history, out, readback, taps, taps_readback, scratch)
+        })?;
+        let (history, out, readback, taps, taps_readback, scratch) = io;
+        self.scratch = scratch;
+        let bind_group = self.bind_group(&history, &out, &taps)?;
+        self.io = Some(Io {
+            capacity: cap,
+            history,
+            out,
+            readback,
+            taps,
+            taps_readback,
+            bind_group,
+        });
+        Ok(())
+    }
+
+    fn bind_group(
+        &self,
+        history: &wgpu::Buffer,
+        out: &wgpu::Buffer,
+        taps: &wgpu::Buffer,
+    ) -> Result<wgpu::BindGroup> {
+        let mut entries = vec![
+            whole(0, history),
+            whole(1, &self.weights),
+            whole(2, &self.plan_buf),
+            wgpu::BindGroupEntry {
+                binding: 3,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &self.params,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(PARAMS_SIZE),
+                }),
+            },
+            whole(4, out),
+            whole(5, taps),
+        ];
+        if let Some(s) = &self.scratch {
+            entries.push(whole(6, s));
+        }
+        self.ctx.checked("creating the bind group", || {
+            self.ctx
+                .device
+                .create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("forward"),
+                    layout: &self.layout,
+                    entries: &entries,
+                })
+        })
+    }
+
+    /// Forecasts for every history (each `hist_len` finite points), in one submission.
+    pub fn predict(&mut self, histories: &[History]) -> Result<Predictions> {
+        let start = Instant::now();
+        validate_histories(&self.config, histories)?;
+        let mut pred = Predictions::empty(&self.config);
+        let b = histories.len();
+        if b == 0 {
+            self.stats = Stats {
+                aircraft: 0,
+                dispatches: 0,
+                submissions: 0,
+                workgroups: 0,
+                elapsed_ms: 0.0,
+                ..self.stats.clone()
+            };
+            return Ok(pred);
+        }
+        self.ensure_io(b)?;
+        let c = self.config.clone();
+        self.host_in.clear();
+        self.host_in.extend(
+            histories
+                .iter()
+                .flat_map(|h| h.points.iter().flatten().copied()),
+        );
+        let n_wg = b.div_ceil(self.plan.tile) as u32;
+        let max_x = self.ctx.limits.max_compute_workgroups_per_dimension;
+        let grid_x = n_wg.min(max_x);
+        let grid_y = n_wg.div_ceil(grid_x);
+        let p = Params {
+            batch: b as u32,
+            tile: self.plan.tile as u32,
+            n_wg,
+            wg_per_row: grid_x,
+            hist_len: c.hist_len as u32,
+            modes: c.modes as u32,
+            fut_len: c.fut_len as u32,
+            act_words: self.plan.act_words as u32,
+            prob_off: (b * c.modes * c.fut_len * 3) as u32,
+            taps: self.taps as u32,
+            tap_words: self.plan.tap_words as u32,
+            n_stages: self.plan.stages.len() as u32,
+            speed_scale: c.speed_scale_km_s as f32,
+            fut_dt: c.fut_dt_s as f32,
+            stage: 0,
+            _pad: 0,
+        };
+        let n_dispatch = if self.path == ExecPath::Staged {
+            self.plan.stages.len()
+        } else {
+            1
+        };
+        let mut params_bytes = vec![0u8; self.params_stride as usize * n_dispatch];
+        for s in 0..n_dispatch {
+            let ps = Params {
+                stage: s as u32,
+                ..p
+            };
+            let at = s * self.params_stride as usize;
+            params_bytes[at..at + PARAMS_SIZE as usize].copy_from_slice(bytemuck::bytes_of(&ps));
+        }
+        let out_words = b * c.modes * (c.fut_len * 3 + 1);
+        let tap_words = n_wg as usize * self.plan.tap_words;
+        let io = self.io.as_ref().expect("buffers allocated");
+        let (ctx, pipeline, stride, taps) =
+            (&self.ctx, &self.pipeline, self.params_stride, self.taps);
+        let params_buf = &self.params;
+        let host_in = &self.host_in;
+        ctx.checked("the forward pass", || {
+            ctx.queue
+                .write_buffer(&io.history, 0, bytemuck::cast_slice(host_in));
+            ctx.queue.write_buffer(params_buf, 0, &params_bytes);
+            let mut enc = ctx
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("forward"),
+                });
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("forward"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(pipeline);
+                for s in 0..n_dispatch {
+                    pass.set_bind_group(0, &io.bind_group, &[(s as u64 * stride) as u32]);
+                    pass.dispatch_workgroups(grid_x, grid_y, 1);
+                }
+            }
+            enc.copy_buffer_to_buffer(&io.out, 0, &io.readback, 0, out_words as u64 * 4);
+            if taps {
+                enc.copy_buffer_to_buffer(&io.taps, 0, &io.taps_readback, 0, tap_words as u64 * 4);
+            }
+            ctx.queue.submit([enc.finish()]);
+        })?;
+        let out = read_back(ctx, &io.readback, out_words)?;
+        if taps {
+            self.taps_host = read_back(ctx, &io.taps_readback, tap_words)?;
+        }
+        let split = b * c.modes * c.fut_len * 3;
+        pred.positions = out[..split]
+            .chunks_exact(3)
+            .map(|p| [p[0], p[1], p[2]])
+            .collect();
+        pred.probabilities = out[split..].to_vec();
+        self.stats = Stats {
+            aircraft: b,
+            dispatches: n_dispatch as u32,
+            submissions: 1,
+            workgroups: n_wg,
+            elapsed_ms: start.elapsed().as_secs_f64() * 1e3,
+            ..self.stats.clone()
+        };
+        Ok(pred)
+    }
+
+    /// Op tests: runs `stages` on one workgroup whose activation memory starts as `memory`, and
+    /// returns the memory afterwards and the first `out_words` of the output buffer. Fused path
+    /// only; slow (allocates per call), for tests.
+    #[doc(hidden)]
+    pub fn run_plan(
+        &self,
+        stages: &[Stage],
+        memory: &[f32],
+        out_words: usize,
+    ) -> Result<(Vec<f32>, Vec<f32>)> {
+        if self.path != ExecPath::Fused {
+            return Err(Error::Gpu("run_plan needs the fused path".into()));
+        }
+        let dev = &self.ctx.device;
+        let words = memory.len();
+        let (pipeline, layout) = self.ctx.checked("building the op-test pipeline", || {
+            build_pipeline_entry(dev, Module::Fused, "run_plan", self.wg, words)
+        })?;
+        use wgpu::util::DeviceExt;
+        use wgpu::BufferUsages as U;
+        let init = |label: &str, bytes: &[u8], usage| {
+            dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytes,
+                usage,
+            })
+        };
+        let buf = |words: usize, usage| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("op test"),
+                size: words.max(4) as u64 * 4,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let p = Params {
+            batch: 1,
+            tile: 1,
+            n_wg: 1,
+            wg_per_row: 1,
+            hist_len: self.config.hist_len as u32,
+            modes: self.config.modes as u32,
+            fut_len: self.config.fut_len as u32,
+            act_words: words as u32,
+            prob_off: (self.config.modes * self.config.fut_len * 3) as u32,
+            n_stages: stages.len() as u32,
+            speed_scale: self.config.speed_scale_km_s as f32,
+            fut_dt: self.config.fut_dt_s as f32,
+            ..Params::default()
+        };
+        let mem_in = init("memory in", bytemuck::cast_slice(memory), U::STORAGE);
+        let plan = init("op plan", bytemuck::cast_slice(stages), U::STORAGE);
+        let params = init("op params", bytemuck::bytes_of(&p), U::UNIFORM);
+        let out = init(
+            "op out",
+            bytemuck::cast_slice(&vec![f32::NAN; out_words.max(4)]),
+            U::STORAGE | U::COPY_SRC,
+        );
+        let mem_out = buf(words, U::STORAGE | U::COPY_SRC);
+        let rb_mem = buf(words, U::MAP_READ | U::COPY_DST);
+        let rb_out = buf(out_words, U::MAP_READ | U::COPY_DST);
+        self.ctx.checked("the op test", || {
+            let bg = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("op test"),
+                layout: &layout,
+                entries: &[
+                    whole(0, &mem_in),
+                    whole(1, &self.weights),
+                    whole(2, &plan),
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                            buffer: &params,
+                            offset: 0,
+                            size: wgpu::BufferSize::new(PARAMS_SIZE),
+                        }),
+                    },
+                    whole(4, &out),
+                    whole(5, &mem_out),
+                ],
+            });
+            let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("op test"),
+            });
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: None,
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&pipeline);
+                pass.set_bind_group(0, &bg, &[0]);
+                pass.dispatch_workgroups(1, 1, 1);
+            }
+            enc.copy_buffer_to_buffer(&mem_out, 0, &rb_mem, 0, words as u64 * 4);
+            enc.copy_buffer_to_buffer(&out, 0, &rb_out, 0, out_words.max(4) as u64 * 4);
+            self.ctx.queue.submit([enc.finish()]);
+        })?;
+        Ok((
+            read_back(&self.ctx, &rb_mem, words)?,
+            read_back(&self.ctx, &rb_out, out_words)?,
+        ))
+    }
+
+    /// The packed weights' offset of tensor `name`, for op tests that build their own plan.
+    #[doc(hidden)]
+    pub fn packed_offsets(weights: &Weights) -> super::packed::PackedWeights {
+        PackedWeights::new(weights)
+    }
+}
+
+fn whole(binding: u32, b: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
+    wgpu::BindGroupEntry {
+        binding,
+        resource: b.as_entire_binding(),
+    }
+}
+
+fn read_back(ctx: &Context, buf: &wgpu::Buffer, words: usize) -> Result<Vec<f32>> {
+    let slice = buf.slice(..words as u64 * 4);
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    ctx.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| Error::Gpu(format!("waiting for the GPU failed: {e}")))?;
+    match rx.recv() {
+        Ok(Ok(())) => {}
+        Ok(Err(e)) => return Err(Error::Gpu(format!("reading results back failed: {e}"))),
+        Err(_) => return Err(Error::Gpu("the GPU never finished the readback".into())),
+    }
+    ctx.check_alive()?;
+    let view = slice
+        .get_mapped_range()
+        .map_err(|e| Error::Gpu(format!("reading results back failed: {e}")))?;
+    let v = bytemuck::cast_slice::<u8, f32>(&view).to_vec();
+    drop(view);
+    buf.unmap();
+    Ok(v)
+}
+
+fn build_pipeline(
+    dev: &wgpu::Device,
+    path: ExecPath,
+    wg: u32,
+    act_words: usize,
+) -> (wgpu::ComputePipeline, wgpu::BindGroupLayout) {
+    match path {
+        ExecPath::Fused => build_pipeline_entry(dev, Module::Fused, "forward", wg, act_words),
+        ExecPath::Staged => {
+            build_pipeline_entry(dev, Module::Staged, "forward_stage", wg, act_words)
+        }
+    }
+}
+
+fn build_pipeline_entry(
+    dev: &wgpu::Device,
+    module: Module,
+    entry: &str,
+    wg: u32,
+    act_words: usize,
+) -> (wgpu::ComputePipeline, wgpu::BindGroupLayout) {
+    let storage = |binding: u32, read_only: bool| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    };
+    let mut entries = vec![
+        storage(0, true),
+        storage(1, true),
+        storage(2, true),
+        wgpu::BindGroupLayoutEntry {
+            binding: 3,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: true,
+                min_binding_size: wgpu::BufferSize::new(PARAMS_SIZE),
+            },
+            count: None,
+        },
+        storage(4, false),
+        storage(5, false),
+    ];
+    if module == Module::Staged {
+        entries.push(storage(6, false));
+    }
+    let layout = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("forward"),
+        entries: &entries,
+    });
+    let pl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("forward"),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
+    let shader = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(match module {
+            Module::Fused => "fused forward",
+            Module::Staged => "staged forward",
+        }),
+        source: wgpu::ShaderSource::Wgsl(Cow::Owned(module.source())),
+    });
+    let mut constants: Vec<(&str, f64)> = vec![("WG", wg as f64)];
+    if module == Module::Fused {
+        constants.push(("SMEM_WORDS", act_words.max(1) as f64));
+    }
+    let pipeline = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(entry),
+        layout: Some(&pl),
+        module: &shader,
+        entry_point: Some(entry),
+        compilation_options: wgpu::PipelineCompilationOptions {
+            constants: &constants,
+            zero_initialize_workgroup_memory: false,
+        },
+        cache: None,
+    });
+    (pipeline, layout)
+}

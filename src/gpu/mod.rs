@@ -1,0 +1,16 @@
+//! The WGSL engine: every tracked aircraft's forward pass in one dispatch.
+//!
+//! [`Engine`] is built once from [`Weights`](crate::Weights) and reused; `predict` uploads the
+//! histories, runs the plan (see [`plan`]) and reads the forecasts back in one submission.
+
+mod context;
+mod engine;
+pub mod packed;
+pub mod params;
+pub mod plan;
+pub mod shaders;
+
+pub use context::{list_adapters, AdapterChoice};
+pub use engine::{
+    Engine, EngineOptions, ExecPath, PathChoice, Stats, DEFAULT_TILE, DEFAULT_WORKGROUP_SIZE,
+};

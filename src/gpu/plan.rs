@@ -1,0 +1,410 @@
+//! The plan: the forward pass of `docs/MODEL.md` as a table of op entries with their offsets in
+//! activation memory and in the packed weights. The fused path runs the whole table in one
+//! dispatch with activations in workgroup memory; the staged path runs one dispatch per entry
+//! with activations in a storage buffer. The memory layout is chosen here, from a word budget.
+//!
+//! Activation memory of one workgroup (tile of A aircraft, T tokens, D channels):
+//! - encoder phase: `aux` (A·16), `x` residual stream (A·T·D), `y` normalized tokens (A·T·D),
+//!   `s` scratch (attention groups, FFN chunks, layer-norm sums);
+//! - decoder phase, reusing the space from `x` on once the final norm has been pooled: `m` (A·D),
+//!   `p1` pose hidden (A·D), `e` mode embeddings (A·K·D), `h1`, `h2` head hiddens (A·K·G), and
+//!   the four head outputs.
+
+use super::packed::PackedWeights;
+use super::params::{Op, Stage, AUX_WORDS, LINEAR_ACCUMULATE, LINEAR_RELU, LN_LANES, NONE};
+use crate::config::Config;
+use crate::weights::{head_out, HEADS};
+
+/// A stage output copied out in taps mode, for the first aircraft of each workgroup.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tap {
+    /// What it holds, named after the CPU reference's `Stages` field (`blocks.0.norm1`, ...).
+    pub name: String,
+    /// Offset in the workgroup's tap block.
+    pub offset: usize,
+    pub len: usize,
+}
+
+/// A built plan.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    pub stages: Vec<Stage>,
+    pub taps: Vec<Tap>,
+    /// Tap words per workgroup.
+    pub tap_words: usize,
+    /// Activation words per workgroup.
+    pub act_words: usize,
+    /// Aircraft per workgroup.
+    pub tile: usize,
+    /// Attention heads per group.
+    pub heads_per_group: usize,
+    /// FFN hidden units per chunk.
+    pub ffn_chunk: usize,
+}
+
+/// Offsets of the regions of activation memory.
+struct Regions {
+    aux: usize,
+    x: usize,
+    y: usize,
+    s: usize,
+    m: usize,
+    p1: usize,
+    e: usize,
+    h1: usize,
+    h2: usize,
+    heads: [usize; 4],
+    end: usize,
+}
+
+fn attention_scratch(c: &Config, hp: usize) -> usize {
+    let (t, dh) = (c.hist_len, c.head_dim());
+    hp * (4 * t * dh + t * t)
+}
+
+impl Plan {
+    /// The plan for `tile` aircraft per workgroup within `budget` words of activation memory,
+    /// or `None` if it does not fit. Attention groups and FFN chunks are as large as fit.
+    pub fn build(c: &Config, w: &PackedWeights, tile: usize, budget: usize) -> Option<Plan> {
+        let (a, t, d, k, g, f) = (
+            tile,
+            c.hist_len,
+            c.d_model,
+            c.modes,
+            c.head_hidden,
+            c.ffn_dim,
+        );
+        let aux = 0;
+        let x = aux + a * AUX_WORDS;
+        let y = x + a * t * d;
+        let s = y + a * t * d;
+        let avail = budget.checked_sub(s)?;
+        let ln = a * t * (LN_LANES + 2);
+        let hp = (1..=c.n_heads)
+            .rev()
+            .find(|&hp| c.n_heads % hp == 0 && attention_scratch(c, hp) <= avail)?;
+        let chunk = f.min(avail / (a * t));
+        if chunk == 0 || ln > avail {
+            return None;
+        }
+        let s_len = ln.max(attention_scratch(c, hp)).max(a * t * chunk);
+        let m = x;
+        let p1 = m + a * d;
+        let e = p1 + a * d;
+        let h1 = e + a * k * d;
+        let h2 = h1 + a * k * g;
+        let mut heads = [0; 4];
+        let mut at = h2 + a * k * g;
+        for (i, h) in HEADS.iter().enumerate() {
+            heads[i] = at;
+            at += a * k * head_out(c, h);
+        }
+        let end = (s + s_len).max(at);
+        if end > budget {
+            return None;
+        }
+        let r = Regions {
+            aux,
+            x,
+            y,
+            s,
+            m,
+            p1,
+            e,
+            h1,
+            h2,
+            heads,
+            end,
+        };
+        Some(Builder::new(c, w, a).finish(&r, hp, chunk))
+    }
+}
+
+struct Builder<'a> {
+    c: &'a Config,
+    w: &'a PackedWeights,
+    a: usize,
+    stages: Vec<Stage>,
+    taps: Vec<Tap>,
+    tap_words: usize,
+}
+
+fn u(v: usize) -> u32 {
+    u32::try_from(v).expect("plan offset exceeds u32")
+}
+
+impl<'a> Builder<'a> {
+    fn new(c: &'a Config, w: &'a PackedWeights, a: usize) -> Self {
+        Builder {
+            c,
+            w,
+            a,
+            stages: Vec::new(),
+            taps: Vec::new(),
+            tap_words: 0,
+        }
+    }
+
+    fn push(&mut self, op: Op, args: &[usize], tap: Option<(&str, usize, usize)>) {
+        let mut st = Stage {
+            op: op as u32,
+            ..Stage::default()
+        };
+        for (i, &v) in args.iter().enumerate() {
+            st.a[i] = if v == usize::MAX { NONE } else { u(v) };
+        }
+        if let Some((name, src, len)) = tap {
+            st.tap_src = u(src);
+            st.tap_len = u(len);
+            st.tap_dst = u(self.tap_words);
+            self.taps.push(Tap {
+                name: name.to_string(),
+                offset: self.tap_words,
+                len,
+            });
+            self.tap_words += len;
+        }
+        self.stages.push(st);
+    }
+
+    fn wt(&self, name: &str) -> usize {
+        self.w.at(name) as usize
+    }
+
+    /// A linear layer `name` from region `x` (stride `xs`) to `y` (stride `ys`) over `rows` rows,
+    /// over output columns `cols` of the (transposed) weight.
+    #[allow(clippy::too_many_arguments)]
+    fn linear(
+        &mut self,
+        name: &str,
+        rows: usize,
+        (x, xs): (usize, usize),
+        (y, ys): (usize, usize),
+        in_range: (usize, usize),
+        cols: (usize, usize),
+        bias: bool,
+        flags: u32,
+        tap: Option<(&str, usize, usize)>,
+    ) {
+        let full_out = self.w_out(name);
+        let (i0, i1) = in_range;
+        let (c0, c1) = cols;
+        let w_off = self.wt(&format!("{name}.weight")) + i0 * full_out + c0;
+        let b_off = if bias {
+            self.wt(&format!("{name}.bias")) + c0
+        } else {
+            usize::MAX
+        };
+        self.push(
+            Op::Linear,
+            &[
+                rows,
+                i1 - i0,
+                c1 - c0,
+                x,
+                xs,
+                y,
+                ys,
+                w_off,
+                full_out,
+                b_off,
+                flags as usize,
+            ],
+            tap,
+        );
+    }
+
+    fn w_out(&self, name: &str) -> usize {
+        let c = self.c;
+        let (d, f, g) = (c.d_model, c.ffn_dim, c.head_hidden);
+        if name.ends_with("ffn.linear1") {
+            f
+        } else if name.starts_with("decoder.") {
+            let head = name.split('.').nth(1).unwrap_or("");
+            if name.ends_with("linear3") {
+                head_out(c, head)
+            } else {
+                g
+            }
+        } else {
+            d
+        }
+    }
+
+    fn layer_norm(&mut self, prefix: &str, r: &Regions, tap: &str) {
+        let c = self.c;
+        let rows = self.a * c.hist_len;
+        let (w, b) = (
+            self.wt(&format!("{prefix}.weight")),
+            self.wt(&format!("{prefix}.bias")),
+        );
+        let eps = (c.ln_eps as f32).to_bits() as usize;
+        self.push(
+            Op::LayerNorm,
+            &[rows, c.d_model, r.x, r.y, w, b, eps, r.s],
+            Some((tap, r.y, c.hist_len * c.d_model)),
+        );
+    }
+
+    fn finish(mut self, r: &Regions, hp: usize, chunk: usize) -> Plan {
+        let c = self.c;
+        let (a, t, d, k, g, f) = (
+            self.a,
+            c.hist_len,
+            c.d_model,
+            c.modes,
+            c.head_hidden,
+            c.ffn_dim,
+        );
+        let td = t * d;
+        let (w_in, b_in) = (
+            self.wt("encoder.input.weight"),
+            self.wt("encoder.input.bias"),
+        );
+        let (w_t, b_t) = (self.wt("encoder.time.weight"), self.wt("encoder.time.bias"));
+        self.push(
+            Op::Normalize,
+            &[d, r.x, r.aux, w_in, b_in, w_t, b_t],
+            Some(("tokens", r.x, td)),
+        );
+        self.push(Op::Tap, &[], Some(("aux", r.aux, AUX_WORDS)));
+        for l in 0..c.n_layers {
+            let p = format!("encoder.layers.{l}");
+            self.layer_norm(&format!("{p}.norm1"), r, &format!("blocks.{l}.norm1"));
+            let args = [
+                t,
+                d,
+                c.n_heads,
+                c.head_dim(),
+                r.y,
+                r.x,
+                self.wt(&format!("{p}.attn.in_proj.weight")),
+                self.wt(&format!("{p}.attn.in_proj.bias")),
+                self.wt(&format!("{p}.attn.out_proj.weight")),
+                self.wt(&format!("{p}.attn.out_proj.bias")),
+                r.s,
+                hp,
+            ];
+            self.push(
+                Op::Attention,
+                &args,
+                Some((&format!("blocks.{l}.resid"), r.x, td)),
+            );
+            self.layer_norm(&format!("{p}.norm2"), r, &format!("blocks.{l}.norm2"));
+            let mut c0 = 0;
+            while c0 < f {
+                let c1 = (c0 + chunk).min(f);
+                let n = c1 - c0;
+                self.linear(
+                    &format!("{p}.ffn.linear1"),
+                    a * t,
+                    (r.y, d),
+                    (r.s, n),
+                    (0, d),
+                    (c0, c1),
+                    true,
+                    LINEAR_RELU,
+                    None,
+                );
+                let tap_name = format!("blocks.{l}.out");
+                let tap = (c1 == f).then_some((tap_name.as_str(), r.x, td));
+                self.linear(
+                    &format!("{p}.ffn.linear2"),
+                    a * t,
+                    (r.s, n),
+                    (r.x, d),
+                    (c0, c1),
+                    (0, d),
+                    c0 == 0,
+                    LINEAR_ACCUMULATE,
+                    tap,
+                );
+                c0 = c1;
+            }
+        }
+        let (nw, nb) = (self.wt("encoder.norm.weight"), self.wt("encoder.norm.bias"));
+        let eps = (c.ln_eps as f32).to_bits() as usize;
+        self.push(
+            Op::LayerNorm,
+            &[a * t, d, r.x, r.y, nw, nb, eps, r.s],
+            Some(("final_norm", r.y, td)),
+        );
+        self.push(Op::MaxPool, &[t, d, r.y, r.m], Some(("pooled", r.m, d)));
+        self.linear(
+            "pose.linear1",
+            a,
+            (r.aux + 8, AUX_WORDS),
+            (r.p1, d),
+            (0, 7),
+            (0, d),
+            true,
+            LINEAR_RELU,
+            None,
+        );
+        self.linear(
+            "pose.linear2",
+            a,
+            (r.p1, d),
+            (r.m, d),
+            (0, d),
+            (0, d),
+            true,
+            LINEAR_ACCUMULATE,
+            Some(("pooled_plus_pose", r.m, d)),
+        );
+        let q = self.wt("decoder.mode_queries");
+        self.push(Op::Modes, &[d, k, r.m, q, r.e], Some(("modes", r.e, k * d)));
+        for (i, h) in HEADS.iter().enumerate() {
+            let p = format!("decoder.{h}");
+            let out = head_out(c, h);
+            self.linear(
+                &format!("{p}.linear1"),
+                a * k,
+                (r.e, d),
+                (r.h1, g),
+                (0, d),
+                (0, g),
+                true,
+                LINEAR_RELU,
+                None,
+            );
+            self.linear(
+                &format!("{p}.linear2"),
+                a * k,
+                (r.h1, g),
+                (r.h2, g),
+                (0, g),
+                (0, g),
+                true,
+                LINEAR_RELU,
+                None,
+            );
+            self.linear(
+                &format!("{p}.linear3"),
+                a * k,
+                (r.h2, g),
+                (r.heads[i], out),
+                (0, g),
+                (0, out),
+                true,
+                0,
+                Some((h, r.heads[i], k * out)),
+            );
+        }
+        self.push(
+            Op::Integrate,
+            &[k, c.fut_len, r.aux, r.heads[0], r.heads[1], r.heads[2]],
+            None,
+        );
+        self.push(Op::Softmax, &[k, r.heads[3]], None);
+        Plan {
+            stages: self.stages,
+            taps: self.taps,
+            tap_words: self.tap_words,
+            act_words: r.end,
+            tile: a,
+            heads_per_group: hp,
+            ffn_chunk: chunk,
+        }
+    }
+}

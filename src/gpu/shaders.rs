@@ -1,0 +1,108 @@
+//! The WGSL registry. WGSL has no include, so a module is the op files concatenated in a fixed
+//! order with an entry file; each op is still read, tested and reviewed from its own file.
+
+/// A WGSL source file of `shaders/`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shader {
+    Common,
+    ActWorkgroup,
+    ActStorage,
+    Linear,
+    LayerNorm,
+    Attention,
+    Normalize,
+    MaxPool,
+    Modes,
+    Integrate,
+    Softmax,
+    Plan,
+    Forward,
+    Staged,
+}
+
+impl Shader {
+    /// The file's text, compiled into the binary.
+    pub fn source(self) -> &'static str {
+        match self {
+            Shader::Common => include_str!("../../shaders/common.wgsl"),
+            Shader::ActWorkgroup => include_str!("../../shaders/act_workgroup.wgsl"),
+            Shader::ActStorage => include_str!("../../shaders/act_storage.wgsl"),
+            Shader::Linear => include_str!("../../shaders/linear.wgsl"),
+            Shader::LayerNorm => include_str!("../../shaders/layer_norm.wgsl"),
+            Shader::Attention => include_str!("../../shaders/attention.wgsl"),
+            Shader::Normalize => include_str!("../../shaders/normalize.wgsl"),
+            Shader::MaxPool => include_str!("../../shaders/max_pool.wgsl"),
+            Shader::Modes => include_str!("../../shaders/modes.wgsl"),
+            Shader::Integrate => include_str!("../../shaders/integrate.wgsl"),
+            Shader::Softmax => include_str!("../../shaders/softmax.wgsl"),
+            Shader::Plan => include_str!("../../shaders/plan.wgsl"),
+            Shader::Forward => include_str!("../../shaders/forward.wgsl"),
+            Shader::Staged => include_str!("../../shaders/staged.wgsl"),
+        }
+    }
+
+    /// The file name under `shaders/`.
+    pub fn file(self) -> &'static str {
+        match self {
+            Shader::Common => "common.wgsl",
+            Shader::ActWorkgroup => "act_workgroup.wgsl",
+            Shader::ActStorage => "act_storage.wgsl",
+            Shader::Linear => "linear.wgsl",
+            Shader::LayerNorm => "layer_norm.wgsl",
+            Shader::Attention => "attention.wgsl",
+            Shader::Normalize => "normalize.wgsl",
+            Shader::MaxPool => "max_pool.wgsl",
+            Shader::Modes => "modes.wgsl",
+            Shader::Integrate => "integrate.wgsl",
+            Shader::Softmax => "softmax.wgsl",
+            Shader::Plan => "plan.wgsl",
+            Shader::Forward => "forward.wgsl",
+            Shader::Staged => "staged.wgsl",
+        }
+    }
+}
+
+/// The op files, in the order both modules concatenate them.
+pub const OPS: [Shader; 9] = [
+    Shader::Linear,
+    Shader::LayerNorm,
+    Shader::Attention,
+    Shader::Normalize,
+    Shader::MaxPool,
+    Shader::Modes,
+    Shader::Integrate,
+    Shader::Softmax,
+    Shader::Plan,
+];
+
+/// The two shader modules of the engine.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Module {
+    /// Activations in workgroup memory; entry points `forward` (one dispatch) and `run_plan`
+    /// (op tests).
+    Fused,
+    /// Activations in a storage buffer; entry point `forward_stage` (one dispatch per stage).
+    Staged,
+}
+
+impl Module {
+    /// The files of the module, in order.
+    pub fn files(self) -> Vec<Shader> {
+        let (act, entry) = match self {
+            Module::Fused => (Shader::ActWorkgroup, Shader::Forward),
+            Module::Staged => (Shader::ActStorage, Shader::Staged),
+        };
+        let mut v = vec![Shader::Common, act];
+        v.extend(OPS);
+        v.push(entry);
+        v
+    }
+
+    /// The module's WGSL text.
+    pub fn source(self) -> String {
+        self.files()
+            .iter()
+            .map(|s| format!("// ---- {} ----\n{}\n", s.file(), s.source()))
+            .collect()
+    }
+}
