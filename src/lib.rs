@@ -5,13 +5,17 @@
 //! [`weights`] loads and writes the safetensors weights; [`data`] reads TrajAir scene files and
 //! picks each aircraft's history.
 
+pub mod baseline;
 pub mod config;
 pub mod cpu;
 pub mod data;
 pub mod error;
 pub mod forecast;
+pub mod geo;
+pub mod metrics;
 pub mod output;
 pub mod rng;
+pub mod sim;
 pub mod weights;
 
 pub use config::{Config, Scene};

@@ -1,6 +1,9 @@
 //! Subcommands of the `ascent` binary, one module each.
 
+mod convert;
+mod eval;
 mod predict;
+mod simulate;
 
 use std::path::PathBuf;
 
@@ -21,12 +24,21 @@ pub struct Cli {
 enum Command {
     /// Forecast every aircraft of a TrajAir scene file at one frame.
     Predict(predict::Args),
+    /// Score the model or a baseline (minADE/minFDE) over a data set of scene files.
+    Eval(eval::Args),
+    /// Write a SIMULATED KBTP traffic data set (train/ and test/ scene files).
+    Simulate(simulate::Args),
+    /// Convert a geodetic track CSV (time_s,id,lat,lon,alt_ft) to a scene file.
+    Convert(convert::Args),
 }
 
 /// Runs one parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Predict(a) => predict::run(a),
+        Command::Eval(a) => eval::run(a),
+        Command::Simulate(a) => simulate::run(a),
+        Command::Convert(a) => convert::run(a),
     }
 }
 

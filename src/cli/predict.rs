@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use ascent::data::{select_histories, SceneFile};
+use ascent::data::select_histories;
 use ascent::output;
 
 /// Output format of `predict`.
@@ -28,13 +28,14 @@ pub struct Args {
     /// Write here instead of standard output (atomically: no partial file on error).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// TrajAir scene file: `Frame ID x y z [Headwind Crosswind]`, km, 1 frame per second.
+    /// TrajAir scene file (`Frame ID x y z [Headwind Crosswind]`, km, 1 frame per second), or a
+    /// geodetic CSV (`time_s,id,lat,lon,alt_ft`, see `ascent convert`).
     input: PathBuf,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     let weights = super::load_weights(a.weights.as_ref())?;
-    let scene = SceneFile::read(&a.input)?;
+    let scene = super::convert::read_track_file(&a.input, &weights.config.scene)?;
     let selection = select_histories(&scene, &weights.config, a.frame)?;
     let histories: Vec<_> = selection.aircraft.iter().map(|(_, h)| h.clone()).collect();
     let (predictions, ran) = super::forward(&weights, a.backend, &histories)?;

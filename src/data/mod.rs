@@ -1,7 +1,11 @@
 //! Track data: TrajAir scene files and the per-aircraft histories taken from them.
 
+pub mod dataset;
+pub mod geodetic_csv;
 pub mod history;
 pub mod scene_file;
+pub mod scene_writer;
+pub mod windows;
 
 pub use history::{select_histories, Selection, Skipped};
 pub use scene_file::{Row, SceneFile};

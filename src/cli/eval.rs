@@ -1,0 +1,241 @@
+//! `ascent eval`: minADE_K / minFDE_K of the model or the constant-velocity baseline over a data
+//! set of scene files, with the window protocol of `docs/DATA.md`.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::json;
+
+use ascent::baseline::constant_velocity;
+use ascent::data::dataset::scene_files;
+use ascent::data::windows::{windows, Window, WindowSpec};
+use ascent::data::SceneFile;
+use ascent::metrics::{Metrics, Protocol};
+use ascent::{Config, History, Predictions, Weights};
+
+/// A forecaster that can be scored.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Baseline {
+    /// Constant velocity: the last history step's velocity, extrapolated (K = 1).
+    Cv,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Weights file (safetensors); default: the weights embedded in the binary.
+    #[arg(long, conflicts_with = "baseline")]
+    weights: Option<PathBuf>,
+    /// Score a baseline instead of the model.
+    #[arg(long, value_enum)]
+    baseline: Option<Baseline>,
+    #[arg(long, value_enum, default_value = "auto")]
+    backend: super::Backend,
+    #[arg(long, value_enum, default_value = "agent")]
+    protocol: Protocol,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Keep every N-th start frame.
+    #[arg(long, default_value_t = 1)]
+    stride: usize,
+    /// History samples (default: the weights' hist_len).
+    #[arg(long)]
+    hist_len: Option<usize>,
+    /// Frames between history samples (default: the weights' hist_dt_s).
+    #[arg(long)]
+    hist_step: Option<usize>,
+    /// Future steps (default: the weights' fut_len).
+    #[arg(long)]
+    fut_len: Option<usize>,
+    /// Frames between future steps (default: the weights' fut_dt_s).
+    #[arg(long)]
+    fut_step: Option<usize>,
+    /// Aircraft per forward pass.
+    #[arg(long, default_value_t = 1024)]
+    batch: usize,
+    /// Data set folder (all *.txt below it) or one scene file.
+    dir: PathBuf,
+}
+
+fn frames(seconds: f64, name: &str) -> anyhow::Result<usize> {
+    let f = seconds.round();
+    anyhow::ensure!(
+        (seconds - f).abs() < 1e-9 && f >= 1.0,
+        "{name} = {seconds} s is not a whole number of 1 s frames"
+    );
+    Ok(f as usize)
+}
+
+/// The window shape: flags over the config's values. The model only takes its own shape.
+fn spec(a: &Args, config: &Config, model: bool) -> anyhow::Result<WindowSpec> {
+    let s = WindowSpec {
+        hist_len: a.hist_len.unwrap_or(config.hist_len),
+        hist_step: a
+            .hist_step
+            .map_or_else(|| frames(config.hist_dt_s, "hist_dt_s"), Ok)?,
+        fut_len: a.fut_len.unwrap_or(config.fut_len),
+        fut_step: a
+            .fut_step
+            .map_or_else(|| frames(config.fut_dt_s, "fut_dt_s"), Ok)?,
+        stride: a.stride,
+    };
+    s.validate()?;
+    if model {
+        let want = (
+            config.hist_len,
+            frames(config.hist_dt_s, "hist_dt_s")?,
+            config.fut_len,
+            frames(config.fut_dt_s, "fut_dt_s")?,
+        );
+        anyhow::ensure!(
+            (s.hist_len, s.hist_step, s.fut_len, s.fut_step) == want,
+            "the weights were trained for hist_len {}, hist_step {}, fut_len {}, fut_step {}; \
+             the window flags ask for {}, {}, {}, {} (other shapes need other weights, or --baseline cv)",
+            want.0, want.1, want.2, want.3, s.hist_len, s.hist_step, s.fut_len, s.fut_step
+        );
+    }
+    Ok(s)
+}
+
+/// Scores buffered windows in one forward pass.
+struct Scorer<'a> {
+    weights: Option<&'a Weights>,
+    backend: super::Backend,
+    spec: WindowSpec,
+    metrics: Metrics,
+    buffer: Vec<Window>,
+    buffered_aircraft: usize,
+    ran: String,
+}
+
+impl Scorer<'_> {
+    fn push(&mut self, w: Window, batch: usize) -> anyhow::Result<()> {
+        self.buffered_aircraft += w.agents.len();
+        self.buffer.push(w);
+        if self.buffered_aircraft >= batch {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    fn flush(&mut self) -> anyhow::Result<()> {
+        let histories: Vec<History> = self
+            .buffer
+            .iter()
+            .flat_map(|w| &w.agents)
+            .map(|a| History::new(a.history.iter().map(|p| p.map(|v| v as f32)).collect()))
+            .collect();
+        if histories.is_empty() {
+            return Ok(());
+        }
+        let s = &self.spec;
+        let p: Predictions = match self.weights {
+            Some(w) => {
+                let (p, ran) = super::forward(w, self.backend, &histories)?;
+                self.ran = ran;
+                p
+            }
+            None => constant_velocity(&histories, s.hist_step as f64, s.fut_len, s.fut_step as f64),
+        };
+        let per = p.modes * p.fut_len;
+        let mut first = 0;
+        for w in self.buffer.drain(..) {
+            let truth: Vec<[f64; 3]> = w
+                .agents
+                .iter()
+                .flat_map(|a| a.future.iter().copied())
+                .collect();
+            let n = w.agents.len();
+            self.metrics
+                .add_window(&truth, &p.positions[first * per..(first + n) * per]);
+            first += n;
+        }
+        self.buffered_aircraft = 0;
+        Ok(())
+    }
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let weights = match a.baseline {
+        Some(_) => None,
+        None => Some(super::load_weights(a.weights.as_ref())?),
+    };
+    let config = weights
+        .as_ref()
+        .map_or_else(Config::default, |w| w.config.clone());
+    let spec = spec(&a, &config, weights.is_some())?;
+    let k = weights.as_ref().map_or(1, |w| w.config.modes);
+    let files = scene_files(&a.dir)?;
+    let bar = ProgressBar::new(files.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{bar:30}] {pos}/{len} files, {msg} ({eta})")
+            .context("progress bar template")?
+            .progress_chars("=> "),
+    );
+    let mut scorer = Scorer {
+        weights: weights.as_ref(),
+        backend: a.backend,
+        spec,
+        metrics: Metrics::new(a.protocol, k, spec.fut_len),
+        buffer: Vec::new(),
+        buffered_aircraft: 0,
+        ran: "cpu".into(),
+    };
+    for path in &files {
+        let scene = SceneFile::read(path)?;
+        for w in windows(&scene, &spec)? {
+            scorer.push(w, a.batch.max(1))?;
+        }
+        bar.inc(1);
+        let s = scorer.metrics.summary();
+        bar.set_message(format!("{} windows, {} aircraft", s.windows, s.aircraft));
+    }
+    scorer.flush()?;
+    bar.finish_and_clear();
+    let s = scorer.metrics.summary();
+    anyhow::ensure!(
+        s.windows > 0,
+        "no window of {} frames with a complete aircraft in {} file(s) under {}",
+        spec.span(),
+        files.len(),
+        a.dir.display()
+    );
+    let model = match (a.baseline, &a.weights) {
+        (Some(Baseline::Cv), _) => "constant velocity".to_string(),
+        (None, Some(p)) => p.display().to_string(),
+        (None, None) => "embedded weights".to_string(),
+    };
+    if a.json {
+        let v = json!({
+            "model": model,
+            "backend": if weights.is_some() { scorer.ran.as_str() } else { "none" },
+            "protocol": a.protocol,
+            "k": k,
+            "files": files.len(),
+            "windows": s.windows,
+            "aircraft": s.aircraft,
+            "window": {"hist_len": spec.hist_len, "hist_step": spec.hist_step, "fut_len": spec.fut_len, "fut_step": spec.fut_step, "stride": spec.stride},
+            "min_ade_km": s.min_ade_km,
+            "min_fde_km": s.min_fde_km,
+            "per_step_km": s.per_step_km,
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!("model      {model}");
+        println!("protocol   {:?}, K = {k}", a.protocol);
+        println!(
+            "data       {} files, {} windows, {} aircraft",
+            files.len(),
+            s.windows,
+            s.aircraft
+        );
+        println!("minADE_{k}   {:.4} km", s.min_ade_km);
+        println!("minFDE_{k}   {:.4} km", s.min_fde_km);
+        println!("step   t (s)   error (km)");
+        for (j, e) in s.per_step_km.iter().enumerate() {
+            println!("{:>4} {:>7} {:>12.4}", j + 1, (j + 1) * spec.fut_step, e);
+        }
+    }
+    Ok(())
+}

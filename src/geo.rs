@@ -1,0 +1,86 @@
+//! WGS-84 geodetic coordinates to the scene frame of a [`Scene`].
+//!
+//! A point (lat, lon) goes to Earth-centred Earth-fixed coordinates on the ellipsoid, then to the
+//! local east-north-up tangent plane at the scene origin, then is rotated so that x points along
+//! `x_bearing_deg` (clockwise from true north) and y 90° to its left:
+//!
+//! ```text
+//! x =  e·sin β + n·cos β
+//! y = −e·cos β + n·sin β
+//! z = barometric altitude, km above mean sea level (as TrajAir stores it)
+//! ```
+//!
+//! The horizontal projection is done at ellipsoid height 0 so that altitude never leaks into x and
+//! y (at 2 km above the plane the difference would be 0.03 %, well below ADS-B noise).
+//!
+//! ```
+//! use ascent::{geo::Projection, Scene};
+//! let p = Projection::new(&Scene::kbtp());
+//! let [x, y, _] = p.to_scene(40.774548, -79.959237, 1248.0);
+//! assert!(x.abs() < 1e-9 && y.abs() < 1e-9);
+//! ```
+
+use crate::config::Scene;
+
+/// WGS-84 semi-major axis, km.
+const A_KM: f64 = 6378.137;
+/// WGS-84 first eccentricity squared.
+const E2: f64 = 6.694_379_990_14e-3;
+/// Feet to kilometres.
+pub const FT_KM: f64 = 0.0003048;
+
+/// A scene frame, ready to project many points.
+#[derive(Clone, Debug)]
+pub struct Projection {
+    origin_ecef: [f64; 3],
+    sin_lat: f64,
+    cos_lat: f64,
+    sin_lon: f64,
+    cos_lon: f64,
+    sin_b: f64,
+    cos_b: f64,
+}
+
+fn ecef(lat_deg: f64, lon_deg: f64) -> [f64; 3] {
+    let (sl, cl) = lat_deg.to_radians().sin_cos();
+    let (so, co) = lon_deg.to_radians().sin_cos();
+    let n = A_KM / (1.0 - E2 * sl * sl).sqrt();
+    [n * cl * co, n * cl * so, n * (1.0 - E2) * sl]
+}
+
+impl Projection {
+    /// The projection onto `scene`'s frame.
+    pub fn new(scene: &Scene) -> Self {
+        let (sin_lat, cos_lat) = scene.origin_lat_deg.to_radians().sin_cos();
+        let (sin_lon, cos_lon) = scene.origin_lon_deg.to_radians().sin_cos();
+        let (sin_b, cos_b) = scene.x_bearing_deg.to_radians().sin_cos();
+        Projection {
+            origin_ecef: ecef(scene.origin_lat_deg, scene.origin_lon_deg),
+            sin_lat,
+            cos_lat,
+            sin_lon,
+            cos_lon,
+            sin_b,
+            cos_b,
+        }
+    }
+
+    /// (x, y, z) km in the scene frame of a point at `lat_deg`, `lon_deg` (degrees, WGS-84) and
+    /// barometric altitude `alt_ft` (feet above mean sea level).
+    pub fn to_scene(&self, lat_deg: f64, lon_deg: f64, alt_ft: f64) -> [f64; 3] {
+        let p = ecef(lat_deg, lon_deg);
+        let d = [
+            p[0] - self.origin_ecef[0],
+            p[1] - self.origin_ecef[1],
+            p[2] - self.origin_ecef[2],
+        ];
+        let e = -self.sin_lon * d[0] + self.cos_lon * d[1];
+        let n = -self.sin_lat * self.cos_lon * d[0] - self.sin_lat * self.sin_lon * d[1]
+            + self.cos_lat * d[2];
+        [
+            e * self.sin_b + n * self.cos_b,
+            -e * self.cos_b + n * self.sin_b,
+            alt_ft * FT_KM,
+        ]
+    }
+}

@@ -1,0 +1,302 @@
+//! A traffic simulator for KBTP in the TrajAir frame. **The data it writes are simulated**, not
+//! recorded: they imitate the kinds of flight TrajAir holds (see `docs/DATA.md` for the model).
+//!
+//! Each simulated hour is computed on its own from a seed derived from the data-set seed, the
+//! split and the hour index, after 15 minutes of warm-up so that it starts with traffic already
+//! in the air; the wind is one smooth function of time for the whole split. So a data set is the
+//! same for a seed however many threads write it.
+
+pub mod airport;
+pub mod flight;
+pub mod noise;
+pub mod pilot;
+pub mod routes;
+pub mod wind;
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use crate::data::scene_writer::push_row;
+use crate::error::{Error, Result};
+use crate::rng::Rng;
+use airport::{distance_to_runway_ends, recorded, Runway, AREA_RADIUS_KM};
+use flight::{Aircraft, Leg};
+use noise::Measurement;
+use routes::Operation;
+use wind::Wind;
+
+/// What to simulate.
+#[derive(Clone, Debug)]
+pub struct SimOptions {
+    /// Hours of training data (`train/`) and of test data (`test/`).
+    pub train_hours: f64,
+    pub test_hours: f64,
+    pub seed: u64,
+    /// Most aircraft flying in and around the area at once.
+    pub max_aircraft: usize,
+    /// Apply the ADS-B measurement model (off: exact positions, every second).
+    pub noise: bool,
+}
+
+/// One recorded sample.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sample {
+    pub frame: i64,
+    pub id: u64,
+    /// Exact position, km.
+    pub truth: [f64; 3],
+    /// What the receiver got (equal to `truth` without noise).
+    pub measured: [f64; 3],
+    /// (headwind, crosswind) m/s for the active runway.
+    pub wind: [f64; 2],
+}
+
+/// Mixes numbers into one seed (SplitMix64 finalizer), so derived streams are independent.
+pub fn derive_seed(parts: &[u64]) -> u64 {
+    let mut h = 0x243F_6A88_85A3_08D3u64;
+    for &p in parts {
+        h = (h ^ p).wrapping_add(0x9E37_79B9_7F4A_7C15);
+        h = (h ^ (h >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        h = (h ^ (h >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        h ^= h >> 31;
+    }
+    h
+}
+
+/// Operations and their mean rates per hour at traffic intensity 1.
+const RATES: [(Operation, f64); 8] = [
+    (Operation::StraightOut, 2.5),
+    (Operation::CrosswindDeparture, 2.0),
+    (Operation::DownwindDeparture, 2.0),
+    (Operation::FortyFiveEntry, 4.0),
+    (Operation::StraightIn, 2.0),
+    (Operation::BaseEntry, 1.5),
+    (Operation::TouchAndGo(2), 2.0),
+    (Operation::Transient, 6.0),
+];
+
+const WARM_UP_S: i64 = 900;
+/// Pattern aircraft closer than this to a spawn point (horizontally, with < 300 m height
+/// difference) hold the spawn back, km.
+const SPAWN_CLEAR_KM: f64 = 2.0;
+
+/// Simulates `seconds` seconds of hour `hour` of a split whose seed is `split_seed`.
+/// Frames run from 0; ids are `hour · 1000 + n`.
+pub fn simulate_hour(
+    split_seed: u64,
+    hour: u64,
+    seconds: i64,
+    max_aircraft: usize,
+    noise: bool,
+) -> Vec<Sample> {
+    let wind = Wind::new(split_seed);
+    let mut rng = Rng::new(derive_seed(&[split_seed, hour]));
+    let intensity = rng.range(0.3, 1.6);
+    let mut flying: Vec<(Aircraft, Measurement)> = Vec::new();
+    let mut pending: Vec<(Operation, i64)> = Vec::new();
+    let mut next_id = hour * 1000;
+    let mut out = Vec::new();
+    let t_base = hour as i64 * 3600;
+    for t in -WARM_UP_S..seconds {
+        let t_abs = (t_base + t) as f64;
+        let runway = wind.active_runway(t_abs);
+        for &(op, rate) in &RATES {
+            if rng.chance(rate * intensity / 3600.0) {
+                let op = match op {
+                    Operation::TouchAndGo(_) => Operation::TouchAndGo(rng.below(4) as u8),
+                    o => o,
+                };
+                pending.push((op, t));
+            }
+        }
+        // Spawn what is clear to go; requests wait up to 10 minutes, then are given up.
+        pending.retain(|&(_, since)| t - since < 600);
+        let mut i = 0;
+        while i < pending.len() {
+            let (op, _) = pending[i];
+            if flying.len() < max_aircraft
+                && clear_to_spawn(op, runway, &flying)
+                && next_id < hour * 1000 + 999
+            {
+                let a = routes::build(next_id, op, runway, &mut rng);
+                next_id += 1;
+                flying.push((a, Measurement::random(&mut rng)));
+                pending.remove(i);
+            } else {
+                i += 1;
+            }
+        }
+        let air = wind.velocity(t_abs).map(|v| v / 1000.0);
+        let components = wind.components(t_abs, runway);
+        for k in 0..flying.len() {
+            let (slow, extend) = sequencing(k, &flying);
+            flying[k].0.step(air, slow, extend);
+        }
+        for (a, m) in flying.iter_mut() {
+            let inside = distance_to_runway_ends([a.pos[0], a.pos[1]]) <= AREA_RADIUS_KM;
+            a.entered |= inside;
+            if a.entered && distance_to_runway_ends([a.pos[0], a.pos[1]]) > AREA_RADIUS_KM + 0.5 {
+                a.done = true;
+            }
+            let measured = if noise {
+                m.measure(a.pos, &mut rng)
+            } else {
+                Some(a.pos)
+            };
+            if t >= 0 && !a.done {
+                if let Some(p) = measured.filter(|p| recorded(*p)) {
+                    out.push(Sample {
+                        frame: t,
+                        id: a.id,
+                        truth: a.pos,
+                        measured: p,
+                        wind: components,
+                    });
+                }
+            }
+        }
+        flying.retain(|(a, _)| !a.done);
+    }
+    out
+}
+
+/// Whether `op` may start now without putting two aircraft on top of each other.
+fn clear_to_spawn(op: Operation, runway: Runway, flying: &[(Aircraft, Measurement)]) -> bool {
+    if op == Operation::Transient {
+        return true;
+    }
+    let departure = !matches!(
+        op,
+        Operation::FortyFiveEntry | Operation::StraightIn | Operation::BaseEntry
+    );
+    let at = routes::spawn_point(op, runway);
+    flying.iter().all(|(a, _)| {
+        if !a.in_pattern {
+            return true;
+        }
+        let near = (a.pos[0] - at[0]).hypot(a.pos[1] - at[1]) < SPAWN_CLEAR_KM
+            && a.pos[2] < airport::PATTERN_KM + 0.3;
+        let runway_busy =
+            departure && matches!(a.leg(), Leg::Final | Leg::Roll | Leg::Base | Leg::Upwind);
+        !near && !runway_busy
+    })
+}
+
+/// (slow down, extend downwind) for aircraft `k`: slow when another aircraft is within 1.2 km
+/// ahead at a similar height; extend the downwind while an aircraft on base or final is still
+/// more than 1.5 km from the threshold.
+fn sequencing(k: usize, flying: &[(Aircraft, Measurement)]) -> (bool, bool) {
+    let a = &flying[k].0;
+    if !a.in_pattern {
+        return (false, false);
+    }
+    let (s, c) = a.heading.sin_cos();
+    let mut slow = false;
+    let mut extend = false;
+    for (j, (b, _)) in flying.iter().enumerate() {
+        if j == k || !b.in_pattern {
+            continue;
+        }
+        let (dx, dy) = (b.pos[0] - a.pos[0], b.pos[1] - a.pos[1]);
+        let dist = dx.hypot(dy);
+        let ahead = dx * c + dy * s > dist * 0.7;
+        if ahead && dist < 1.2 && (b.pos[2] - a.pos[2]).abs() < 0.15 {
+            slow = true;
+        }
+        if a.leg() == Leg::Downwind && a.next + 1 < a.route.len() && a.route[a.next].arrive {
+            let t = b.runway.threshold();
+            let to_threshold = (b.pos[0] - t[0]).hypot(b.pos[1] - t[1]);
+            if matches!(b.leg(), Leg::Base | Leg::Final) && to_threshold > 1.5 {
+                extend = true;
+            }
+        }
+    }
+    (slow, extend)
+}
+
+/// The scene-file text of `samples` (measured positions).
+pub fn scene_text(samples: &[Sample]) -> String {
+    let mut s = String::with_capacity(samples.len() * 48);
+    for x in samples {
+        push_row(&mut s, x.frame, &x.id.to_string(), x.measured, x.wind);
+    }
+    s
+}
+
+/// What [`write_dataset`] wrote.
+#[derive(Clone, Debug, Default)]
+pub struct Report {
+    pub files: usize,
+    pub rows: usize,
+    pub aircraft: usize,
+}
+
+/// Writes `out/train/hour-NNNN.txt` and `out/test/hour-NNNN.txt`, one file per simulated hour
+/// (the last one shorter for a fractional hour count), on all available cores.
+pub fn write_dataset(out: &Path, opts: &SimOptions) -> Result<Report> {
+    let mut jobs: Vec<(PathBuf, u64, u64, i64)> = Vec::new();
+    for (split, (name, hours)) in [("train", opts.train_hours), ("test", opts.test_hours)]
+        .into_iter()
+        .enumerate()
+    {
+        let dir = out.join(name);
+        std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
+        let split_seed = derive_seed(&[opts.seed, split as u64]);
+        let total_s = (hours * 3600.0).round() as i64;
+        let mut h = 0;
+        while h * 3600 < total_s {
+            let seconds = (total_s - h * 3600).min(3600);
+            jobs.push((
+                dir.join(format!("hour-{h:04}.txt")),
+                split_seed,
+                h as u64,
+                seconds,
+            ));
+            h += 1;
+        }
+    }
+    let next = AtomicUsize::new(0);
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(jobs.len().max(1));
+    let results: Vec<Result<Report>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads)
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut r = Report::default();
+                    loop {
+                        let i = next.fetch_add(1, Ordering::Relaxed);
+                        let Some((path, seed, hour, seconds)) = jobs.get(i) else {
+                            return Ok(r);
+                        };
+                        let samples =
+                            simulate_hour(*seed, *hour, *seconds, opts.max_aircraft, opts.noise);
+                        let mut ids: Vec<u64> = samples.iter().map(|s| s.id).collect();
+                        ids.sort_unstable();
+                        ids.dedup();
+                        std::fs::write(path, scene_text(&samples))
+                            .map_err(|e| Error::io(path, e))?;
+                        r.files += 1;
+                        r.rows += samples.len();
+                        r.aircraft += ids.len();
+                    }
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(Error::Config("simulator thread panicked".into())))
+            })
+            .collect()
+    });
+    let mut total = Report::default();
+    for r in results {
+        let r = r?;
+        total.files += r.files;
+        total.rows += r.rows;
+        total.aircraft += r.aircraft;
+    }
+    Ok(total)
+}
