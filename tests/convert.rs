@@ -47,51 +47,35 @@ fn csv_is_resampled_to_1_hz_and_long_gaps_split_tracks() {
 
 #[test]
 fn bad_csv_names_the_file_and_line() {
-    let scene = Scene::kbtp();
-    let err = convert(
-        "time_s,id,lat,lon\n1,N1,40,-80\n",
-        Path::new("a.csv"),
-        &scene,
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(
-        err.starts_with("a.csv:1:") && err.contains("alt_ft"),
-        "{err}"
-    );
-    let err = convert(
-        "time_s,id,lat,lon,alt_ft\n1,N1,40,-80,1000\n2,N1,forty,-80,1000\n",
-        Path::new("a.csv"),
-        &scene,
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(
-        err.starts_with("a.csv:3:") && err.contains("forty"),
-        "{err}"
-    );
-    let err = convert(
-        "time_s,id,lat,lon,alt_ft\n1,N1,40,-80\n",
-        Path::new("a.csv"),
-        &scene,
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(
-        err.starts_with("a.csv:2:") && err.contains("alt_ft"),
-        "{err}"
-    );
-    let err = convert(
-        "time_s,id,lat,lon,alt_ft\n1,N1,40,-80,1\n1,N1,40,-80,2\n",
-        Path::new("a.csv"),
-        &scene,
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(
-        err.starts_with("a.csv:3:") && err.contains("two samples"),
-        "{err}"
-    );
+    let cases = [
+        ("time_s,id,lat,lon\n1,N1,40,-80\n", "a.csv:1:", "alt_ft"),
+        (
+            "time_s,id,lat,lon,alt_ft\n1,N1,40,-80,1000\n2,N1,forty,-80,1000\n",
+            "a.csv:3:",
+            "forty",
+        ),
+        (
+            "time_s,id,lat,lon,alt_ft\n1,N1,40,-80\n",
+            "a.csv:2:",
+            "alt_ft",
+        ),
+        (
+            "time_s,id,lat,lon,alt_ft\n1,N1,40,-80,1\n1,N1,40,-80,2\n",
+            "a.csv:3:",
+            "two samples",
+        ),
+        (
+            "time_s,id,lat,lon,alt_ft\n1,N1,95,-80,1\n",
+            "a.csv:2:",
+            "out of range",
+        ),
+    ];
+    for (text, at, what) in cases {
+        let err = convert(text, Path::new("a.csv"), &Scene::kbtp())
+            .unwrap_err()
+            .to_string();
+        assert!(err.starts_with(at) && err.contains(what), "{err}");
+    }
 }
 
 fn temp_dir() -> PathBuf {

@@ -171,6 +171,14 @@ fn ascent(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// Runs `ascent eval --json ARGS`, which must succeed, and parses its output.
+fn eval_json(args: &[&str]) -> serde_json::Value {
+    let out = ascent(&[&["eval", "--json"], args].concat());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
 #[test]
 fn eval_cli_scores_cv_and_the_model() {
     let dir = temp_dir("eval");
@@ -181,64 +189,32 @@ fn eval_cli_scores_cv_and_the_model() {
     let files = scene_files(&dir).unwrap();
     assert_eq!(files, [dir.join("test/a.txt"), dir.join("test/b/one.txt")]);
     let d = dir.to_str().unwrap();
-    let out = ascent(&["eval", "--baseline", "cv", "--json", d]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(
-        (
-            v["files"].as_u64(),
-            v["windows"].as_u64(),
-            v["aircraft"].as_u64()
-        ),
-        (Some(2), Some(140), Some(140))
-    );
-    assert_eq!(
-        (v["k"].as_u64(), v["protocol"].as_str()),
-        (Some(1), Some("agent"))
-    );
+    let v = eval_json(&["--baseline", "cv", d]);
+    let counts = [&v["files"], &v["windows"], &v["aircraft"], &v["k"]].map(|x| x.as_u64());
+    assert_eq!(counts, [Some(2), Some(140), Some(140), Some(1)]);
+    assert_eq!(v["protocol"], "agent");
     assert!(v["min_ade_km"].as_f64().unwrap() < 1e-4);
     assert_eq!(v["per_step_km"].as_array().unwrap().len(), 12);
-    let out = ascent(&[
-        "eval",
+    let model = "tests/fixtures/random-small.safetensors";
+    let v = eval_json(&[
         "--weights",
-        "tests/fixtures/random-small.safetensors",
+        model,
         "--backend",
         "cpu",
         "--protocol",
         "scene",
         "--stride",
         "10",
-        "--json",
         d,
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(
-        (
-            v["k"].as_u64(),
-            v["windows"].as_u64(),
-            v["protocol"].as_str()
-        ),
-        (Some(3), Some(14), Some("scene"))
+        [&v["k"], &v["windows"]].map(|x| x.as_u64()),
+        [Some(3), Some(14)]
     );
+    assert_eq!(v["protocol"], "scene");
     assert!(v["min_ade_km"].as_f64().unwrap().is_finite());
     // The model only takes the window shape it was trained for.
-    let out = ascent(&[
-        "eval",
-        "--weights",
-        "tests/fixtures/random-small.safetensors",
-        "--hist-len",
-        "4",
-        d,
-    ]);
+    let out = ascent(&["eval", "--weights", model, "--hist-len", "4", d]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("trained for hist_len 11"));
     // The table, and the paper's other history setting on the baseline.
@@ -298,13 +274,7 @@ fn simulate_then_eval_end_to_end() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(String::from_utf8_lossy(&out.stderr).contains("simulated data"));
-    let out = ascent(&["eval", "--baseline", "cv", "--json", &format!("{d}/test")]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = eval_json(&["--baseline", "cv", &format!("{d}/test")]);
     assert!(v["windows"].as_u64().unwrap() > 100);
     std::fs::remove_dir_all(dir).unwrap();
 }

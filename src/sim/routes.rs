@@ -168,45 +168,16 @@ pub fn build(id: u64, op: Operation, rwy: Runway, rng: &mut Rng) -> Aircraft {
     };
     let far = 9.0;
     match op {
-        Operation::StraightOut => {
+        Operation::StraightOut | Operation::CrosswindDeparture => {
             let z = cruise_alt(rng);
-            b.wp(
-                RUNWAY_KM + pilot.upwind,
-                0.0,
-                z,
-                pilot.climb_speed,
-                Leg::Upwind,
-                false,
-            );
-            b.wp(
-                far,
-                rng.range(-1.0, 1.0),
-                z,
-                pilot.cruise,
-                Leg::Enroute,
-                false,
-            );
-            let pos = lift_off(&b);
-            aircraft(id, b, pos, rwy_heading, pilot.climb_speed, true)
-        }
-        Operation::CrosswindDeparture => {
-            let z = cruise_alt(rng);
-            b.wp(
-                RUNWAY_KM + pilot.upwind,
-                0.0,
-                z,
-                pilot.climb_speed,
-                Leg::Upwind,
-                false,
-            );
-            b.wp(
-                RUNWAY_KM + pilot.upwind + rng.range(0.0, 1.5),
-                far,
-                z,
-                pilot.cruise,
-                Leg::Enroute,
-                false,
-            );
+            let upwind = RUNWAY_KM + pilot.upwind;
+            b.wp(upwind, 0.0, z, pilot.climb_speed, Leg::Upwind, false);
+            let exit = if op == Operation::StraightOut {
+                (far, rng.range(-1.0, 1.0))
+            } else {
+                (upwind + rng.range(0.0, 1.5), far)
+            };
+            b.wp(exit.0, exit.1, z, pilot.cruise, Leg::Enroute, false);
             let pos = lift_off(&b);
             aircraft(id, b, pos, rwy_heading, pilot.climb_speed, true)
         }
