@@ -16,8 +16,8 @@ pub struct Measurement {
 }
 
 /// Probability per second of entering and leaving the dropout state.
-const P_DROP: f64 = 0.012;
-const P_RECOVER: f64 = 0.45;
+const P_DROP: f64 = 0.002;
+const P_RECOVER: f64 = 0.5;
 
 impl Measurement {
     /// A fresh error process drawn from `rng`.
