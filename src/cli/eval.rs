@@ -12,7 +12,7 @@ use ascent::data::dataset::scene_files;
 use ascent::data::windows::{windows, Window, WindowSpec};
 use ascent::data::SceneFile;
 use ascent::metrics::{Metrics, Protocol};
-use ascent::{Config, History, Predictions, Weights};
+use ascent::{Config, History, Predictions};
 
 /// A forecaster that can be scored.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -99,17 +99,15 @@ fn spec(a: &Args, config: &Config, model: bool) -> anyhow::Result<WindowSpec> {
 }
 
 /// Scores buffered windows in one forward pass.
-struct Scorer<'a> {
-    weights: Option<&'a Weights>,
-    backend: super::Backend,
+struct Scorer {
+    runner: Option<super::Runner>,
     spec: WindowSpec,
     metrics: Metrics,
     buffer: Vec<Window>,
     buffered_aircraft: usize,
-    ran: String,
 }
 
-impl Scorer<'_> {
+impl Scorer {
     fn push(&mut self, w: Window, batch: usize) -> anyhow::Result<()> {
         self.buffered_aircraft += w.agents.len();
         self.buffer.push(w);
@@ -130,12 +128,8 @@ impl Scorer<'_> {
             return Ok(());
         }
         let s = &self.spec;
-        let p: Predictions = match self.weights {
-            Some(w) => {
-                let (p, ran) = super::forward(w, self.backend, &histories)?;
-                self.ran = ran;
-                p
-            }
+        let p: Predictions = match &mut self.runner {
+            Some(r) => r.forward(&histories)?,
             None => constant_velocity(&histories, s.hist_step as f64, s.fut_len, s.fut_step as f64),
         };
         let per = p.modes * p.fut_len;
@@ -173,14 +167,17 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             .context("progress bar template")?
             .progress_chars("=> "),
     );
+    let runner = match &weights {
+        Some(w) => Some(super::Runner::new(w, a.backend)?),
+        None => None,
+    };
+    let ran = runner.as_ref().map_or("none".to_string(), |r| r.name());
     let mut scorer = Scorer {
-        weights: weights.as_ref(),
-        backend: a.backend,
+        runner,
         spec,
         metrics: Metrics::new(a.protocol, k, spec.fut_len),
         buffer: Vec::new(),
         buffered_aircraft: 0,
-        ran: "cpu".into(),
     };
     for path in &files {
         let scene = SceneFile::read(path)?;
@@ -209,7 +206,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if a.json {
         let v = json!({
             "model": model,
-            "backend": if weights.is_some() { scorer.ran.as_str() } else { "none" },
+            "backend": ran,
             "protocol": a.protocol,
             "k": k,
             "files": files.len(),

@@ -2,7 +2,9 @@
 
 mod convert;
 mod eval;
+mod info;
 mod predict;
+mod runner;
 mod simulate;
 
 use std::path::PathBuf;
@@ -10,7 +12,8 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 
-use ascent::{History, Predictions, Weights};
+use ascent::Weights;
+pub use runner::{Backend, Runner};
 
 /// ASCENT: multi-modal trajectory forecasts for general-aviation aircraft.
 #[derive(Parser, Debug)]
@@ -30,6 +33,8 @@ enum Command {
     Simulate(simulate::Args),
     /// Convert a geodetic track CSV (time_s,id,lat,lon,alt_ft) to a scene file.
     Convert(convert::Args),
+    /// List the GPU adapters wgpu finds, with the limits the engine plans for.
+    Info(info::Args),
 }
 
 /// Runs one parsed command line.
@@ -39,6 +44,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Eval(a) => eval::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Convert(a) => convert::run(a),
+        Command::Info(a) => info::run(a),
     }
 }
 
@@ -48,29 +54,5 @@ pub fn load_weights(path: Option<&PathBuf>) -> anyhow::Result<Weights> {
         Some(p) => Ok(Weights::load(p)?),
         None => ascent::weights::embedded()
             .context("this build embeds no default weights: pass --weights FILE"),
-    }
-}
-
-/// Which implementation runs the forward pass.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Backend {
-    /// The WGSL engine on a GPU adapter (Mesa's llvmpipe/lavapipe count).
-    Gpu,
-    /// The f64 CPU reference.
-    Cpu,
-    /// The GPU when an adapter exists, else the CPU reference.
-    Auto,
-}
-
-/// Runs the forward pass on the chosen backend; returns the predictions and the name of what ran.
-pub fn forward(
-    weights: &Weights,
-    backend: Backend,
-    histories: &[History],
-) -> anyhow::Result<(Predictions, String)> {
-    match backend {
-        Backend::Cpu | Backend::Auto | Backend::Gpu => {
-            Ok((ascent::cpu::forward(weights, histories)?, "cpu".to_string()))
-        }
     }
 }

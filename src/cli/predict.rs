@@ -38,7 +38,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let scene = super::convert::read_track_file(&a.input, &weights.config.scene)?;
     let selection = select_histories(&scene, &weights.config, a.frame)?;
     let histories: Vec<_> = selection.aircraft.iter().map(|(_, h)| h.clone()).collect();
-    let (predictions, ran) = super::forward(&weights, a.backend, &histories)?;
+    let mut runner = super::Runner::new(&weights, a.backend)?;
+    let predictions = runner.forward(&histories)?;
+    let ran = runner.name();
     let text = match a.format {
         Format::Json => {
             let v = output::to_json(&weights.config, &selection, &predictions, &ran);

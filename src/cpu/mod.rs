@@ -41,6 +41,8 @@ pub struct BlockStages {
 /// Every stage of the forward pass for one aircraft (shapes from the config).
 #[derive(Clone, Debug)]
 pub struct Stages {
+    /// The current position p (the last history point).
+    pub position: [f64; 3],
     pub frame: Frame,
     /// Local history, `t × 3`.
     pub local: Vec<[f64; 3]>,
@@ -161,6 +163,7 @@ pub fn stages(w: &Weights, history: &History) -> Stages {
         .collect();
     let probabilities = softmax::softmax(&score);
     Stages {
+        position: p,
         frame,
         local,
         tokens,

@@ -57,6 +57,12 @@ pub struct EngineOptions {
     pub workgroup_size: u32,
     /// Copy every stage's output for the first aircraft of each workgroup (see [`Engine::taps`]).
     pub taps: bool,
+    /// Plan for at most this many bytes of workgroup memory even if the adapter offers more (to
+    /// test the layouts of smaller devices, e.g. 16384).
+    pub workgroup_memory_limit: Option<u32>,
+    /// Fill the output and tap buffers with NaN before every run, so that an element a kernel
+    /// fails to write shows up (tests; costs an upload per call).
+    pub poison_outputs: bool,
 }
 
 /// Aircraft per workgroup unless told otherwise (measured: see BENCHMARKS.md).
@@ -72,6 +78,8 @@ impl Default for EngineOptions {
             tile: None,
             workgroup_size: DEFAULT_WORKGROUP_SIZE,
             taps: false,
+            workgroup_memory_limit: None,
+            poison_outputs: false,
         }
     }
 }
@@ -123,6 +131,7 @@ pub struct Engine {
     host_in: Vec<f32>,
     taps_host: Vec<f32>,
     taps: bool,
+    poison: bool,
     stats: Stats,
 }
 
@@ -154,7 +163,12 @@ impl Engine {
             )));
         }
         let packed = PackedWeights::new(weights);
-        let budget = (lim.max_compute_workgroup_storage_size / 4) as usize;
+        let wg_bytes = opts
+            .workgroup_memory_limit
+            .map_or(lim.max_compute_workgroup_storage_size, |l| {
+                l.min(lim.max_compute_workgroup_storage_size)
+            });
+        let budget = (wg_bytes / 4) as usize;
         let fused = |tile: usize| Plan::build(&config, &packed, tile, budget);
         let fused_plan = match opts.tile {
             Some(t) => fused(t.max(1)),
@@ -241,6 +255,7 @@ impl Engine {
             host_in: Vec::new(),
             taps_host: Vec::new(),
             taps: opts.taps,
+            poison: opts.poison_outputs,
             stats,
         })
     }
@@ -292,7 +307,7 @@ impl Engine {
         } else {
             1
         };
-        let max_binding = self.ctx.limits.max_storage_buffer_binding_size as u64;
+        let max_binding = self.ctx.limits.max_storage_buffer_binding_size;
         let scratch_bytes = (n_wg * self.plan.act_words) as u64 * f;
         if self.path == ExecPath::Staged && scratch_bytes > max_binding {
             return Err(Error::Gpu(format!(
@@ -314,10 +329,10 @@ impl Engine {
             let out = buf(
                 "trajectories and probabilities",
                 out_words,
-                U::STORAGE | U::COPY_SRC,
+                U::STORAGE | U::COPY_SRC | U::COPY_DST,
             );
             let readback = buf("readback", out_words, U::MAP_READ | U::COPY_DST);
-            let taps = buf("taps", tap_words, U::STORAGE | U::COPY_SRC);
+            let taps = buf("taps", tap_words, U::STORAGE | U::COPY_SRC | U::COPY_DST);
             let taps_readback = buf("taps readback", tap_words, U::MAP_READ | U::COPY_DST);
             let scratch = (self.path == ExecPath::Staged).then(|| {
                 buf(
@@ -444,12 +459,23 @@ impl Engine {
         let io = self.io.as_ref().expect("buffers allocated");
         let (ctx, pipeline, stride, taps) =
             (&self.ctx, &self.pipeline, self.params_stride, self.taps);
+        let poison = self
+            .poison
+            .then(|| vec![f32::NAN; out_words.max(tap_words)]);
         let params_buf = &self.params;
         let host_in = &self.host_in;
         ctx.checked("the forward pass", || {
             ctx.queue
                 .write_buffer(&io.history, 0, bytemuck::cast_slice(host_in));
             ctx.queue.write_buffer(params_buf, 0, &params_bytes);
+            if let Some(nan) = &poison {
+                ctx.queue
+                    .write_buffer(&io.out, 0, bytemuck::cast_slice(&nan[..out_words]));
+                if taps {
+                    ctx.queue
+                        .write_buffer(&io.taps, 0, bytemuck::cast_slice(&nan[..tap_words]));
+                }
+            }
             let mut enc = ctx
                 .device
                 .create_command_encoder(&wgpu::CommandEncoderDescriptor {

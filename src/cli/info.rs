@@ -1,0 +1,53 @@
+//! `ascent info`: the GPU adapters wgpu finds, and what the engine would do on each.
+
+use ascent::gpu::{list_adapters, AdapterChoice, Engine, EngineOptions};
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Weights whose plan to show (default: the embedded weights, else the default config).
+    #[arg(long)]
+    weights: Option<std::path::PathBuf>,
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let adapters = list_adapters(None);
+    if adapters.is_empty() {
+        println!(
+            "no GPU adapter found (WGPU_BACKEND={}); `--backend cpu` runs the CPU reference",
+            std::env::var("WGPU_BACKEND").unwrap_or_else(|_| "unset".into())
+        );
+        return Ok(());
+    }
+    let weights = match &a.weights {
+        Some(p) => ascent::Weights::load(p)?,
+        None => match ascent::weights::embedded() {
+            Some(w) => w,
+            None => ascent::Weights::random(&ascent::Config::default(), 0)?,
+        },
+    };
+    for info in adapters {
+        println!(
+            "{} ({:?}, {:?}, driver {} {})",
+            info.name, info.backend, info.device_type, info.driver, info.driver_info
+        );
+        let opts = EngineOptions {
+            adapter: AdapterChoice {
+                backends: Some(info.backend.into()),
+                name: Some(info.name.clone()),
+            },
+            ..EngineOptions::default()
+        };
+        match Engine::new(&weights, &opts) {
+            Ok(e) => {
+                let p = e.plan();
+                println!(
+                    "  engine: {} path, tile {}, {} plan entries, {} KiB activations per workgroup, {} heads per attention group, FFN chunk {}",
+                    match e.path() { ascent::gpu::ExecPath::Fused => "fused", ascent::gpu::ExecPath::Staged => "staged" },
+                    p.tile, p.stages.len(), p.act_words * 4 / 1024, p.heads_per_group, p.ffn_chunk
+                );
+            }
+            Err(e) => println!("  engine: unavailable: {e}"),
+        }
+    }
+    Ok(())
+}
