@@ -1,17 +1,22 @@
 #!/usr/bin/env bash
-# The project's whole test suite: Rust unit and integration tests on the CPU, the GPU tests once
-# per Mesa backend, lint, and (when present) the Python trainer's quick tests.
-# ASCENT_REQUIRE_GPU=1 turns a missing GPU adapter into a test failure (CI sets it).
+# The project's whole test suite: lint, every Rust test (the GPU tests on lavapipe through
+# Vulkan), the GPU tests again on llvmpipe through GL, and the Python trainer's quick tests when
+# present. ASCENT_REQUIRE_GPU=1 turns a missing GPU adapter into a test failure (CI sets it);
+# without it, GPU tests print SKIPPED and pass.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-/tmp}"  # Mesa's EGL warns on every adapter probe without it
 
 cargo fmt --check
 cargo clippy --all-targets -- -D warnings
-cargo test
-for backend in gl vulkan; do
-  echo "== GPU tests on WGPU_BACKEND=$backend"
-  WGPU_BACKEND=$backend cargo test --test 'gpu*'
+echo "== all tests, GPU tests on WGPU_BACKEND=vulkan (lavapipe)"
+WGPU_BACKEND=vulkan cargo test
+echo "== GPU tests on WGPU_BACKEND=gl (llvmpipe)"
+gpu_tests=()
+for f in tests/gpu*.rs tests/golden.rs; do
+  [ -f "$f" ] && gpu_tests+=(--test "$(basename "$f" .rs)")
 done
+WGPU_BACKEND=gl cargo test "${gpu_tests[@]}"
 if [ -x scripts/ci-python.sh ]; then
   bash scripts/ci-python.sh
 fi

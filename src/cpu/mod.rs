@@ -9,6 +9,7 @@ pub mod integrate;
 pub mod layer_norm;
 pub mod linear;
 pub mod max_pool;
+pub mod modes;
 pub mod normalize;
 pub mod pose;
 pub mod softmax;
@@ -113,7 +114,7 @@ pub fn encoder_block(x: &[f64], t: usize, w: &Weights, l: usize) -> BlockStages 
 /// finite points (see [`forward`] for the checked entry point).
 pub fn stages(w: &Weights, history: &History) -> Stages {
     let c = &w.config;
-    let (t, d, k, tf) = (c.hist_len, c.d_model, c.modes, c.fut_len);
+    let (t, k, tf) = (c.hist_len, c.modes, c.fut_len);
     let hist: Vec<[f64; 3]> = history
         .points
         .iter()
@@ -139,10 +140,8 @@ pub fn stages(w: &Weights, history: &History) -> Stages {
     );
     let pooled = max_pool::max_pool(&final_norm, t);
     let pose = pose::pose(p, frame, w);
-    let q = &w.get("decoder.mode_queries").data;
-    let modes: Vec<f64> = (0..k * d)
-        .map(|i| pooled[i % d] + pose[i % d] + q[i] as f64)
-        .collect();
+    let a: Vec<f64> = pooled.iter().zip(&pose).map(|(m, p)| m + p).collect();
+    let modes = modes::modes(&a, &w.get("decoder.mode_queries").data);
     let speed = heads::head(&modes, k, w, "speed");
     let yaw = heads::head(&modes, k, w, "yaw");
     let pitch = heads::head(&modes, k, w, "pitch");
