@@ -114,6 +114,13 @@ fn run_case(
     let hs = random_tracks(cfg, batch, s + 1);
     let gpu = engine.predict(&hs).unwrap();
     assert_eq!(gpu.len(), batch);
+    if o.taps {
+        let tile = engine.plan().tile;
+        let last = (batch - 1) / tile;
+        for wg in [0, last] {
+            check_taps(&engine, &cpu::stages(&w, &hs[wg * tile]), wg);
+        }
+    }
     let check: Vec<usize> = if batch <= 64 {
         (0..batch).collect()
     } else {
@@ -128,13 +135,6 @@ fn run_case(
         engine.plan().stages.len() as u32
     };
     assert_eq!(st.dispatches, expect_dispatches, "{name}: dispatches");
-    if o.taps {
-        let tile = engine.plan().tile;
-        let last = (batch - 1) / tile;
-        for wg in [0, last] {
-            check_taps(&engine, &cpu::stages(&w, &hs[wg * tile]), wg);
-        }
-    }
     Some(engine)
 }
 

@@ -53,8 +53,8 @@ pub struct EngineOptions {
     /// Aircraft per workgroup on the fused path (`None`: [`DEFAULT_TILE`], or the largest that
     /// fits below it).
     pub tile: Option<usize>,
-    /// Invocations per workgroup.
-    pub workgroup_size: u32,
+    /// Invocations per workgroup (`None`: [`default_workgroup_size`] for the adapter).
+    pub workgroup_size: Option<u32>,
     /// Copy every stage's output for the first aircraft of each workgroup (see [`Engine::taps`]).
     pub taps: bool,
     /// Plan for at most this many bytes of workgroup memory even if the adapter offers more (to
@@ -67,8 +67,22 @@ pub struct EngineOptions {
 
 /// Aircraft per workgroup unless told otherwise (measured: see BENCHMARKS.md).
 pub const DEFAULT_TILE: usize = 1;
-/// Invocations per workgroup unless told otherwise.
+/// Invocations per workgroup on a GPU unless told otherwise.
 pub const DEFAULT_WORKGROUP_SIZE: u32 = 128;
+
+/// Invocations per workgroup for an adapter: 128 on GPUs; on CPU adapters (Mesa's llvmpipe and
+/// lavapipe) 16, two SIMD groups of 8, because there every workgroup barrier switches between the
+/// workgroup's SIMD groups and costs more than the parallelism inside a workgroup gains
+/// (measured: BENCHMARKS.md). Not 8: llvmpipe stops a shader's loops after 65535 iterations
+/// counted across one outermost loop (the fused pass's stage loop), and with one SIMD group per
+/// workgroup each lane runs twice as many iterations; tests/gpu_forward.rs catches a cut-off
+/// forward pass as NaN.
+pub fn default_workgroup_size(info: &wgpu::AdapterInfo) -> u32 {
+    match info.device_type {
+        wgpu::DeviceType::Cpu => 16,
+        _ => DEFAULT_WORKGROUP_SIZE,
+    }
+}
 
 impl Default for EngineOptions {
     fn default() -> Self {
@@ -76,7 +90,7 @@ impl Default for EngineOptions {
             adapter: AdapterChoice::default(),
             path: PathChoice::Auto,
             tile: None,
-            workgroup_size: DEFAULT_WORKGROUP_SIZE,
+            workgroup_size: None,
             taps: false,
             workgroup_memory_limit: None,
             poison_outputs: false,
@@ -145,7 +159,9 @@ impl Engine {
         let ctx = Context::new(&opts.adapter)?;
         let config = weights.config.clone();
         let lim = &ctx.limits;
-        let wg = opts.workgroup_size;
+        let wg = opts
+            .workgroup_size
+            .unwrap_or_else(|| default_workgroup_size(&ctx.info));
         if wg == 0
             || wg > lim.max_compute_invocations_per_workgroup
             || wg > lim.max_compute_workgroup_size_x
@@ -720,13 +736,14 @@ fn build_pipeline_entry(
         bind_group_layouts: &[Some(&layout)],
         immediate_size: 0,
     });
-    let shader = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
+    let desc = wgpu::ShaderModuleDescriptor {
         label: Some(match module {
             Module::Fused => "fused forward",
             Module::Staged => "staged forward",
         }),
         source: wgpu::ShaderSource::Wgsl(Cow::Owned(module.source())),
-    });
+    };
+    let shader = dev.create_shader_module(desc);
     let mut constants: Vec<(&str, f64)> = vec![("WG", wg as f64)];
     if module == Module::Fused {
         constants.push(("SMEM_WORDS", act_words.max(1) as f64));
