@@ -5,27 +5,29 @@
 //
 // a: t (tokens per aircraft), d, n_heads, dh, x_off (LN1 output), y_off (residual stream, added
 //    to), in_w, in_b, out_w, out_b, scratch_off, hp (heads per group)
-// scratch: q, k, v (t × hp·dh each), scores (hp × t × t), o (t × hp·dh)
+// scratch: q, k, v (t × hp·dh each), scores (hp × t × t, padded to 4), o (t × hp·dh)
+// The in- and out-projection are linear_rows over row and column ranges of the PyTorch-layout
+// matrices; d and dh are multiples of 4.
 
 fn op_attention(s: Stage, lid: u32) {
-    let t = s.a[0];
-    let d = s.a[1];
-    let n_heads = s.a[2];
-    let dh = s.a[3];
-    let x_off = s.a[4];
-    let y_off = s.a[5];
-    let in_w = s.a[6];
-    let in_b = s.a[7];
-    let out_w = s.a[8];
-    let out_b = s.a[9];
-    let sc = s.a[10];
-    let hp = s.a[11];
+    let t = s.a[0].x;
+    let d = s.a[0].y;
+    let n_heads = s.a[0].z;
+    let dh = s.a[0].w;
+    let x_off = s.a[1].x;
+    let y_off = s.a[1].y;
+    let in_w = s.a[1].z;
+    let in_b = s.a[1].w;
+    let out_w = s.a[2].x;
+    let out_b = s.a[2].y;
+    let sc = s.a[2].z;
+    let hp = s.a[2].w;
     let gw = hp * dh;              // channels per group
     let q_at = sc;
     let k_at = q_at + t * gw;
     let v_at = k_at + t * gw;
     let s_at = v_at + t * gw;
-    let o_at = s_at + hp * t * t;
+    let o_at = s_at + ((hp * t * t + 3u) & ~3u);   // o is read 4 words at a time
     let scale = inverseSqrt(f32(dh));
     for (var a = 0u; a < params.tile; a++) {
         let row0 = a * t;
@@ -34,8 +36,8 @@ fn op_attention(s: Stage, lid: u32) {
             // stacked in-projection.
             for (var which = 0u; which < 3u; which++) {
                 let col = which * d + h0 * dh;
-                linear_rows(t, d, gw, x_off + row0 * d, d, q_at + which * t * gw, gw, in_w + col,
-                            3u * d, in_b + col, 0u, lid);
+                linear_rows(t, d, gw, x_off + row0 * d, d, q_at + which * t * gw, gw, in_w + col * d,
+                            d, in_b + col, 0u, lid);
             }
             sync();
             for (var idx = lid; idx < hp * t * t; idx += WG) {
@@ -83,7 +85,7 @@ fn op_attention(s: Stage, lid: u32) {
             if (h0 == 0u) {
                 bias = out_b;
             }
-            linear_rows(t, gw, d, o_at, gw, y_off + row0 * d, d, out_w + h0 * dh * d, d, bias,
+            linear_rows(t, gw, d, o_at, gw, y_off + row0 * d, d, out_w + h0 * dh, d, bias,
                         LINEAR_ACCUMULATE, lid);
             sync();
         }

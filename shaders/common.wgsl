@@ -21,18 +21,24 @@ struct Params {
 }
 
 // One entry of the plan: an op code, where its result is tapped from, and 12 op arguments
-// (offsets into activation memory or the weights buffer, sizes, flags).
+// (offsets into activation memory or the weights buffer, sizes, flags), packed as vec4s because
+// the plan is a uniform buffer.
 struct Stage {
     op: u32,
     tap_src: u32,
     tap_len: u32,
     tap_dst: u32,
-    a: array<u32, 12>,
+    a: array<vec4<u32>, 3>,
 }
 
+// The plan is a uniform buffer, not a storage buffer, so every value read from it is known to be
+// the same for all invocations: then the addresses derived from it are uniform too, and CPU SIMD
+// drivers (llvmpipe) load a broadcast operand once instead of once per lane.
+const MAX_STAGES: u32 = 256u;
+
 @group(0) @binding(0) var<storage, read> history: array<f32>;   // batch × hist_len × 3
-@group(0) @binding(1) var<storage, read> weights: array<f32>;   // every tensor, 2D ones as in × out
-@group(0) @binding(2) var<storage, read> plan: array<Stage>;
+@group(0) @binding(1) var<storage, read> weights: array<vec4<f32>>; // every tensor, rows padded to 4
+@group(0) @binding(2) var<uniform> plan: array<Stage, MAX_STAGES>;
 @group(0) @binding(3) var<uniform> params: Params;
 @group(0) @binding(4) var<storage, read_write> out: array<f32>; // positions, then probabilities
 @group(0) @binding(5) var<storage, read_write> taps: array<f32>;
@@ -40,6 +46,16 @@ struct Stage {
 override WG: u32 = 128u;
 
 const NONE: u32 = 0xffffffffu;
+
+// Weight word `i`, and the 4 words from `i` (a multiple of 4). Every tensor starts at a multiple
+// of 4 words and every matrix row is padded to one, so rows can be read 4 words at a time.
+fn wt(i: u32) -> f32 {
+    return weights[i >> 2u][i & 3u];
+}
+
+fn wt4(i: u32) -> vec4<f32> {
+    return weights[i >> 2u];
+}
 
 // The workgroup being run, across a 2D grid (more than 65535 workgroups).
 var<private> wg_index: u32;

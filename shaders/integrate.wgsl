@@ -16,12 +16,12 @@ fn unit_pair(a: f32, b: f32) -> vec2<f32> {
 }
 
 fn op_integrate(s: Stage, lid: u32) {
-    let k = s.a[0];
-    let tf = s.a[1];
-    let aux = s.a[2];
-    let speed = s.a[3];
-    let yaw = s.a[4];
-    let pitch = s.a[5];
+    let k = s.a[0].x;
+    let tf = s.a[0].y;
+    let aux = s.a[0].z;
+    let speed = s.a[0].w;
+    let yaw = s.a[1].x;
+    let pitch = s.a[1].y;
     for (var idx = lid; idx < params.tile * k; idx += WG) {
         let a = idx / k;
         let m = idx % k;

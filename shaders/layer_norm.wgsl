@@ -7,14 +7,14 @@
 const LN_LANES: u32 = 8u;
 
 fn op_layer_norm(s: Stage, lid: u32) {
-    let rows = s.a[0];
-    let d = s.a[1];
-    let x_off = s.a[2];
-    let y_off = s.a[3];
-    let w_off = s.a[4];
-    let b_off = s.a[5];
-    let eps = bitcast<f32>(s.a[6]);
-    let part = s.a[7];
+    let rows = s.a[0].x;
+    let d = s.a[0].y;
+    let x_off = s.a[0].z;
+    let y_off = s.a[0].w;
+    let w_off = s.a[1].x;
+    let b_off = s.a[1].y;
+    let eps = bitcast<f32>(s.a[1].z);
+    let part = s.a[1].w;
     let mean_at = part + rows * LN_LANES;
     let inv_at = mean_at + rows;
     for (var idx = lid; idx < rows * LN_LANES; idx += WG) {
@@ -57,6 +57,6 @@ fn op_layer_norm(s: Stage, lid: u32) {
         let r = idx / d;
         let c = idx % d;
         let v = (act_ld(x_off + idx) - act_ld(mean_at + r)) * act_ld(inv_at + r);
-        act_st(y_off + idx, v * weights[w_off + c] + weights[b_off + c]);
+        act_st(y_off + idx, v * wt(w_off + c) + wt(b_off + c));
     }
 }

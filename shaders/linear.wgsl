@@ -1,13 +1,14 @@
 // linear.wgsl: y = x·Wᵀ + b over rows of activation memory, optional ReLU, optionally added to y.
-// Weights are stored transposed (in × out, row stride w_stride) so that neighbouring invocations,
-// which compute neighbouring outputs, read neighbouring weights.
+// W is in PyTorch layout (out × in) with rows padded to 4 words (row stride w_stride), so each
+// invocation reads its weight row, and every invocation the same x row, 4 words at a time.
 //
-// The row loop is the outer, uniform loop: every invocation of the workgroup works on the same
-// block of rows, so the x reads are the same address for all of them (a broadcast from
-// workgroup memory, a single scalar load on a CPU SIMD backend), and each weight read serves a
-// whole block of 12 rows (4 rows for a short tail), kept in three vec4 accumulators.
+// The row loop is the outer, uniform loop: all invocations work on the same block of 12 rows (4
+// for a short tail), so the x reads are one address for the whole workgroup (a broadcast from
+// workgroup memory), and each weight vec4 serves 12 rows. Each invocation owns output columns
+// lid, lid + WG, ...
 //
-// a: rows, in_dim, out_dim, x_off, x_stride, y_off, y_stride, w_off, w_stride, b_off, flags
+// a: rows, in_dim (a multiple of 4; padding words of x must be finite), out_dim, x_off,
+//    x_stride, y_off, y_stride, w_off, w_stride, b_off, flags (all offsets multiples of 4)
 // flags: 1 = ReLU, 2 = accumulate into y.
 
 const LINEAR_RELU: u32 = 1u;
@@ -39,8 +40,10 @@ fn linear_rows4(x_off: u32, x_stride: u32, r0: u32, last: u32) -> vec4<u32> {
     return x_off + x_stride * min(vec4<u32>(r0, r0 + 1u, r0 + 2u, r0 + 3u), vec4<u32>(last));
 }
 
-fn linear_x4(x: vec4<u32>, i: u32) -> vec4<f32> {
-    return vec4<f32>(act_ld(x.x + i), act_ld(x.y + i), act_ld(x.z + i), act_ld(x.w + i));
+// w · x for the 4 rows at offsets `x` (+ i).
+fn linear_dot4(w: vec4<f32>, x: vec4<u32>, i: u32) -> vec4<f32> {
+    return vec4<f32>(dot(w, act_ld4(x.x + i)), dot(w, act_ld4(x.y + i)), dot(w, act_ld4(x.z + i)),
+                     dot(w, act_ld4(x.w + i)));
 }
 
 fn linear_rows(rows: u32, in_dim: u32, out_dim: u32, x_off: u32, x_stride: u32, y_off: u32,
@@ -54,43 +57,22 @@ fn linear_rows(rows: u32, in_dim: u32, out_dim: u32, x_off: u32, x_stride: u32, 
         for (var o = lid; o < out_dim; o += WG) {
             var bias = 0.0;
             if (b_off != NONE) {
-                bias = weights[b_off + o];
+                bias = wt(b_off + o);
             }
             var a0 = vec4<f32>(bias);
             var a1 = vec4<f32>(bias);
             var a2 = vec4<f32>(bias);
-            // The input loop goes 4 at a time: fewer loop iterations (llvmpipe ends a shader's
-            // loops after 65535 iterations in all, counted across one outermost loop).
-            let in4 = in_dim & ~3u;
+            let w_row = w_off + o * w_stride;
             if (short) {
-                for (var i = 0u; i < in4; i += 4u) {
-                    let w = w_off + i * w_stride + o;
-                    a0 += weights[w] * linear_x4(xa, i) + weights[w + w_stride] * linear_x4(xa, i + 1u)
-                        + weights[w + 2u * w_stride] * linear_x4(xa, i + 2u)
-                        + weights[w + 3u * w_stride] * linear_x4(xa, i + 3u);
-                }
-                for (var i = in4; i < in_dim; i++) {
-                    a0 += weights[w_off + i * w_stride + o] * linear_x4(xa, i);
+                for (var i = 0u; i < in_dim; i += 4u) {
+                    a0 += linear_dot4(wt4(w_row + i), xa, i);
                 }
             } else {
-                for (var i = 0u; i < in4; i += 4u) {
-                    let w = w_off + i * w_stride + o;
-                    let w0 = weights[w];
-                    let w1 = weights[w + w_stride];
-                    let w2 = weights[w + 2u * w_stride];
-                    let w3 = weights[w + 3u * w_stride];
-                    a0 += w0 * linear_x4(xa, i) + w1 * linear_x4(xa, i + 1u)
-                        + w2 * linear_x4(xa, i + 2u) + w3 * linear_x4(xa, i + 3u);
-                    a1 += w0 * linear_x4(xb, i) + w1 * linear_x4(xb, i + 1u)
-                        + w2 * linear_x4(xb, i + 2u) + w3 * linear_x4(xb, i + 3u);
-                    a2 += w0 * linear_x4(xc, i) + w1 * linear_x4(xc, i + 1u)
-                        + w2 * linear_x4(xc, i + 2u) + w3 * linear_x4(xc, i + 3u);
-                }
-                for (var i = in4; i < in_dim; i++) {
-                    let w = weights[w_off + i * w_stride + o];
-                    a0 += w * linear_x4(xa, i);
-                    a1 += w * linear_x4(xb, i);
-                    a2 += w * linear_x4(xc, i);
+                for (var i = 0u; i < in_dim; i += 4u) {
+                    let w = wt4(w_row + i);
+                    a0 += linear_dot4(w, xa, i);
+                    a1 += linear_dot4(w, xb, i);
+                    a2 += linear_dot4(w, xc, i);
                 }
             }
             linear_store4(y_off, y_stride, r0, rows, o, a0, flags);
@@ -103,6 +85,6 @@ fn linear_rows(rows: u32, in_dim: u32, out_dim: u32, x_off: u32, x_stride: u32, 
 }
 
 fn op_linear(s: Stage, lid: u32) {
-    linear_rows(s.a[0], s.a[1], s.a[2], s.a[3], s.a[4], s.a[5], s.a[6], s.a[7], s.a[8], s.a[9],
-                s.a[10], lid);
+    linear_rows(s.a[0].x, s.a[0].y, s.a[0].z, s.a[0].w, s.a[1].x, s.a[1].y, s.a[1].z, s.a[1].w,
+                s.a[2].x, s.a[2].y, s.a[2].z, lid);
 }

@@ -3,10 +3,10 @@
 // a: t, d, x_off (tile·t × d), y_off (tile × d)
 
 fn op_max_pool(s: Stage, lid: u32) {
-    let t = s.a[0];
-    let d = s.a[1];
-    let x_off = s.a[2];
-    let y_off = s.a[3];
+    let t = s.a[0].x;
+    let d = s.a[0].y;
+    let x_off = s.a[0].z;
+    let y_off = s.a[0].w;
     for (var idx = lid; idx < params.tile * d; idx += WG) {
         let a = idx / d;
         let c = idx % d;

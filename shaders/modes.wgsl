@@ -3,15 +3,15 @@
 // a: d, k, x_off (A, tile × d), q (weights, k × d), y_off (E, tile·k × d)
 
 fn op_modes(s: Stage, lid: u32) {
-    let d = s.a[0];
-    let k = s.a[1];
-    let x_off = s.a[2];
-    let q = s.a[3];
-    let y_off = s.a[4];
+    let d = s.a[0].x;
+    let k = s.a[0].y;
+    let x_off = s.a[0].z;
+    let q = s.a[0].w;
+    let y_off = s.a[1].x;
     for (var idx = lid; idx < params.tile * k * d; idx += WG) {
         let c = idx % d;
         let m = (idx / d) % k;
         let a = idx / (d * k);
-        act_st(y_off + idx, act_ld(x_off + a * d + c) + weights[q + m * d + c]);
+        act_st(y_off + idx, act_ld(x_off + a * d + c) + wt(q + m * d + c));
     }
 }

@@ -15,13 +15,13 @@ fn hist_point(b: u32, i: u32) -> vec3<f32> {
 }
 
 fn op_normalize(s: Stage, lid: u32) {
-    let d = s.a[0];
-    let x_off = s.a[1];
-    let aux = s.a[2];
-    let w_in = s.a[3];
-    let b_in = s.a[4];
-    let w_t = s.a[5];
-    let b_t = s.a[6];
+    let d = s.a[0].x;
+    let x_off = s.a[0].y;
+    let aux = s.a[0].z;
+    let w_in = s.a[0].w;
+    let b_in = s.a[1].x;
+    let w_t = s.a[1].y;
+    let b_t = s.a[1].z;
     let t = params.hist_len;
     for (var a = lid; a < params.tile; a += WG) {
         let b = aircraft(a);
@@ -69,8 +69,9 @@ fn op_normalize(s: Stage, lid: u32) {
         let u = vec3<f32>(cg * dv.x + sg * dv.y, -sg * dv.x + cg * dv.y, dv.z);
         let l = vec3<f32>(ct * u.x + st * u.z, u.y, -st * u.x + ct * u.z);
         let tau = f32(i) / f32(t - 1u);
-        let v = weights[w_in + c] * l.x + weights[w_in + d + c] * l.y + weights[w_in + 2u * d + c] * l.z
-            + weights[b_in + c] + weights[w_t + c] * tau + weights[b_t + c];
+        // W_in (D × 3) and w_t (D × 1) rows are padded to 4 words.
+        let wi = wt4(w_in + 4u * c);
+        let v = dot(wi.xyz, l) + wt(b_in + c) + wt(w_t + 4u * c) * tau + wt(b_t + c);
         act_st(x_off + idx, v);
     }
 }

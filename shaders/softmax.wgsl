@@ -4,8 +4,8 @@
 // a: k, score_off (tile·k)
 
 fn op_softmax(s: Stage, lid: u32) {
-    let k = s.a[0];
-    let score = s.a[1];
+    let k = s.a[0].x;
+    let score = s.a[0].y;
     for (var a = lid; a < params.tile; a += WG) {
         if (!aircraft_valid(a)) {
             continue;

@@ -79,6 +79,10 @@ impl Bench {
     fn at(&self, name: &str) -> u32 {
         self.packed.at(name)
     }
+
+    fn stride(&self, name: &str) -> u32 {
+        self.packed.stride(name)
+    }
 }
 
 fn f64s(v: &[f32]) -> Vec<f64> {
@@ -116,7 +120,7 @@ fn linear_matches_cpu_linear() {
                         (rows * d) as u32,
                         f as u32,
                         b.at(&format!("{name}.weight")),
-                        f as u32,
+                        b.stride(&format!("{name}.weight")),
                         b.at(&format!("{name}.bias")),
                         flags,
                     ],
@@ -141,7 +145,7 @@ fn linear_matches_cpu_linear() {
                 );
             }
         }
-        // A column chunk without bias: outputs c0..c1 of linear2's transposed weight rows.
+        // An input chunk without bias: columns c0..c1 of linear2's weight rows, added to y.
         let name = "encoder.layers.0.ffn.linear2";
         let rows = 7;
         let (c0, c1) = (f / 4, f / 2);
@@ -151,7 +155,7 @@ fn linear_matches_cpu_linear() {
             .copied()
             .chain(std::iter::repeat_n(0.5, rows * d))
             .collect();
-        let w_off = b.at(&format!("{name}.weight")) + (c0 * d) as u32;
+        let w_off = b.at(&format!("{name}.weight")) + c0 as u32;
         let st = Bench::stage(
             Op::Linear,
             &[
@@ -163,7 +167,7 @@ fn linear_matches_cpu_linear() {
                 x.len() as u32,
                 d as u32,
                 w_off,
-                d as u32,
+                b.stride(&format!("{name}.weight")),
                 NONE,
                 LINEAR_ACCUMULATE,
             ],
@@ -240,7 +244,7 @@ fn attention_matches_cpu_attention_for_every_head_grouping() {
         for hp in [1, h / 2, h] {
             let y = b.random(t * d, 1.0);
             let x = b.random(t * d, 1.0);
-            let scratch = hp * (4 * t * dh + t * t);
+            let scratch = hp * 4 * t * dh + (hp * t * t).div_ceil(4) * 4;
             let mem: Vec<f32> = y
                 .iter()
                 .chain(&x)

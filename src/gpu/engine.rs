@@ -150,6 +150,22 @@ pub struct Engine {
 }
 
 const PARAMS_SIZE: u64 = std::mem::size_of::<Params>() as u64;
+/// Plan entries the uniform plan buffer holds (WGSL `MAX_STAGES`).
+pub const MAX_STAGES: usize = 256;
+const PLAN_BYTES: u64 = (MAX_STAGES * std::mem::size_of::<Stage>()) as u64;
+
+/// The plan as the fixed-size uniform array of `shaders/common.wgsl`.
+fn plan_bytes(stages: &[Stage]) -> Result<Vec<u8>> {
+    if stages.len() > MAX_STAGES {
+        return Err(Error::Gpu(format!(
+            "the plan has {} entries, the engine holds at most {MAX_STAGES}",
+            stages.len()
+        )));
+    }
+    let mut all = vec![Stage::default(); MAX_STAGES];
+    all[..stages.len()].copy_from_slice(stages);
+    Ok(bytemuck::cast_slice(&all).to_vec())
+}
 
 impl Engine {
     /// Opens the adapter, plans the forward pass for its limits, uploads the weights and builds
@@ -177,6 +193,9 @@ impl Engine {
                 "the adapter offers {} storage buffers per shader stage, the engine needs 7",
                 lim.max_storage_buffers_per_shader_stage
             )));
+        }
+        if let Some(why) = super::plan::unsupported(&config) {
+            return Err(Error::Gpu(why));
         }
         let packed = PackedWeights::new(weights);
         let wg_bytes = opts
@@ -216,6 +235,7 @@ impl Engine {
                 usage,
             })
         };
+        let plan_init = plan_bytes(&plan.stages)?;
         let (weights_buf, plan_buf) = ctx.checked("uploading the weights", || {
             (
                 mk(
@@ -223,11 +243,7 @@ impl Engine {
                     bytemuck::cast_slice(&packed.data),
                     wgpu::BufferUsages::STORAGE,
                 ),
-                mk(
-                    "plan",
-                    bytemuck::cast_slice(&plan.stages),
-                    wgpu::BufferUsages::STORAGE,
-                ),
+                mk("plan", &plan_init, wgpu::BufferUsages::UNIFORM),
             )
         })?;
         let align = lim.min_uniform_buffer_offset_alignment as u64;
@@ -549,6 +565,8 @@ impl Engine {
             return Err(Error::Gpu("run_plan needs the fused path".into()));
         }
         let dev = &self.ctx.device;
+        let mut memory = memory.to_vec();
+        memory.resize(super::packed::align4(memory.len()), 0.0);
         let words = memory.len();
         let (pipeline, layout) = self.ctx.checked("building the op-test pipeline", || {
             build_pipeline_entry(dev, Module::Fused, "run_plan", self.wg, words)
@@ -585,8 +603,8 @@ impl Engine {
             fut_dt: self.config.fut_dt_s as f32,
             ..Params::default()
         };
-        let mem_in = init("memory in", bytemuck::cast_slice(memory), U::STORAGE);
-        let plan = init("op plan", bytemuck::cast_slice(stages), U::STORAGE);
+        let mem_in = init("memory in", bytemuck::cast_slice(&memory), U::STORAGE);
+        let plan = init("op plan", &plan_bytes(stages)?, U::UNIFORM);
         let params = init("op params", bytemuck::bytes_of(&p), U::UNIFORM);
         let out = init(
             "op out",
@@ -710,7 +728,16 @@ fn build_pipeline_entry(
     let mut entries = vec![
         storage(0, true),
         storage(1, true),
-        storage(2, true),
+        wgpu::BindGroupLayoutEntry {
+            binding: 2,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: wgpu::BufferSize::new(PLAN_BYTES),
+            },
+            count: None,
+        },
         wgpu::BindGroupLayoutEntry {
             binding: 3,
             visibility: wgpu::ShaderStages::COMPUTE,
@@ -746,7 +773,7 @@ fn build_pipeline_entry(
     let shader = dev.create_shader_module(desc);
     let mut constants: Vec<(&str, f64)> = vec![("WG", wg as f64)];
     if module == Module::Fused {
-        constants.push(("SMEM_WORDS", act_words.max(1) as f64));
+        constants.push(("SMEM_VEC4S", act_words.div_ceil(4).max(1) as f64));
     }
     let pipeline = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
         label: Some(entry),

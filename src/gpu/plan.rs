@@ -10,7 +10,7 @@
 //!   `p1` pose hidden (A·D), `e` mode embeddings (A·K·D), `h1`, `h2` head hiddens (A·K·G), and
 //!   the four head outputs.
 
-use super::packed::PackedWeights;
+use super::packed::{align4, PackedWeights};
 use super::params::{Op, Stage, AUX_WORDS, LINEAR_ACCUMULATE, LINEAR_RELU, LN_LANES, NONE};
 use crate::config::Config;
 use crate::weights::{head_out, HEADS};
@@ -59,7 +59,23 @@ struct Regions {
 
 fn attention_scratch(c: &Config, hp: usize) -> usize {
     let (t, dh) = (c.hist_len, c.head_dim());
-    hp * (4 * t * dh + t * t)
+    hp * 4 * t * dh + align4(hp * t * t)
+}
+
+/// Why the GPU kernels cannot run `c`, if they cannot: they read rows 4 words at a time.
+pub fn unsupported(c: &Config) -> Option<String> {
+    for (name, v) in [
+        ("d_model", c.d_model),
+        ("d_model / n_heads", c.head_dim()),
+        ("head_hidden", c.head_hidden),
+    ] {
+        if v % 4 != 0 {
+            return Some(format!(
+                "the GPU engine needs {name} to be a multiple of 4, it is {v}"
+            ));
+        }
+    }
+    None
 }
 
 impl Plan {
@@ -83,7 +99,8 @@ impl Plan {
         let hp = (1..=c.n_heads)
             .rev()
             .find(|&hp| c.n_heads.is_multiple_of(hp) && attention_scratch(c, hp) <= avail)?;
-        let chunk = f.min(avail / (a * t));
+        // FFN chunks are read 4 words at a time by the second layer.
+        let chunk = align4(f).min(avail / (a * t) / 4 * 4);
         if chunk == 0 || ln > avail {
             return None;
         }
@@ -97,9 +114,9 @@ impl Plan {
         let mut at = h2 + a * k * g;
         for (i, h) in HEADS.iter().enumerate() {
             heads[i] = at;
-            at += a * k * head_out(c, h);
+            at += align4(a * k * head_out(c, h));
         }
-        let end = (s + s_len).max(at);
+        let end = align4((s + s_len).max(at));
         if end > budget {
             return None;
         }
@@ -171,8 +188,8 @@ impl<'a> Builder<'a> {
         self.w.at(name) as usize
     }
 
-    /// A linear layer `name` from region `x` (stride `xs`) to `y` (stride `ys`) over `rows` rows,
-    /// over output columns `cols` of the (transposed) weight.
+    /// A linear layer `name` (PyTorch layout, rows padded to 4) from region `x` (stride `xs`) to
+    /// `y` (stride `ys`) over `rows` rows, over inputs `in_range` and outputs `cols` of the weight.
     #[allow(clippy::too_many_arguments)]
     fn linear(
         &mut self,
@@ -186,49 +203,36 @@ impl<'a> Builder<'a> {
         flags: u32,
         tap: Option<(&str, usize, usize)>,
     ) {
-        let full_out = self.w_out(name);
+        let weight = format!("{name}.weight");
+        let stride = self.w.stride(&weight) as usize;
         let (i0, i1) = in_range;
         let (c0, c1) = cols;
-        let w_off = self.wt(&format!("{name}.weight")) + i0 * full_out + c0;
+        let w_off = self.wt(&weight) + c0 * stride + i0;
         let b_off = if bias {
             self.wt(&format!("{name}.bias")) + c0
         } else {
             usize::MAX
         };
+        // Inputs are read 4 at a time; a short last group reads zero weights (the pose's 7
+        // features are followed by a zero word in `aux`).
+        let n_in = align4(i1 - i0);
         self.push(
             Op::Linear,
             &[
                 rows,
-                i1 - i0,
+                n_in,
                 c1 - c0,
                 x,
                 xs,
                 y,
                 ys,
                 w_off,
-                full_out,
+                stride,
                 b_off,
                 flags as usize,
             ],
             tap,
         );
-    }
-
-    fn w_out(&self, name: &str) -> usize {
-        let c = self.c;
-        let (d, f, g) = (c.d_model, c.ffn_dim, c.head_hidden);
-        if name.ends_with("ffn.linear1") {
-            f
-        } else if name.starts_with("decoder.") {
-            let head = name.split('.').nth(1).unwrap_or("");
-            if name.ends_with("linear3") {
-                head_out(c, head)
-            } else {
-                g
-            }
-        } else {
-            d
-        }
     }
 
     fn layer_norm(&mut self, prefix: &str, r: &Regions, tap: &str) {
