@@ -278,7 +278,16 @@ fn attention_matches_cpu_attention_for_every_head_grouping() {
             };
             let att = cpu::attention::attention(&f64s(&y), t, h, &aw);
             let want: Vec<f64> = att.iter().zip(&x).map(|(a, &x)| a + x as f64).collect();
-            let (after, _) = b.engine.run_plan(&[st], &mem, 4).unwrap();
+            // All heads at once does not fit every device's workgroup memory (the planner would
+            // not choose it there either).
+            let (after, _) = match b.engine.run_plan(&[st], &mem, 4) {
+                Ok(r) => r,
+                Err(e) if e.to_string().contains("exceeds") => {
+                    eprintln!("attention D={d} heads/group={hp}: skipped, {e}");
+                    continue;
+                }
+                Err(e) => panic!("{e}"),
+            };
             Tolerance::STAGE.check(
                 &format!("attention D={d} heads/group={hp}"),
                 &f64s(&after[t * d..2 * t * d]),

@@ -147,6 +147,8 @@ pub struct Engine {
     taps: bool,
     poison: bool,
     stats: Stats,
+    /// The `run_plan` pipeline of op tests, built on first use.
+    test_pipeline: std::sync::OnceLock<(wgpu::ComputePipeline, wgpu::BindGroupLayout)>,
 }
 
 const PARAMS_SIZE: u64 = std::mem::size_of::<Params>() as u64;
@@ -289,6 +291,7 @@ impl Engine {
             taps: opts.taps,
             poison: opts.poison_outputs,
             stats,
+            test_pipeline: std::sync::OnceLock::new(),
         })
     }
 
@@ -568,9 +571,19 @@ impl Engine {
         let mut memory = memory.to_vec();
         memory.resize(super::packed::align4(memory.len()), 0.0);
         let words = memory.len();
-        let (pipeline, layout) = self.ctx.checked("building the op-test pipeline", || {
-            build_pipeline_entry(dev, Module::Fused, "run_plan", self.wg, words)
-        })?;
+        let max_words = (self.ctx.limits.max_compute_workgroup_storage_size / 4) as usize;
+        if words > max_words {
+            return Err(Error::Gpu(format!(
+                "op test memory of {words} words exceeds the {max_words} of workgroup memory"
+            )));
+        }
+        if self.test_pipeline.get().is_none() {
+            let built = self.ctx.checked("building the op-test pipeline", || {
+                build_pipeline_entry(dev, Module::Fused, "run_plan", self.wg, max_words)
+            })?;
+            let _ = self.test_pipeline.set(built);
+        }
+        let (pipeline, layout) = self.test_pipeline.get().expect("op-test pipeline built");
         use wgpu::util::DeviceExt;
         use wgpu::BufferUsages as U;
         let init = |label: &str, bytes: &[u8], usage| {
@@ -617,7 +630,7 @@ impl Engine {
         self.ctx.checked("the op test", || {
             let bg = dev.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("op test"),
-                layout: &layout,
+                layout,
                 entries: &[
                     whole(0, &mem_in),
                     whole(1, &self.weights),
@@ -642,7 +655,7 @@ impl Engine {
                     label: None,
                     timestamp_writes: None,
                 });
-                pass.set_pipeline(&pipeline);
+                pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, &bg, &[0]);
                 pass.dispatch_workgroups(1, 1, 1);
             }
