@@ -30,19 +30,11 @@ fn op_attention(s: Stage, lid: u32) {
     for (var a = 0u; a < params.tile; a++) {
         let row0 = a * t;
         for (var h0 = 0u; h0 < n_heads; h0 += hp) {
-            // q, k, v of heads h0 .. h0+hp−1 for every token.
-            for (var idx = lid; idx < t * 3u * gw; idx += WG) {
-                let tok = idx / (3u * gw);
-                let rem = idx % (3u * gw);
-                let which = rem / gw;
-                let hc = rem % gw;
-                let col = which * d + h0 * dh + hc;
-                var acc = weights[in_b + col];
-                let x = x_off + (row0 + tok) * d;
-                for (var i = 0u; i < d; i++) {
-                    acc += act_ld(x + i) * weights[in_w + i * 3u * d + col];
-                }
-                act_st(q_at + which * t * gw + tok * gw + hc, acc);
+            // q, k, v of heads h0 .. h0+hp−1 for every token: three column ranges of W_qkv.
+            for (var which = 0u; which < 3u; which++) {
+                let col = which * d + h0 * dh;
+                linear_rows(t, d, gw, x_off + row0 * d, d, q_at + which * t * gw, gw,
+                            in_w + col, 3u * d, in_b + col, 0u, lid);
             }
             sync();
             for (var idx = lid; idx < hp * t * t; idx += WG) {

@@ -6,6 +6,7 @@
 //! picks each aircraft's history.
 
 pub mod baseline;
+pub mod bench;
 pub mod config;
 pub mod cpu;
 pub mod data;

@@ -1,5 +1,6 @@
 //! Subcommands of the `ascent` binary, one module each.
 
+mod bench;
 mod convert;
 mod eval;
 mod predict;
@@ -30,6 +31,8 @@ enum Command {
     Simulate(simulate::Args),
     /// Convert a geodetic track CSV (time_s,id,lat,lon,alt_ft) to a scene file.
     Convert(convert::Args),
+    /// Time `predict` (upload, forward, readback) per batch size on the GPU engine or the CPU.
+    Bench(bench::Args),
 }
 
 /// Runs one parsed command line.
@@ -39,6 +42,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Eval(a) => eval::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Convert(a) => convert::run(a),
+        Command::Bench(a) => bench::run(a),
     }
 }
 

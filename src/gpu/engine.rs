@@ -57,6 +57,9 @@ pub struct EngineOptions {
     pub workgroup_size: u32,
     /// Copy every stage's output for the first aircraft of each workgroup (see [`Engine::taps`]).
     pub taps: bool,
+    /// Profiling only: run just the first N plan entries (0: an empty dispatch, which times the
+    /// upload, dispatch and readback overhead). The forecasts are then meaningless.
+    pub max_stages: Option<usize>,
 }
 
 /// Aircraft per workgroup unless told otherwise (measured: see BENCHMARKS.md).
@@ -72,6 +75,7 @@ impl Default for EngineOptions {
             tile: None,
             workgroup_size: DEFAULT_WORKGROUP_SIZE,
             taps: false,
+            max_stages: None,
         }
     }
 }
@@ -123,6 +127,7 @@ pub struct Engine {
     host_in: Vec<f32>,
     taps_host: Vec<f32>,
     taps: bool,
+    n_stages: usize,
     stats: Stats,
 }
 
@@ -213,6 +218,9 @@ impl Engine {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
+        let n_stages = opts
+            .max_stages
+            .map_or(plan.stages.len(), |n| n.min(plan.stages.len()));
         let stats = Stats {
             aircraft: 0,
             dispatches: 0,
@@ -241,6 +249,7 @@ impl Engine {
             host_in: Vec::new(),
             taps_host: Vec::new(),
             taps: opts.taps,
+            n_stages,
             stats,
         })
     }
@@ -292,7 +301,7 @@ impl Engine {
         } else {
             1
         };
-        let max_binding = self.ctx.limits.max_storage_buffer_binding_size as u64;
+        let max_binding = self.ctx.limits.max_storage_buffer_binding_size;
         let scratch_bytes = (n_wg * self.plan.act_words) as u64 * f;
         if self.path == ExecPath::Staged && scratch_bytes > max_binding {
             return Err(Error::Gpu(format!(
@@ -419,14 +428,14 @@ impl Engine {
             prob_off: (b * c.modes * c.fut_len * 3) as u32,
             taps: self.taps as u32,
             tap_words: self.plan.tap_words as u32,
-            n_stages: self.plan.stages.len() as u32,
+            n_stages: self.n_stages as u32,
             speed_scale: c.speed_scale_km_s as f32,
             fut_dt: c.fut_dt_s as f32,
             stage: 0,
             _pad: 0,
         };
         let n_dispatch = if self.path == ExecPath::Staged {
-            self.plan.stages.len()
+            self.n_stages
         } else {
             1
         };

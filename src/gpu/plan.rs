@@ -82,7 +82,7 @@ impl Plan {
         let ln = a * t * (LN_LANES + 2);
         let hp = (1..=c.n_heads)
             .rev()
-            .find(|&hp| c.n_heads % hp == 0 && attention_scratch(c, hp) <= avail)?;
+            .find(|&hp| c.n_heads.is_multiple_of(hp) && attention_scratch(c, hp) <= avail)?;
         let chunk = f.min(avail / (a * t));
         if chunk == 0 || ln > avail {
             return None;

@@ -1,0 +1,303 @@
+//! `ascent bench`: end-to-end `predict` latency (upload, forward, readback) per batch size, on the
+//! GPU engine or the CPU reference, as a table that has the same columns every run, or as JSON.
+//! Without `--weights` the weights are random with the default config: the same shapes and cost as
+//! the trained model, so the timings hold for it.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use anyhow::Context;
+use ascent::bench::{self, RepPolicy, Summary};
+use ascent::gpu::{AdapterChoice, Engine, EngineOptions, PathChoice, DEFAULT_WORKGROUP_SIZE};
+use ascent::{Config, History, Predictions, Weights};
+
+/// Seed of the random weights when no `--weights` is given.
+const RANDOM_WEIGHTS_SEED: u64 = 0;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Where the forward pass runs.
+    #[arg(long, value_enum, default_value = "auto")]
+    backend: super::Backend,
+    /// Batch sizes (aircraft per call), comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "1,8,32,256,1024,4096")]
+    batch: Vec<usize>,
+    /// Print JSON instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Weights file (safetensors); default: random weights with the default config.
+    #[arg(long)]
+    weights: Option<PathBuf>,
+    /// At least this many timed calls per batch size.
+    #[arg(long, default_value_t = 10)]
+    reps: usize,
+    /// Untimed calls per batch size first.
+    #[arg(long, default_value_t = 3)]
+    warmup: usize,
+    /// At least this many seconds of timed calls per batch size (unless --max-time-s is hit).
+    #[arg(long, default_value_t = 1.0)]
+    min_time_s: f64,
+    /// Stop a batch size after this many seconds once 3 calls are timed.
+    #[arg(long, default_value_t = 20.0)]
+    max_time_s: f64,
+    /// CI mode: batches 1 and 32, 3 calls each after 1 warm-up, no minimum time.
+    #[arg(long)]
+    quick: bool,
+    /// Seed of the simulated input histories.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// GPU: take the first adapter whose name contains this (see WGPU_BACKEND for the backend).
+    #[arg(long)]
+    adapter: Option<String>,
+    /// GPU: aircraft per workgroup on the fused path.
+    #[arg(long)]
+    tile: Option<usize>,
+    /// GPU: invocations per workgroup.
+    #[arg(long, default_value_t = DEFAULT_WORKGROUP_SIZE)]
+    workgroup_size: u32,
+    /// GPU: force the staged (one dispatch per op) path.
+    #[arg(long)]
+    staged: bool,
+    /// GPU profiling: run only the first N plan entries (0: an empty dispatch); forecasts are
+    /// then meaningless.
+    #[arg(long)]
+    stages: Option<usize>,
+    /// Write the first batch size's inputs and outputs here (safetensors: `history`,
+    /// `positions`, `probabilities`), for checking other implementations against ours.
+    #[arg(long)]
+    dump_io: Option<PathBuf>,
+    /// Write the weights used here (the random ones when no --weights), for the peers' script.
+    #[arg(long)]
+    save_weights: Option<PathBuf>,
+}
+
+/// The implementation being timed.
+enum Runner {
+    Gpu(Box<Engine>),
+    Cpu(Weights),
+}
+
+impl Runner {
+    fn predict(&mut self, hs: &[History]) -> ascent::Result<Predictions> {
+        match self {
+            Runner::Gpu(e) => e.predict(hs),
+            Runner::Cpu(w) => ascent::cpu::forward(w, hs),
+        }
+    }
+
+    /// Dispatches and submissions of the last call (0 for the CPU).
+    fn counts(&self) -> (u32, u32) {
+        match self {
+            Runner::Gpu(e) => (e.stats().dispatches, e.stats().submissions),
+            Runner::Cpu(_) => (0, 0),
+        }
+    }
+}
+
+/// What ran, for the header.
+struct Setup {
+    adapter: String,
+    backend: String,
+    detail: String,
+}
+
+fn open(a: &Args, w: &Weights) -> anyhow::Result<(Runner, Setup)> {
+    use super::Backend;
+    let cpu = |why: &str| {
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+        (
+            Runner::Cpu(w.clone()),
+            Setup {
+                adapter: "CPU reference (f64)".into(),
+                backend: "cpu".into(),
+                detail: format!("{threads} threads{why}"),
+            },
+        )
+    };
+    if a.backend == Backend::Cpu {
+        return Ok(cpu(""));
+    }
+    let opts = EngineOptions {
+        adapter: AdapterChoice {
+            backends: None,
+            name: a.adapter.clone(),
+        },
+        path: if a.staged {
+            PathChoice::Staged
+        } else {
+            PathChoice::Auto
+        },
+        tile: a.tile,
+        workgroup_size: a.workgroup_size,
+        max_stages: a.stages,
+        ..EngineOptions::default()
+    };
+    match Engine::new(w, &opts) {
+        Ok(e) => {
+            let st = e.stats();
+            let plan = e.plan();
+            let stages = match a.stages {
+                Some(n) => format!(", PROFILING: first {n} plan entries only"),
+                None => String::new(),
+            };
+            let setup = Setup {
+                adapter: st.adapter.clone(),
+                backend: st.backend.clone(),
+                detail: format!(
+                    "{}, tile {}, workgroup size {}, {} plan entries ({} heads per attention group, FFN chunk {}, {} activation words){stages}",
+                    st.path,
+                    st.tile,
+                    a.workgroup_size,
+                    plan.stages.len(),
+                    plan.heads_per_group,
+                    plan.ffn_chunk,
+                    plan.act_words
+                ),
+            };
+            Ok((Runner::Gpu(Box::new(e)), setup))
+        }
+        Err(e) if a.backend == Backend::Auto => Ok(cpu(&format!(" (no GPU engine: {e})"))),
+        Err(e) => Err(e.into()),
+    }
+}
+
+fn policy(a: &Args) -> RepPolicy {
+    if a.quick {
+        return RepPolicy {
+            warmup: 1,
+            min_reps: 3,
+            min_time: Duration::ZERO,
+            ..RepPolicy::default()
+        };
+    }
+    RepPolicy {
+        warmup: a.warmup,
+        min_reps: a.reps.max(1),
+        min_time: Duration::from_secs_f64(a.min_time_s.max(0.0)),
+        max_time: Duration::from_secs_f64(a.max_time_s.max(0.0)),
+        ..RepPolicy::default()
+    }
+}
+
+/// One batch size's result with the engine's counts.
+struct Row {
+    summary: Summary,
+    dispatches: u32,
+    submissions: u32,
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let (weights, origin) = match &a.weights {
+        Some(p) => (Weights::load(p)?, p.display().to_string()),
+        None => (
+            Weights::random(&Config::default(), RANDOM_WEIGHTS_SEED)?,
+            format!("RANDOM (default config, seed {RANDOM_WEIGHTS_SEED})"),
+        ),
+    };
+    if let Some(p) = &a.save_weights {
+        weights.save(p, &Default::default())?;
+    }
+    let batches = if a.quick {
+        vec![1, 32]
+    } else {
+        a.batch.clone()
+    };
+    let (mut runner, setup) = open(&a, &weights)?;
+    let pol = policy(&a);
+    let flops = bench::flops_per_aircraft(&weights.config);
+    let mut rows = Vec::new();
+    for (i, &b) in batches.iter().enumerate() {
+        anyhow::ensure!(b > 0, "batch sizes must be positive");
+        let hs = bench::random_tracks(&weights.config, b, a.seed);
+        if i == 0 {
+            if let Some(p) = &a.dump_io {
+                let pred = runner.predict(&hs)?;
+                let ran = format!("{} ({})", setup.adapter, setup.backend);
+                bench::dump::write(p, &hs, &pred, &ran)
+                    .with_context(|| format!("writing the I/O dump {}", p.display()))?;
+            }
+        }
+        let samples = bench::measure(&pol, || runner.predict(&hs).map(|_| ()))?;
+        let (dispatches, submissions) = runner.counts();
+        let row = Row {
+            summary: Summary::new(b, &samples),
+            dispatches,
+            submissions,
+        };
+        if !a.json {
+            if i == 0 {
+                print_header(&setup, &origin, flops);
+            }
+            print_row(&row, flops);
+        }
+        rows.push(row);
+    }
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&to_json(&setup, &origin, flops, &rows))?
+        );
+    }
+    Ok(())
+}
+
+fn print_header(s: &Setup, origin: &str, flops: u64) {
+    println!(
+        "adapter: {} | backend: {} | {}",
+        s.adapter, s.backend, s.detail
+    );
+    println!("weights: {origin} | {flops} FLOPs per aircraft | inputs: simulated tracks");
+    println!(
+        "{:>6} {:>5} {:>11} {:>11} {:>13} {:>10} {:>11} {:>9}",
+        "batch",
+        "reps",
+        "median_ms",
+        "p90_ms",
+        "aircraft/s",
+        "dispatches",
+        "submissions",
+        "GFLOP/s"
+    );
+}
+
+fn print_row(r: &Row, flops: u64) {
+    let s = &r.summary;
+    println!(
+        "{:>6} {:>5} {:>11.3} {:>11.3} {:>13.0} {:>10} {:>11} {:>9.2}",
+        s.batch,
+        s.reps,
+        s.median_ms,
+        s.p90_ms,
+        s.aircraft_per_s(),
+        r.dispatches,
+        r.submissions,
+        s.gflops(flops)
+    );
+}
+
+fn to_json(s: &Setup, origin: &str, flops: u64, rows: &[Row]) -> serde_json::Value {
+    let results: Vec<_> = rows
+        .iter()
+        .map(|r| {
+            let m = &r.summary;
+            serde_json::json!({
+                "batch": m.batch,
+                "reps": m.reps,
+                "median_ms": m.median_ms,
+                "p90_ms": m.p90_ms,
+                "aircraft_per_s": m.aircraft_per_s(),
+                "dispatches": r.dispatches,
+                "submissions": r.submissions,
+                "gflops": m.gflops(flops),
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "adapter": s.adapter,
+        "backend": s.backend,
+        "detail": s.detail,
+        "weights": origin,
+        "flops_per_aircraft": flops,
+        "results": results,
+    })
+}

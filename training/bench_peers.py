@@ -1,0 +1,141 @@
+#!/usr/bin/env python3
+"""Peers of `ascent bench`: the same weights and inputs in PyTorch (eager, and torch.compile when
+it works here) and ONNX Runtime (exported from that model), checked against our outputs first and
+then timed like ours (training/peers/timing.py mirrors src/bench/).
+
+    ascent bench --batch 256 --dump-io runs/bench/io.safetensors \
+        --save-weights runs/bench/weights.safetensors
+    python3 training/bench_peers.py --weights runs/bench/weights.safetensors \
+        --io runs/bench/io.safetensors --batch 1,8,32 --json-out runs/bench/peers.json
+
+Inputs of batch B are the first B histories of the I/O dump (tiled when B is larger): ours uses
+the same simulated tracks (`random_tracks` of the same seed is prefix-stable). The ONNX file goes
+to runs/bench/ (git-ignored). 2 threads everywhere, as the issue asks."""
+
+import argparse
+import json
+import os
+import sys
+import time
+
+import numpy as np
+import torch
+from safetensors.numpy import load_file
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from peers import model as peer_model  # noqa: E402
+from peers.timing import RepPolicy, flops_per_aircraft, measure, summary  # noqa: E402
+
+POSITION_TOL_KM = 1e-4
+PROBABILITY_TOL = 1e-5
+THREADS = 2
+
+
+def inputs(history, b):
+    """The first `b` dumped histories, tiled if the dump is smaller."""
+    reps = -(-b // len(history))
+    return np.ascontiguousarray(np.tile(history, (reps, 1, 1))[:b])
+
+
+def check(name, pos, prob, io):
+    """Max errors against our dumped outputs; raises if over the tolerance."""
+    dp = float(np.abs(pos - io["positions"]).max())
+    dq = float(np.abs(prob - io["probabilities"]).max())
+    ok = dp <= POSITION_TOL_KM and dq <= PROBABILITY_TOL
+    print(f"check {name}: max |Δposition| {dp:.2e} km, max |Δprobability| {dq:.2e} "
+          f"({'ok' if ok else 'MISMATCH'}) on B={len(pos)}", file=sys.stderr)
+    if not ok:
+        raise SystemExit(f"{name} does not match our outputs within {POSITION_TOL_KM} km")
+    return {"max_abs_position_km": dp, "max_abs_probability": dq}
+
+
+def torch_runner(f):
+    def run(x):
+        with torch.inference_mode():
+            pos, prob = f(torch.from_numpy(x))
+        return pos.numpy(), prob.numpy()
+    return run
+
+
+def onnx_runner(model, out_dir, sample):
+    import onnxruntime as ort
+    os.makedirs(out_dir, exist_ok=True)
+    path = os.path.join(out_dir, "ascent.onnx")
+    torch.onnx.export(model, (torch.from_numpy(sample),), path, input_names=["history"],
+                      output_names=["positions", "probabilities"],
+                      dynamic_axes={"history": {0: "batch"}, "positions": {0: "batch"},
+                                    "probabilities": {0: "batch"}},
+                      opset_version=17, dynamo=False)
+    so = ort.SessionOptions()
+    so.intra_op_num_threads = THREADS
+    so.inter_op_num_threads = 1
+    so.graph_optimization_level = ort.GraphOptimizationLevel.ORT_ENABLE_ALL
+    sess = ort.InferenceSession(path, so, providers=["CPUExecutionProvider"])
+
+    def run(x):
+        pos, prob = sess.run(None, {"history": x})
+        return pos, prob
+    return run, f"onnxruntime {ort.__version__}"
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--weights", required=True)
+    ap.add_argument("--io", required=True, help="`ascent bench --dump-io` file")
+    ap.add_argument("--batch", default="1,8,32,256,1024,4096")
+    ap.add_argument("--reps", type=int, default=10)
+    ap.add_argument("--warmup", type=int, default=3)
+    ap.add_argument("--min-time-s", type=float, default=1.0)
+    ap.add_argument("--max-time-s", type=float, default=20.0)
+    ap.add_argument("--peers", default="eager,compile,onnxruntime")
+    ap.add_argument("--onnx-dir", default="runs/bench")
+    ap.add_argument("--json-out")
+    a = ap.parse_args()
+
+    torch.set_num_threads(THREADS)
+    model = peer_model.load(a.weights)
+    io = load_file(a.io)
+    hist = io["history"]
+    flops = flops_per_aircraft(model.c)
+    policy = RepPolicy(a.warmup, a.reps, a.min_time_s, 10_000, a.max_time_s)
+    batches = [int(b) for b in a.batch.split(",")]
+    runs = []
+    for peer in a.peers.split(","):
+        t0 = time.perf_counter()
+        try:
+            if peer == "eager":
+                run, name = torch_runner(model), f"PyTorch {torch.__version__} eager"
+            elif peer == "compile":
+                run, name = torch_runner(torch.compile(model, dynamic=True)), f"PyTorch {torch.__version__} torch.compile"
+            elif peer == "onnxruntime":
+                run, name = onnx_runner(model, a.onnx_dir, inputs(hist, 2))
+            else:
+                raise SystemExit(f"unknown peer {peer}")
+            pos, prob = run(hist)
+        except SystemExit:
+            raise
+        except Exception as e:  # a peer that cannot run here is skipped, with the reason
+            print(f"SKIPPED {peer}: {type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}",
+                  file=sys.stderr)
+            continue
+        print(f"{name}: ready in {time.perf_counter() - t0:.1f} s", file=sys.stderr)
+        checked = check(name, pos, prob, io)
+        results = []
+        for b in batches:
+            x = inputs(hist, b)
+            results.append(summary(b, measure(policy, lambda: run(x)), flops))
+            r = results[-1]
+            print(f"  {name} B={b}: median {r['median_ms']:.3f} ms, p90 {r['p90_ms']:.3f} ms, "
+                  f"{r['gflops']:.2f} GFLOP/s ({r['reps']} reps)", file=sys.stderr)
+        runs.append({"adapter": name, "backend": f"cpu, {THREADS} threads", "peer": peer,
+                     "check": checked, "flops_per_aircraft": flops, "results": results})
+    text = json.dumps(runs, indent=2)
+    if a.json_out:
+        with open(a.json_out, "w") as f:
+            f.write(text + "\n")
+    else:
+        print(text)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,41 @@
+"""One table from `ascent bench --json` files and the peers' JSON: median latency per batch size
+for every run, and the ratio ours/peer (below 1: ours is faster).
+
+    python3 training/peers/compare.py --ours lavapipe.json llvmpipe.json cpu.json --peers peers.json
+"""
+
+import argparse
+import json
+
+
+def label(run):
+    return f"{run['adapter']} [{run['backend']}]"
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--ours", nargs="+", required=True)
+    ap.add_argument("--peers", required=True)
+    a = ap.parse_args()
+    ours = [json.load(open(p)) for p in a.ours]
+    peers = json.load(open(a.peers))
+    runs = ours + peers
+    med = [{r["batch"]: r["median_ms"] for r in run["results"]} for run in runs]
+    batches = sorted({b for m in med for b in m})
+    print("median latency, ms (p90 and reps in the JSON files)")
+    for i, run in enumerate(runs):
+        print(f"  [{i}] {label(run)}")
+    cols = [f"[{i}]" for i in range(len(runs))]
+    ratios = [(o, p) for o in range(len(ours)) for p in range(len(ours), len(runs))]
+    head = ["B"] + cols + [f"[{o}]/[{p}]" for o, p in ratios]
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
+    for b in batches:
+        cells = [str(b)] + [f"{m[b]:.3f}" if b in m else "-" for m in med]
+        for o, p in ratios:
+            cells.append(f"{med[o][b] / med[p][b]:.2f}" if b in med[o] and b in med[p] else "-")
+        print("| " + " | ".join(cells) + " |")
+
+
+if __name__ == "__main__":
+    main()
