@@ -47,5 +47,7 @@ python3 training/bench_peers.py --weights "$W" --io "$OUT/io.safetensors" --batc
   --max-time-s "$MAX_TIME_S" --onnx-dir "$OUT" --json-out "$OUT/peers.json"
 
 echo "== $(date -u +%FT%TZ), $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
-python3 training/peers/compare.py --ours "$OUT/lavapipe.json" "$OUT/llvmpipe.json" "$OUT/cpu.json" \
-  --peers "$OUT/peers.json"
+for stat in median_ms min_ms; do
+  python3 training/peers/compare.py --ours "$OUT/lavapipe.json" "$OUT/llvmpipe.json" "$OUT/cpu.json" \
+    --peers "$OUT/peers.json" --stat "$stat"
+done

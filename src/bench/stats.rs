@@ -25,6 +25,8 @@ pub fn percentile(samples: &[f64], q: f64) -> f64 {
 pub struct Summary {
     pub batch: usize,
     pub reps: usize,
+    /// The fastest call: on a shared machine, the least disturbed one.
+    pub min_ms: f64,
     pub median_ms: f64,
     pub p90_ms: f64,
 }
@@ -35,6 +37,7 @@ impl Summary {
         Summary {
             batch,
             reps: samples_ms.len(),
+            min_ms: percentile(samples_ms, 0.0),
             median_ms: percentile(samples_ms, 50.0),
             p90_ms: percentile(samples_ms, 90.0),
         }
@@ -78,6 +81,7 @@ mod tests {
         let s = Summary::new(1024, &[100.0, 100.0, 200.0]);
         assert_eq!(s.reps, 3);
         assert_eq!(s.median_ms, 100.0);
+        assert_eq!(s.min_ms, 100.0);
         assert!((s.aircraft_per_s() - 10_240.0).abs() < 1e-9);
         // 10 MFLOP per aircraft × 1024 aircraft in 0.1 s = 102.4 GFLOP/s.
         assert!((s.gflops(10_000_000) - 102.4).abs() < 1e-9);

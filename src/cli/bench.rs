@@ -263,9 +263,10 @@ fn print_header(s: &Setup, origin: &str, flops: u64) {
 fn print_row(r: &Row, flops: u64) {
     let s = &r.summary;
     println!(
-        "{:>6} {:>5} {:>11.3} {:>11.3} {:>13.0} {:>10} {:>11} {:>9.2}",
+        "{:>6} {:>5} {:>11.3} {:>11.3} {:>11.3} {:>13.0} {:>10} {:>11} {:>9.2}",
         s.batch,
         s.reps,
+        s.min_ms,
         s.median_ms,
         s.p90_ms,
         s.aircraft_per_s(),
@@ -283,6 +284,7 @@ fn to_json(s: &Setup, origin: &str, flops: u64, rows: &[Row]) -> serde_json::Val
             serde_json::json!({
                 "batch": m.batch,
                 "reps": m.reps,
+                "min_ms": m.min_ms,
                 "median_ms": m.median_ms,
                 "p90_ms": m.p90_ms,
                 "aircraft_per_s": m.aircraft_per_s(),

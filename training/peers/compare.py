@@ -1,5 +1,5 @@
-"""One table from `ascent bench --json` files and the peers' JSON: median latency per batch size
-for every run, and the ratio ours/peer (below 1: ours is faster).
+"""One table from `ascent bench --json` files and the peers' JSON: the latency per batch size of
+every run (median, or `--stat min_ms`), and the ratio ours/peer (below 1: ours is faster).
 
     python3 training/peers/compare.py --ours lavapipe.json llvmpipe.json cpu.json --peers peers.json
 """
@@ -16,13 +16,14 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--ours", nargs="+", required=True)
     ap.add_argument("--peers", required=True)
+    ap.add_argument("--stat", default="median_ms", choices=["median_ms", "min_ms", "p90_ms"])
     a = ap.parse_args()
     ours = [json.load(open(p)) for p in a.ours]
     peers = json.load(open(a.peers))
     runs = ours + peers
-    med = [{r["batch"]: r["median_ms"] for r in run["results"]} for run in runs]
+    med = [{r["batch"]: r[a.stat] for r in run["results"]} for run in runs]
     batches = sorted({b for m in med for b in m})
-    print("median latency, ms (p90 and reps in the JSON files)")
+    print(f"{a.stat} latency, ms (the other statistics and reps are in the JSON files)")
     for i, run in enumerate(runs):
         print(f"  [{i}] {label(run)}")
     cols = [f"[{i}]" for i in range(len(runs))]

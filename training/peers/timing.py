@@ -47,6 +47,7 @@ def summary(batch, samples_ms, flops_per_aircraft):
     return {
         "batch": batch,
         "reps": len(samples_ms),
+        "min_ms": float(min(samples_ms)),
         "median_ms": med,
         "p90_ms": float(np.percentile(samples_ms, 90)),
         "aircraft_per_s": batch / (med / 1e3),
