@@ -247,22 +247,32 @@ fn print_header(s: &Setup, origin: &str, flops: u64) {
         s.adapter, s.backend, s.detail
     );
     println!("weights: {origin} | {flops} FLOPs per aircraft | inputs: simulated tracks");
-    println!(
-        "{:>6} {:>5} {:>11} {:>11} {:>13} {:>10} {:>11} {:>9}",
+    println!("{}", header_line());
+}
+
+/// The column names; the same every run, so two runs' tables line up.
+fn header_line() -> String {
+    format!(
+        "{:>6} {:>5} {:>11} {:>11} {:>11} {:>13} {:>10} {:>11} {:>9}",
         "batch",
         "reps",
+        "min_ms",
         "median_ms",
         "p90_ms",
         "aircraft/s",
         "dispatches",
         "submissions",
         "GFLOP/s"
-    );
+    )
 }
 
 fn print_row(r: &Row, flops: u64) {
+    println!("{}", row_line(r, flops));
+}
+
+fn row_line(r: &Row, flops: u64) -> String {
     let s = &r.summary;
-    println!(
+    format!(
         "{:>6} {:>5} {:>11.3} {:>11.3} {:>11.3} {:>13.0} {:>10} {:>11} {:>9.2}",
         s.batch,
         s.reps,
@@ -273,7 +283,7 @@ fn print_row(r: &Row, flops: u64) {
         r.dispatches,
         r.submissions,
         s.gflops(flops)
-    );
+    )
 }
 
 fn to_json(s: &Setup, origin: &str, flops: u64, rows: &[Row]) -> serde_json::Value {
@@ -302,4 +312,29 @@ fn to_json(s: &Setup, origin: &str, flops: u64, rows: &[Row]) -> serde_json::Val
         "flops_per_aircraft": flops,
         "results": results,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_rows_have_a_value_under_every_column() {
+        let row = Row {
+            summary: Summary::new(32, &[2.0, 3.0, 4.0]),
+            dispatches: 1,
+            submissions: 1,
+        };
+        let header = header_line();
+        let line = row_line(&row, 10_000_000);
+        assert_eq!(
+            header.split_whitespace().count(),
+            line.split_whitespace().count()
+        );
+        assert_eq!(
+            header.len(),
+            line.len(),
+            "columns line up:\n{header}\n{line}"
+        );
+    }
 }
