@@ -1,5 +1,6 @@
 //! Subcommands of the `ascent` binary, one module each.
 
+mod bench;
 mod convert;
 mod eval;
 mod info;
@@ -35,6 +36,8 @@ enum Command {
     Convert(convert::Args),
     /// List the GPU adapters wgpu finds, with the limits the engine plans for.
     Info(info::Args),
+    /// Time `predict` (upload, forward, readback) per batch size on the GPU engine or the CPU.
+    Bench(bench::Args),
 }
 
 /// Runs one parsed command line.
@@ -45,6 +48,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Simulate(a) => simulate::run(a),
         Command::Convert(a) => convert::run(a),
         Command::Info(a) => info::run(a),
+        Command::Bench(a) => bench::run(a),
     }
 }
 

@@ -63,6 +63,9 @@ pub struct EngineOptions {
     /// Fill the output and tap buffers with NaN before every run, so that an element a kernel
     /// fails to write shows up (tests; costs an upload per call).
     pub poison_outputs: bool,
+    /// Profiling only: run just the first N plan entries (0: an empty dispatch, which times the
+    /// upload, dispatch and readback overhead). The forecasts are then meaningless.
+    pub max_stages: Option<usize>,
 }
 
 /// Aircraft per workgroup unless told otherwise (measured: see BENCHMARKS.md).
@@ -94,6 +97,7 @@ impl Default for EngineOptions {
             taps: false,
             workgroup_memory_limit: None,
             poison_outputs: false,
+            max_stages: None,
         }
     }
 }
@@ -146,6 +150,7 @@ pub struct Engine {
     taps_host: Vec<f32>,
     taps: bool,
     poison: bool,
+    n_stages: usize,
     stats: Stats,
     /// The `run_plan` pipeline of op tests, built on first use.
     test_pipeline: std::sync::OnceLock<(wgpu::ComputePipeline, wgpu::BindGroupLayout)>,
@@ -261,6 +266,9 @@ impl Engine {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
+        let n_stages = opts
+            .max_stages
+            .map_or(plan.stages.len(), |n| n.min(plan.stages.len()));
         let stats = Stats {
             aircraft: 0,
             dispatches: 0,
@@ -290,6 +298,7 @@ impl Engine {
             taps_host: Vec::new(),
             taps: opts.taps,
             poison: opts.poison_outputs,
+            n_stages,
             stats,
             test_pipeline: std::sync::OnceLock::new(),
         })
@@ -298,6 +307,11 @@ impl Engine {
     /// The model config the engine runs.
     pub fn config(&self) -> &Config {
         &self.config
+    }
+
+    /// Invocations per workgroup.
+    pub fn workgroup_size(&self) -> u32 {
+        self.wg
     }
 
     /// The path chosen for this config and device.
@@ -469,14 +483,14 @@ impl Engine {
             prob_off: (b * c.modes * c.fut_len * 3) as u32,
             taps: self.taps as u32,
             tap_words: self.plan.tap_words as u32,
-            n_stages: self.plan.stages.len() as u32,
+            n_stages: self.n_stages as u32,
             speed_scale: c.speed_scale_km_s as f32,
             fut_dt: c.fut_dt_s as f32,
             stage: 0,
             _pad: 0,
         };
         let n_dispatch = if self.path == ExecPath::Staged {
-            self.plan.stages.len()
+            self.n_stages
         } else {
             1
         };
