@@ -1,0 +1,166 @@
+"""`python -m ascent_train`: trains ASCENT on a TrajAir-layout folder and exports the weights.
+
+The paper's recipe (section IV): Adam, lr 1e-3 halved after epochs 10 and 15 of 20, batch 32,
+winner-takes-all smooth-L1 + cross-entropy. With fewer epochs the milestones stay at 1/2 and 3/4
+of the run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import platform
+import random
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from .config import Config
+from .data import WindowSpec, load_windows
+from .export import save_weights
+from .loss import min_ade_fde, wta_loss
+from .model import Ascent
+
+
+def milestones(epochs: int) -> list[int]:
+    """Epochs after which lr halves: 10 and 15 of 20, proportionally for other lengths."""
+    return sorted({max(1, round(epochs * 0.5)), max(1, round(epochs * 0.75))})
+
+
+def seed_everything(seed: int) -> None:
+    random.seed(seed)
+    np.random.seed(seed)
+    torch.manual_seed(seed)
+
+
+@torch.no_grad()
+def evaluate(model: Ascent, hist: np.ndarray, fut: np.ndarray, batch: int = 1024) -> dict[str, float]:
+    model.eval()
+    ade, fde = [], []
+    for i in range(0, len(hist), batch):
+        h = torch.from_numpy(hist[i:i + batch])
+        out = model(h)
+        a, f = min_ade_fde(out["positions"], torch.from_numpy(fut[i:i + batch]))
+        ade.append(a)
+        fde.append(f)
+    if not ade:
+        return {"minADE": float("nan"), "minFDE": float("nan"), "n": 0}
+    return {"minADE": torch.cat(ade).mean().item(), "minFDE": torch.cat(fde).mean().item(), "n": len(hist)}
+
+
+def parse_args(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m ascent_train", description=__doc__.split("\n")[0])
+    ap.add_argument("--data", required=True, help="folder with train/ and test/ (or give --val-data)")
+    ap.add_argument("--val-data", help="validation folder (default: DATA/test)")
+    ap.add_argument("--config", required=True, help="model config JSON (see training/configs/)")
+    ap.add_argument("--out", required=True, help="weights file to write (.safetensors)")
+    ap.add_argument("--epochs", type=int, default=20)
+    ap.add_argument("--batch", type=int, default=32)
+    ap.add_argument("--lr", type=float, default=1e-3)
+    ap.add_argument("--stride", type=int, default=1, help="take every n-th start frame of the training set")
+    ap.add_argument("--val-stride", type=int, default=None, help="stride of the validation set (default: --stride)")
+    ap.add_argument("--threads", type=int, default=None, help="torch CPU threads")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--max-steps", type=int, default=None, help="stop each epoch after this many steps (smoke tests)")
+    ap.add_argument("--no-cache", action="store_true", help="do not cache the windows as .npz")
+    ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    return ap.parse_args(argv)
+
+
+def main(argv=None) -> dict:
+    a = parse_args(argv)
+    if a.threads:
+        torch.set_num_threads(a.threads)
+    seed_everything(a.seed)
+    config = Config.load(a.config)
+    out = Path(a.out)
+    log_path = out.with_suffix(".log.jsonl")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    log = open(log_path, "w")
+
+    def record(entry: dict) -> None:
+        log.write(json.dumps(entry) + "\n")
+        log.flush()
+
+    data = Path(a.data)
+    train_dir = data / "train" if (data / "train").is_dir() else data
+    val_dir = Path(a.val_data) if a.val_data else data / "test"
+    t0 = time.time()
+    train = load_windows(train_dir, WindowSpec.from_config(config, a.stride), cache=not a.no_cache)
+    val = load_windows(val_dir, WindowSpec.from_config(config, a.val_stride or a.stride), cache=not a.no_cache)
+    print(f"train: {len(train)} samples from {len(train.files)} files ({train_dir}); "
+          f"val: {len(val)} samples ({val_dir}); {time.time() - t0:.1f} s", file=sys.stderr)
+    if len(train) == 0:
+        raise SystemExit(f"no training windows in {train_dir} (tracks shorter than the {WindowSpec.from_config(config).span}-frame span?)")
+
+    model = Ascent(config)
+    opt = torch.optim.Adam(model.parameters(), lr=a.lr)
+    ms = milestones(a.epochs)
+    sched = torch.optim.lr_scheduler.MultiStepLR(opt, milestones=ms, gamma=0.5)
+    record({"event": "start", "args": vars(a), "config": json.loads(config.to_json()), "milestones": ms,
+            "train_samples": len(train), "val_samples": len(val), "torch": torch.__version__,
+            "threads": torch.get_num_threads(), "host": platform.node()})
+    gen = torch.Generator().manual_seed(a.seed)
+    hist_all, fut_all = torch.from_numpy(train.hist), torch.from_numpy(train.fut)
+    start = time.time()
+    seen = 0
+    metrics = {}
+    for epoch in range(1, a.epochs + 1):
+        model.train()
+        order = torch.randperm(len(train), generator=gen)
+        steps = math.ceil(len(train) / a.batch)
+        if a.max_steps:
+            steps = min(steps, a.max_steps)
+        bar = tqdm(range(steps), desc=f"epoch {epoch}/{a.epochs}", disable=a.quiet, file=sys.stderr,
+                   mininterval=5.0)
+        tot, n = 0.0, 0
+        t_epoch = time.time()
+        for s in bar:
+            idx = order[s * a.batch:(s + 1) * a.batch]
+            out_ = model(hist_all[idx])
+            loss, parts = wta_loss(out_["positions"], out_["scores"], fut_all[idx])
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+            tot += loss.item() * len(idx)
+            n += len(idx)
+            if s % 50 == 0:
+                bar.set_postfix(loss=f"{tot / n:.4f}", reg=f"{parts['reg']:.4f}", cls=f"{parts['cls']:.3f}")
+        seen += n
+        train_s = time.time() - t_epoch
+        metrics = evaluate(model, val.hist, val.fut)
+        entry = {"event": "epoch", "epoch": epoch, "lr": opt.param_groups[0]["lr"], "train_loss": tot / max(n, 1),
+                 "samples": n, "samples_per_s": n / train_s, "epoch_s": time.time() - t_epoch,
+                 "val_minADE_km": metrics["minADE"], "val_minFDE_km": metrics["minFDE"],
+                 "elapsed_s": time.time() - start}
+        record(entry)
+        print(f"epoch {epoch}: loss {entry['train_loss']:.4f}, {entry['samples_per_s']:.0f} samples/s, "
+              f"val minADE_{config.modes} {metrics['minADE']:.4f} km, minFDE_{config.modes} {metrics['minFDE']:.4f} km",
+              file=sys.stderr)
+        sched.step()
+    elapsed = time.time() - start
+    meta = {
+        "ascent.training.data": str(train_dir),
+        "ascent.training.val_data": str(val_dir),
+        "ascent.training.train_samples": str(len(train)),
+        "ascent.training.val_samples": str(len(val)),
+        "ascent.training.stride": str(a.stride),
+        "ascent.training.seed": str(a.seed),
+        "ascent.training.epochs": str(a.epochs),
+        "ascent.training.batch": str(a.batch),
+        "ascent.training.lr": f"{a.lr} halved after epochs {ms}",
+        "ascent.training.time_s": f"{elapsed:.0f}",
+        "ascent.training.val_minADE_km": f"{metrics['minADE']:.5f}",
+        "ascent.training.val_minFDE_km": f"{metrics['minFDE']:.5f}",
+        "ascent.training.torch": torch.__version__,
+    }
+    save_weights(model, out, meta)
+    record({"event": "done", "weights": str(out), "time_s": elapsed, "samples_seen": seen, **metrics})
+    log.close()
+    print(f"wrote {out} ({elapsed:.0f} s); log {log_path}", file=sys.stderr)
+    return {"time_s": elapsed, **metrics}
