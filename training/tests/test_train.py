@@ -1,0 +1,64 @@
+"""A tiny training run end to end: generated data, a few steps, export, reload, and the Rust CLI."""
+
+import json
+import os
+from pathlib import Path
+
+import pytest
+import torch
+from safetensors import safe_open
+
+from ascent_train.export import load_weights
+from ascent_train.rust_check import compare
+from ascent_train.synth import generate
+from ascent_train.train import main, milestones
+
+ROOT = Path(__file__).resolve().parents[2]
+CONFIG = ROOT / "training" / "configs" / "kbtp-h11-k5.json"
+
+
+def test_milestones_scale_with_the_epochs():
+    assert milestones(20) == [10, 15]
+    assert milestones(8) == [4, 6]
+    assert milestones(1) == [1]
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    d = tmp_path_factory.mktemp("run")
+    generate(d / "data", hours=1.0, seed=3, file_s=1200, rate_per_h=30)
+    out = d / "weights" / "tiny.safetensors"
+    main(["--data", str(d / "data"), "--config", str(CONFIG), "--out", str(out), "--epochs", "2",
+          "--batch", "16", "--max-steps", "4", "--threads", "1", "--seed", "5", "--quiet"])
+    return out
+
+
+def test_training_writes_weights_metadata_and_log(trained):
+    with safe_open(str(trained), framework="pt") as f:
+        meta = f.metadata()
+        dtypes = {f.get_tensor(k).dtype for k in f.keys()}
+    assert dtypes == {torch.float32}
+    assert json.loads(meta["ascent.config"])["modes"] == 5
+    for key in ("data", "seed", "epochs", "val_minADE_km", "val_minFDE_km"):
+        assert f"ascent.training.{key}" in meta
+    assert meta["ascent.training.seed"] == "5" and meta["ascent.training.epochs"] == "2"
+    log = [json.loads(line) for line in trained.with_suffix(".log.jsonl").read_text().splitlines()]
+    assert [e["event"] for e in log] == ["start", "epoch", "epoch", "done"]
+
+
+def test_reloaded_weights_give_the_same_forecast(trained):
+    a = load_weights(trained)
+    b = load_weights(trained, torch.float64)
+    h = torch.tensor([[[0.1 * i, 0.02 * i, 0.8] for i in range(11)]])
+    torch.testing.assert_close(a(h)["positions"].double(), b(h.double())["positions"], rtol=0, atol=1e-4)
+
+
+def test_rust_cli_agrees(trained):
+    binary = os.environ.get("ASCENT_BIN")
+    if not binary:
+        pytest.skip("ASCENT_BIN is not set: build with `cargo build --release` and set "
+                    "ASCENT_BIN=target/release/ascent to compare with the Rust CLI")
+    r = compare(binary, trained, ROOT / "examples" / "kbtp-sample.txt")
+    assert r["aircraft"] > 0
+    assert r["max_pos_diff_km"] < 1e-4, r
+    assert r["max_prob_diff"] < 1e-5, r
