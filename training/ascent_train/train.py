@@ -53,6 +53,33 @@ def evaluate(model: Ascent, hist: np.ndarray, fut: np.ndarray, batch: int = 1024
     return {"minADE": torch.cat(ade).mean().item(), "minFDE": torch.cat(fde).mean().item(), "n": len(hist)}
 
 
+def _deadline(hhmm: str | None) -> float | None:
+    if not hhmm:
+        return None
+    h, m = (int(v) for v in hhmm.split(":"))
+    now = time.localtime()
+    return time.mktime((now.tm_year, now.tm_mon, now.tm_mday, h, m, 0, 0, 0, -1))
+
+
+def _metadata(a, ms, train_dir, val_dir, train, val, elapsed, metrics, epochs_done) -> dict[str, str]:
+    return {
+        "ascent.training.data": str(train_dir),
+        "ascent.training.val_data": str(val_dir),
+        "ascent.training.train_samples": str(len(train)),
+        "ascent.training.val_samples": str(len(val)),
+        "ascent.training.stride": str(a.stride),
+        "ascent.training.seed": str(a.seed),
+        "ascent.training.epochs": str(epochs_done),
+        "ascent.training.epochs_planned": str(a.epochs),
+        "ascent.training.batch": str(a.batch),
+        "ascent.training.lr": f"{a.lr} halved after epochs {ms}",
+        "ascent.training.time_s": f"{elapsed:.0f}",
+        "ascent.training.val_minADE_km": f"{metrics['minADE']:.5f}",
+        "ascent.training.val_minFDE_km": f"{metrics['minFDE']:.5f}",
+        "ascent.training.torch": torch.__version__,
+    }
+
+
 def parse_args(argv=None):
     ap = argparse.ArgumentParser(prog="python -m ascent_train", description=__doc__.split("\n")[0])
     ap.add_argument("--data", required=True, help="folder with train/ and test/ (or give --val-data)")
@@ -67,6 +94,9 @@ def parse_args(argv=None):
     ap.add_argument("--threads", type=int, default=None, help="torch CPU threads")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--max-steps", type=int, default=None, help="stop each epoch after this many steps (smoke tests)")
+    ap.add_argument("--deadline", default=None,
+                    help="HH:MM local time: skip the remaining epochs when the next one would end after it "
+                         "(the weights of the last finished epoch are kept; the metadata says so)")
     ap.add_argument("--no-cache", action="store_true", help="do not cache the windows as .npz")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     return ap.parse_args(argv)
@@ -110,7 +140,13 @@ def main(argv=None) -> dict:
     start = time.time()
     seen = 0
     metrics = {}
+    deadline = _deadline(a.deadline)
+    epochs_done = 0
     for epoch in range(1, a.epochs + 1):
+        if deadline and epochs_done and time.time() + (time.time() - start) / epochs_done > deadline:
+            record({"event": "deadline", "epochs_done": epochs_done, "skipped_epochs": a.epochs - epochs_done})
+            print(f"deadline {a.deadline}: stopping after {epochs_done} of {a.epochs} epochs", file=sys.stderr)
+            break
         model.train()
         order = torch.randperm(len(train), generator=gen)
         steps = math.ceil(len(train) / a.batch)
@@ -139,26 +175,16 @@ def main(argv=None) -> dict:
                  "val_minADE_km": metrics["minADE"], "val_minFDE_km": metrics["minFDE"],
                  "elapsed_s": time.time() - start}
         record(entry)
+        epochs_done = epoch
+        # A finished epoch is always on disk, so an interrupted run still leaves a usable model.
+        save_weights(model, out, _metadata(a, ms, train_dir, val_dir, train, val, time.time() - start, metrics,
+                                           epochs_done))
         print(f"epoch {epoch}: loss {entry['train_loss']:.4f}, {entry['samples_per_s']:.0f} samples/s, "
               f"val minADE_{config.modes} {metrics['minADE']:.4f} km, minFDE_{config.modes} {metrics['minFDE']:.4f} km",
               file=sys.stderr)
         sched.step()
     elapsed = time.time() - start
-    meta = {
-        "ascent.training.data": str(train_dir),
-        "ascent.training.val_data": str(val_dir),
-        "ascent.training.train_samples": str(len(train)),
-        "ascent.training.val_samples": str(len(val)),
-        "ascent.training.stride": str(a.stride),
-        "ascent.training.seed": str(a.seed),
-        "ascent.training.epochs": str(a.epochs),
-        "ascent.training.batch": str(a.batch),
-        "ascent.training.lr": f"{a.lr} halved after epochs {ms}",
-        "ascent.training.time_s": f"{elapsed:.0f}",
-        "ascent.training.val_minADE_km": f"{metrics['minADE']:.5f}",
-        "ascent.training.val_minFDE_km": f"{metrics['minFDE']:.5f}",
-        "ascent.training.torch": torch.__version__,
-    }
+    meta = _metadata(a, ms, train_dir, val_dir, train, val, elapsed, metrics, epochs_done)
     save_weights(model, out, meta)
     record({"event": "done", "weights": str(out), "time_s": elapsed, "samples_seen": seen, **metrics})
     log.close()

@@ -70,3 +70,26 @@ def test_reader_rejects_duplicates(tmp_path):
         assert "twice" in str(e)
     else:
         raise AssertionError("duplicate sample accepted")
+
+
+def test_counts_match_the_rust_window_protocol(tmp_path):
+    """Same samples and windows as `ascent eval` (src/data/windows.rs) on a simulated folder."""
+    import json
+    import os
+    import subprocess
+
+    import pytest
+
+    binary = os.environ.get("ASCENT_BIN")
+    if not binary:
+        pytest.skip("ASCENT_BIN is not set: set it to target/release/ascent to compare window counts with Rust")
+    subprocess.run([binary, "simulate", "--out", str(tmp_path), "--hours", "3", "--test-hours", "0", "--seed", "4"],
+                   check=True, capture_output=True)
+    for stride in (1, 3):
+        r = subprocess.run([binary, "eval", "--baseline", "cv", "--json", "--hist-len", "11", "--hist-step", "1",
+                            "--fut-len", "12", "--fut-step", "10", "--stride", str(stride), str(tmp_path / "train")],
+                           check=True, capture_output=True, text=True)
+        rust = json.loads(r.stdout)
+        w = load_windows(tmp_path / "train", WindowSpec(stride=stride), cache=False)
+        assert (len(w), w.n_windows()) == (rust["aircraft"], rust["windows"])
+        assert len(w) > 0
