@@ -29,7 +29,7 @@ def trained(tmp_path_factory):
     generate(d / "data", hours=1.0, seed=3, file_s=1200, rate_per_h=30)
     out = d / "weights" / "tiny.safetensors"
     main(["--data", str(d / "data"), "--config", str(CONFIG), "--out", str(out), "--epochs", "2",
-          "--batch", "16", "--max-steps", "4", "--threads", "1", "--seed", "5", "--quiet"])
+          "--batch", "16", "--max-steps", "3", "--stride", "2", "--val-stride", "4", "--threads", "1", "--seed", "5", "--quiet"])
     return out
 
 
