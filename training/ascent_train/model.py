@@ -136,14 +136,6 @@ class Encoder(nn.Module):
         tau = torch.arange(t, dtype=local.dtype, device=local.device)[:, None] / (t - 1)
         return self.input(local) + self.time(tau)
 
-    def forward(self, local: Tensor) -> Tensor:
-        """Tokens, the encoder blocks, the final norm and max-pooling (steps 3-5): M is [B, D]."""
-        x = self.tokens(local)
-        for block in self.layers:
-            x = block(x)
-        return self.norm(x).amax(dim=1)
-
-
 class Pose(nn.Module):
     """Spec step 6: P = W_p2·ReLU(W_p1·e + b_p1) + b_p2, e = (p, sγ, cγ, sθ, cθ)."""
 
@@ -184,6 +176,15 @@ class Decoder(nn.Module):
         """Spec step 7: E_m = A + Q_m, [B, K, D]."""
         return a[:, None, :] + self.mode_queries[None]
 
+    def heads(self, e: Tensor) -> tuple[Tensor, Tensor, Tensor, Tensor]:
+        """Spec step 8: speed [B, K, T_f], yaw and pitch [B, K, 2·T_f], score [B, K]."""
+        return self.speed(e), self.yaw(e), self.pitch(e), self.score(e)[..., 0]
+
+
+def max_pool(x: Tensor) -> Tensor:
+    """Spec step 5: per channel, the maximum over the tokens: [B, T, D] → [B, D]."""
+    return x.amax(dim=1)
+
 
 class Ascent(nn.Module):
     """The whole network. `forward(hist)` takes [B, T_h, 3] scene-frame km and returns positions
@@ -209,21 +210,31 @@ class Ascent(nn.Module):
         step = (v * c.fut_dt_s)[..., None] * torch.stack([cp * cy, cp * sy, sp], dim=-1)
         return step.cumsum(dim=-2)
 
-    def forward(self, hist: Tensor) -> dict[str, Tensor]:
+    def stages(self, hist: Tensor) -> dict[str, Tensor]:
+        """Every stage of the forward pass, named as the fields of `cpu::Stages` in Rust."""
         p = hist[:, -1, :]
         local, f = self.normalize(hist)
-        m = self.encoder(local)  # tokens, encoder blocks, final norm, max_pool
-        a = m + self.pose(p, f)
-        e = self.decoder.modes(a)
-        d = self.decoder
-        speed, yaw, pitch = d.speed(e), d.yaw(e), d.pitch(e)
-        score = d.score(e)[..., 0]
-        q = self.integrate(speed, yaw, pitch)
+        x = tokens = self.encoder.tokens(local)
+        blocks = []
+        for block in self.encoder.layers:
+            x = block(x)
+            blocks.append(x)
+        final_norm = self.encoder.norm(x)
+        pooled = max_pool(final_norm)
+        pose = self.pose(p, f)
+        modes = self.decoder.modes(pooled + pose)
+        speed, yaw, pitch, score = self.decoder.heads(modes)
+        local_traj = self.integrate(speed, yaw, pitch)
         return {
-            "positions": to_scene(p, f, q),
-            "scores": score,
-            "probabilities": torch.softmax(score, dim=-1),
+            "frame": torch.stack([f.cg, f.sg, f.ct, f.st], dim=-1), "local": local, "tokens": tokens,
+            "blocks": blocks, "final_norm": final_norm, "pooled": pooled, "pose": pose, "modes": modes,
+            "speed": speed, "yaw": yaw, "pitch": pitch, "score": score, "local_traj": local_traj,
+            "scene_traj": to_scene(p, f, local_traj), "probabilities": torch.softmax(score, dim=-1),
         }
+
+    def forward(self, hist: Tensor) -> dict[str, Tensor]:
+        s = self.stages(hist)
+        return {"positions": s["scene_traj"], "scores": s["score"], "probabilities": s["probabilities"]}
 
 
 def perturb_norms(model: Ascent, gen: torch.Generator | None = None) -> None:
