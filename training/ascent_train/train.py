@@ -77,6 +77,7 @@ def _metadata(a, ms, train_dir, val_dir, train, val, elapsed, metrics, epochs_do
         "ascent.training.val_minADE_km": f"{metrics['minADE']:.5f}",
         "ascent.training.val_minFDE_km": f"{metrics['minFDE']:.5f}",
         "ascent.training.torch": torch.__version__,
+        **({"ascent.training.note": a.note} if a.note else {}),
     }
 
 
@@ -99,6 +100,7 @@ def parse_args(argv=None):
                          "(the weights of the last finished epoch are kept; the metadata says so)")
     ap.add_argument("--no-cache", action="store_true", help="do not cache the windows as .npz")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    ap.add_argument("--note", default=None, help="free text stored as ascent.training.note (say where the data came from)")
     return ap.parse_args(argv)
 
 
