@@ -3,7 +3,7 @@
 # Usage: scripts/ci-python.sh   (from anywhere; CI runs it as root on a clean machine)
 # Env: PYTHON (default python3); ASCENT_BIN, the Rust binary for the CLI comparison (default
 # target/release/ascent when built; without one that test skips); PIP_INDEX_URL / PIP_EXTRA_INDEX_URL
-# as usual for pip (e.g. https://download.pytorch.org/whl/cpu for a CPU-only torch).
+# as usual for pip.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PYTHON=${PYTHON:-python3}

@@ -18,5 +18,6 @@ for f in tests/gpu*.rs tests/golden.rs; do
 done
 WGPU_BACKEND=gl cargo test "${gpu_tests[@]}"
 if [ -x scripts/ci-python.sh ]; then
-  bash scripts/ci-python.sh
+  echo "== the trainer's quick tests (Python), compared with this build's CLI"
+  ASCENT_BIN="$PWD/target/debug/ascent" bash scripts/ci-python.sh
 fi

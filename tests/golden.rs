@@ -190,6 +190,25 @@ fn cpu_matches_pytorch_on_golden_fixtures() {
     check_backend("cpu", ascent::cpu::forward);
 }
 
+mod common;
+
+/// The WGSL engine against PyTorch: one engine per golden case (each has its own weights),
+/// with poisoned outputs. Skips loudly without an adapter unless `ASCENT_REQUIRE_GPU=1`.
+#[test]
+fn gpu_matches_pytorch_on_golden_fixtures() {
+    let opts = ascent::gpu::EngineOptions {
+        poison_outputs: true,
+        ..ascent::gpu::EngineOptions::default()
+    };
+    if common::gpu_engine(&load(CASES[0]).weights, &opts).is_none() {
+        return;
+    }
+    check_backend("gpu", |w, hs| {
+        let mut engine = ascent::gpu::Engine::new(w, &opts)?;
+        engine.predict(hs)
+    });
+}
+
 #[test]
 fn golden_default_is_stored_as_f16() {
     let bytes = std::fs::read(fixture("golden-default.weights.safetensors")).unwrap();

@@ -188,3 +188,9 @@ fn layout_shapes_follow_the_config() {
     assert_eq!(shapes["decoder.yaw.linear3.weight"], vec![24, 40]);
     assert_eq!(shapes["decoder.score.linear3.bias"], vec![1]);
 }
+
+#[test]
+fn embedded_default_weights_load_with_the_default_config() {
+    let w = ascent::weights::embedded().expect("the shipped weights parse and validate");
+    assert_eq!(w.config, Config::default());
+}

@@ -47,7 +47,16 @@ impl Weights {
     }
 }
 
-/// The default weights shipped in `weights/` and embedded in the binary, if this build has them.
+/// The default model file shipped in `weights/`, compiled into the binary.
+pub const EMBEDDED_NAME: &str = "weights/ascent-kbtp-h11-k5.safetensors";
+const EMBEDDED: &[u8] = include_bytes!("../../weights/ascent-kbtp-h11-k5.safetensors");
+
+/// The default weights shipped in `weights/` and embedded in the binary: the KBTP model with the
+/// default config, trained on SIMULATED traffic (`docs/TRAINING.md`). Parsed once, on first use;
+/// `tests/weights.rs` checks that they load.
 pub fn embedded() -> Option<Weights> {
-    None
+    static PARSED: std::sync::OnceLock<Option<Weights>> = std::sync::OnceLock::new();
+    PARSED
+        .get_or_init(|| Weights::from_bytes(EMBEDDED, EMBEDDED_NAME).ok())
+        .clone()
 }
