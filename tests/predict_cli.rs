@@ -157,3 +157,51 @@ fn weights_that_do_not_fit_name_the_tensor() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent.safetensors"));
 }
+
+/// `--backend gpu` and `--backend cpu` agree to 1e-4 km on the example file with the embedded
+/// model. Skips loudly without an adapter unless `ASCENT_REQUIRE_GPU=1`.
+#[test]
+fn gpu_and_cpu_backends_agree_on_the_example_with_the_embedded_model() {
+    let run = |backend: &str| ascent(&["predict", "--backend", backend, SAMPLE]);
+    let gpu = run("gpu");
+    if !gpu.status.success() {
+        let err = String::from_utf8_lossy(&gpu.stderr);
+        assert!(
+            std::env::var("ASCENT_REQUIRE_GPU").map_or(true, |v| v != "1"),
+            "GPU run failed: {err}"
+        );
+        eprintln!("SKIPPED: no GPU adapter: {err}");
+        return;
+    }
+    let cpu = run("cpu");
+    assert!(cpu.status.success());
+    let g: serde_json::Value = serde_json::from_slice(&gpu.stdout).unwrap();
+    let c: serde_json::Value = serde_json::from_slice(&cpu.stdout).unwrap();
+    assert!(g["backend"].as_str().unwrap().starts_with("gpu"));
+    let (ga, ca) = (
+        g["aircraft"].as_array().unwrap(),
+        c["aircraft"].as_array().unwrap(),
+    );
+    assert_eq!(ga.len(), ca.len());
+    let mut worst = 0.0f64;
+    for (a, b) in ga.iter().zip(ca) {
+        let by_mode = |v: &serde_json::Value| {
+            let mut m: Vec<serde_json::Value> = v["modes"].as_array().unwrap().clone();
+            m.sort_by_key(|x| x["mode"].as_u64());
+            m
+        };
+        for (ma, mb) in by_mode(a).iter().zip(by_mode(b).iter()) {
+            for (pa, pb) in ma["points"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .zip(mb["points"].as_array().unwrap())
+            {
+                for i in 1..4 {
+                    worst = worst.max((pa[i].as_f64().unwrap() - pb[i].as_f64().unwrap()).abs());
+                }
+            }
+        }
+    }
+    assert!(worst <= 1e-4, "GPU and CPU differ by {worst} km");
+}
