@@ -53,7 +53,7 @@ pub struct EngineOptions {
     /// Aircraft per workgroup on the fused path (`None`: [`DEFAULT_TILE`], or the largest that
     /// fits below it).
     pub tile: Option<usize>,
-    /// Invocations per workgroup (`None`: [`default_workgroup_size`] for the adapter).
+    /// Invocations per workgroup (`None`: [`default_workgroup_size`](crate::gpu::default_workgroup_size) for the adapter).
     pub workgroup_size: Option<u32>,
     /// Copy every stage's output for the first aircraft of each workgroup (see [`Engine::taps`]).
     pub taps: bool,
