@@ -12,5 +12,6 @@ pub mod shaders;
 
 pub use context::{list_adapters, AdapterChoice};
 pub use engine::{
-    Engine, EngineOptions, ExecPath, PathChoice, Stats, DEFAULT_TILE, DEFAULT_WORKGROUP_SIZE,
+    default_workgroup_size, Engine, EngineOptions, ExecPath, PathChoice, Stats, DEFAULT_TILE,
+    DEFAULT_WORKGROUP_SIZE, MAX_STAGES,
 };
