@@ -147,6 +147,8 @@ pub struct Engine {
     scratch: Option<wgpu::Buffer>,
     io: Option<Io>,
     host_in: Vec<f32>,
+    /// The params of every dispatch, reused across calls.
+    params_host: Vec<u8>,
     taps_host: Vec<f32>,
     taps: bool,
     poison: bool,
@@ -295,6 +297,7 @@ impl Engine {
             scratch: None,
             io: None,
             host_in: Vec::new(),
+            params_host: Vec::new(),
             taps_host: Vec::new(),
             taps: opts.taps,
             poison: opts.poison_outputs,
@@ -494,7 +497,9 @@ impl Engine {
         } else {
             1
         };
-        let mut params_bytes = vec![0u8; self.params_stride as usize * n_dispatch];
+        let mut params_bytes = std::mem::take(&mut self.params_host);
+        params_bytes.clear();
+        params_bytes.resize(self.params_stride as usize * n_dispatch, 0);
         for s in 0..n_dispatch {
             let ps = Params {
                 stage: s as u32,
@@ -547,6 +552,7 @@ impl Engine {
             }
             ctx.queue.submit([enc.finish()]);
         })?;
+        self.params_host = params_bytes;
         let out = read_back(ctx, &io.readback, out_words)?;
         if taps {
             self.taps_host = read_back(ctx, &io.taps_readback, tap_words)?;
