@@ -44,7 +44,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let text = match a.format {
         Format::Json => {
             let v = output::to_json(&weights.config, &selection, &predictions, &ran);
-            serde_json::to_string_pretty(&v)? + "\n"
+            output::to_pretty_json(&v) + "\n"
         }
         Format::Csv => output::to_csv(&selection, &predictions),
     };
