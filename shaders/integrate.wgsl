@@ -26,11 +26,12 @@ fn op_integrate(s: Stage, lid: u32) {
         let a = idx / k;
         let m = idx % k;
         let base = aux + a * AUX_WORDS;
-        let cg = act_ld(base);
-        let sg = act_ld(base + 1u);
-        let ct = act_ld(base + 2u);
-        let st = act_ld(base + 3u);
-        let p = vec3<f32>(act_ld(base + 4u), act_ld(base + 5u), act_ld(base + 6u));
+        let f = aux_frame(base);
+        let cg = f.x;
+        let sg = f.y;
+        let ct = f.z;
+        let st = f.w;
+        let p = aux_position(base);
         let b = wg_index * params.tile + a;
         let valid = aircraft_valid(a);
         var q = vec3<f32>(0.0);

@@ -14,6 +14,16 @@ fn hist_point(b: u32, i: u32) -> vec3<f32> {
     return vec3<f32>(history[at], history[at + 1u], history[at + 2u]);
 }
 
+// The frame (cγ, sγ, cθ, sθ) and the current position stored in the aux block at `base` (a
+// multiple of 4), for the ops that rotate into and out of the local frame.
+fn aux_frame(base: u32) -> vec4<f32> {
+    return act_ld4(base);
+}
+
+fn aux_position(base: u32) -> vec3<f32> {
+    return act_ld4(base + 4u).xyz;
+}
+
 fn op_normalize(s: Stage, lid: u32) {
     let d = s.a[0].x;
     let x_off = s.a[0].y;
@@ -60,11 +70,12 @@ fn op_normalize(s: Stage, lid: u32) {
         let i = (idx / d) % t;
         let a = idx / (d * t);
         let base = aux + a * AUX_WORDS;
-        let cg = act_ld(base);
-        let sg = act_ld(base + 1u);
-        let ct = act_ld(base + 2u);
-        let st = act_ld(base + 3u);
-        let p = vec3<f32>(act_ld(base + 4u), act_ld(base + 5u), act_ld(base + 6u));
+        let f = aux_frame(base);
+        let cg = f.x;
+        let sg = f.y;
+        let ct = f.z;
+        let st = f.w;
+        let p = aux_position(base);
         let dv = hist_point(aircraft(a), i) - p;
         let u = vec3<f32>(cg * dv.x + sg * dv.y, -sg * dv.x + cg * dv.y, dv.z);
         let l = vec3<f32>(ct * u.x + st * u.z, u.y, -st * u.x + ct * u.z);

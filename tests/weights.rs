@@ -66,16 +66,9 @@ fn default_config_has_695101_parameters() {
 
 #[test]
 fn random_weights_are_deterministic_and_match_the_fixture() {
-    // The fixture was written by `cargo run --example make_fixtures`; the same seed must give the
-    // same bytes on every platform.
-    let small = Config {
-        d_model: 32,
-        n_heads: 4,
-        ffn_dim: 48,
-        head_hidden: 40,
-        modes: 3,
-        ..Config::default()
-    };
+    // The fixture was written by `cargo run --example make_fixtures` with this config and seed; the
+    // same seed must give the same bytes on every platform.
+    let small = small_config();
     let w = Weights::random(&small, 2).unwrap();
     assert_eq!(w, Weights::random(&small, 2).unwrap());
     assert_ne!(w, Weights::random(&small, 3).unwrap());
