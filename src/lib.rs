@@ -1,9 +1,10 @@
 //! `ascent`: inference for ASCENT, a transformer that forecasts where general-aviation aircraft
 //! will fly over the next two minutes near non-towered airports.
 //!
-//! The math is specified in `docs/MODEL.md`. [`gpu::Engine`] runs the whole forward pass of every
-//! tracked aircraft in one WGSL dispatch; [`cpu`] is the f64 reference forward pass that checks it
-//! stage by stage; [`weights`] loads and writes the safetensors weights (and embeds the shipped
+//! The math is specified in `docs/MODEL.md`. [`Predictor`] is the one type an app embeds: behind
+//! it, [`gpu::Engine`] runs the whole forward pass of every tracked aircraft in one WGSL dispatch,
+//! [`native::CpuEngine`] runs it as batched f32 matrix products on the CPU's cores, and [`cpu`] is
+//! the f64 reference forward pass that checks both stage by stage; [`weights`] loads and writes the safetensors weights (and embeds the shipped
 //! model); [`data`] reads TrajAir scene files and picks each aircraft's history; [`sim`] simulates
 //! KBTP traffic; [`metrics`] scores forecasts. `ARCHITECTURE.md` shows how they fit.
 
@@ -17,7 +18,9 @@ pub mod forecast;
 pub mod geo;
 pub mod gpu;
 pub mod metrics;
+pub mod native;
 pub mod output;
+pub mod predictor;
 pub mod rng;
 pub mod sim;
 pub mod weights;
@@ -25,4 +28,5 @@ pub mod weights;
 pub use config::{Config, Scene};
 pub use error::{Error, Result};
 pub use forecast::{History, Predictions};
+pub use predictor::{Backend, Predictor, PredictorOptions};
 pub use weights::Weights;

@@ -187,7 +187,20 @@ pub fn check_backend(
 
 #[test]
 fn cpu_matches_pytorch_on_golden_fixtures() {
-    check_backend("cpu", ascent::cpu::forward);
+    check_backend("reference", ascent::cpu::forward);
+}
+
+#[test]
+fn native_cpu_backend_matches_pytorch_on_golden_fixtures() {
+    for threads in [1, 2] {
+        check_backend(&format!("native cpu, {threads} threads"), |w, hs| {
+            let opts = ascent::native::CpuOptions {
+                threads: Some(threads),
+                chunk: None,
+            };
+            ascent::native::CpuEngine::new(w, &opts)?.predict(hs)
+        });
+    }
 }
 
 mod common;

@@ -1,0 +1,201 @@
+//! [`CpuEngine`]: the native f32 backend. Built once from weights (repacked for the kernels, a
+//! thread pool, one scratch per worker); `predict` splits the batch into chunks of aircraft and
+//! runs each chunk's whole forward pass on one worker.
+
+use std::sync::Mutex;
+
+use super::forward::{forward_chunk, Scratch};
+use super::packed::Packed;
+use crate::error::{Error, Result};
+use crate::forecast::{validate_histories, History, Predictions};
+use crate::weights::Weights;
+
+/// Aircraft per chunk unless told otherwise (measured: BENCHMARKS.md). Large enough that the
+/// products see hundreds of rows, small enough that a chunk's activations stay in a core's cache.
+pub const DEFAULT_CHUNK: usize = 32;
+/// A small batch is cut into this many chunks, so that up to this many cores share it...
+pub const MIN_CHUNKS: usize = 8;
+/// ...but no chunk is cut below this many aircraft (unless asked for): below it each product
+/// streams all the weights for too few rows.
+pub const MIN_CHUNK_AIRCRAFT: usize = 4;
+/// The most worker threads [`CpuOptions::threads`] accepts.
+pub const MAX_THREADS: usize = 256;
+/// The largest chunk [`CpuOptions::chunk`] accepts.
+pub const MAX_CHUNK: usize = 4096;
+
+/// Options of [`CpuEngine::new`].
+#[derive(Clone, Debug, Default)]
+pub struct CpuOptions {
+    /// Worker threads (`None`: the available cores). 1 runs everything on the calling thread.
+    pub threads: Option<usize>,
+    /// Aircraft per chunk (`None`: [`DEFAULT_CHUNK`]). A batch of fewer than
+    /// [`MIN_CHUNKS`] chunks is cut into [`MIN_CHUNKS`] smaller ones (see [`CpuEngine::chunk_for`]).
+    pub chunk: Option<usize>,
+}
+
+/// The native CPU backend: the whole forward pass of every aircraft of a call as batched f32
+/// matrix products, over all cores. Same inputs and outputs as [`crate::gpu::Engine`].
+///
+/// ```
+/// use ascent::{native::{CpuEngine, CpuOptions}, Config, History, Weights};
+/// let w = Weights::random(&Config::default(), 0).unwrap();
+/// let mut engine = CpuEngine::new(&w, &CpuOptions::default()).unwrap();
+/// let h = History::new((0..11).map(|i| [0.1 * i as f32, 0.02 * i as f32, 0.5]).collect());
+/// let out = engine.predict(&[h]).unwrap();
+/// assert_eq!(out.len(), 1);
+/// ```
+pub struct CpuEngine {
+    packed: Packed,
+    threads: usize,
+    chunk: usize,
+    pool: Option<rayon::ThreadPool>,
+    /// One per pool worker, and the last for the calling thread.
+    scratch: Vec<Mutex<Scratch>>,
+}
+
+impl CpuEngine {
+    /// Repacks the weights and starts the workers.
+    pub fn new(weights: &Weights, opts: &CpuOptions) -> Result<CpuEngine> {
+        let threads = match opts.threads {
+            Some(0) => return Err(Error::Config("--threads must be at least 1".into())),
+            Some(n) if n > MAX_THREADS => {
+                return Err(Error::Config(format!(
+                    "{n} threads asked for, at most {MAX_THREADS} are supported"
+                )))
+            }
+            Some(n) => n,
+            None => std::thread::available_parallelism().map_or(1, |n| n.get().min(MAX_THREADS)),
+        };
+        let chunk = opts.chunk.unwrap_or(DEFAULT_CHUNK);
+        if chunk == 0 || chunk > MAX_CHUNK {
+            return Err(Error::Config(format!(
+                "chunk of {chunk} aircraft: it must be between 1 and {MAX_CHUNK}"
+            )));
+        }
+        // The calling thread is one of the `threads` workers of a call.
+        let pool = if threads > 1 {
+            Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads - 1)
+                    .thread_name(|i| format!("ascent-cpu-{i}"))
+                    .build()
+                    .map_err(|e| {
+                        Error::Config(format!("cannot start {threads} CPU workers: {e}"))
+                    })?,
+            )
+        } else {
+            None
+        };
+        Ok(CpuEngine {
+            packed: Packed::new(weights),
+            threads,
+            chunk,
+            pool,
+            scratch: (0..=threads)
+                .map(|_| Mutex::new(Scratch::default()))
+                .collect(),
+        })
+    }
+
+    /// Worker threads.
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
+    /// The chunk size for `batch` aircraft: the configured chunk, cut so that a small batch still
+    /// makes [`MIN_CHUNKS`] chunks of at least [`MIN_CHUNK_AIRCRAFT`]. It depends on the batch and the option only, never on the
+    /// thread count, so the results do not either: the same chunks run the same products
+    /// whichever worker takes them (`tests/native.rs` checks this bit for bit).
+    pub fn chunk_for(&self, batch: usize) -> usize {
+        self.chunk
+            .min(batch.div_ceil(MIN_CHUNKS).max(MIN_CHUNK_AIRCRAFT))
+            .max(1)
+    }
+
+    /// Forecasts for a batch (see [`CpuEngine::predict_into`]).
+    pub fn predict(&mut self, histories: &[History]) -> Result<Predictions> {
+        let mut out = Predictions::empty(&self.packed.config);
+        self.predict_into(histories, &mut out)?;
+        Ok(out)
+    }
+
+    /// Forecasts for a batch into `out`, reusing its storage: at a steady batch size a call
+    /// allocates nothing. Histories are validated first; an invalid one is an error naming its
+    /// index.
+    pub fn predict_into(&mut self, histories: &[History], out: &mut Predictions) -> Result<()> {
+        let c = &self.packed.config;
+        validate_histories(c, histories)?;
+        let (k, tf) = (c.modes, c.fut_len);
+        *out = Predictions {
+            positions: std::mem::take(&mut out.positions),
+            probabilities: std::mem::take(&mut out.probabilities),
+            ..Predictions::empty(c)
+        };
+        out.positions.resize(histories.len() * k * tf, [0.0; 3]);
+        out.probabilities.resize(histories.len() * k, 0.0);
+        if histories.is_empty() {
+            return Ok(());
+        }
+        let chunk = self.chunk_for(histories.len());
+        let packed = &self.packed;
+        let scratch = &self.scratch;
+        let caller = self.threads - 1;
+        let jobs = histories
+            .chunks(chunk)
+            .zip(out.positions.chunks_mut(chunk * k * tf))
+            .zip(out.probabilities.chunks_mut(chunk * k));
+        let run = |((hs, pos), prob): Job| {
+            let slot = rayon::current_thread_index().map_or(caller, |i| i.min(caller));
+            let mut s = scratch[slot].lock().unwrap_or_else(|p| p.into_inner());
+            forward_chunk(packed, hs, pos, prob, &mut s);
+        };
+        match &self.pool {
+            // The calling thread and the pool's workers each take the next chunk until none is
+            // left: the caller works too, so a small batch pays no hand-over of the whole call.
+            Some(pool) if histories.len() > chunk => {
+                let queue = Mutex::new(jobs);
+                let take = || loop {
+                    let job = queue.lock().unwrap_or_else(|p| p.into_inner()).next();
+                    match job {
+                        Some(j) => run(j),
+                        None => break,
+                    }
+                };
+                pool.in_place_scope(|scope| {
+                    for _ in 0..pool.current_num_threads() {
+                        scope.spawn(|_| take());
+                    }
+                    take();
+                });
+            }
+            _ => jobs.for_each(run),
+        }
+        check_finite(out)
+    }
+}
+
+/// One chunk's histories and its slices of the output.
+type Job<'a> = ((&'a [History], &'a mut [[f32; 3]]), &'a mut [f32]);
+
+/// The last line of defence of "no output is ever NaN or infinite": finite inputs and weights
+/// can still overflow.
+fn check_finite(out: &Predictions) -> Result<()> {
+    let per = out.modes * out.fut_len;
+    for (a, chunk) in out.positions.chunks(per.max(1)).enumerate() {
+        if chunk.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(Error::Input {
+                index: a,
+                msg: "the forecast overflowed (non-finite position); the history is far outside the model's range".into(),
+            });
+        }
+    }
+    for (a, p) in out.probabilities.chunks(out.modes.max(1)).enumerate() {
+        if p.iter().any(|v| !v.is_finite()) {
+            return Err(Error::Input {
+                index: a,
+                msg: "non-finite mode probability".into(),
+            });
+        }
+    }
+    Ok(())
+}

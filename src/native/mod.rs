@@ -1,0 +1,42 @@
+//! The native CPU backend: the production forward pass on machines without a GPU, in f32, over
+//! all aircraft of a call at once (batched matrix products through `gemm`, attention per
+//! aircraft, both cores and more). [`crate::cpu`] stays the f64 reference that checks it.
+//!
+//! One module per stage, named like the reference's: [`normalize`] (frame and tokens),
+//! [`layer_norm`], [`attention`], [`heads`] (decoder), [`integrate`]; [`matmul`] wraps the
+//! products; [`packed`] holds the weights in the layout they are read in; [`forward`] chains the
+//! stages over one chunk of aircraft; [`engine`] splits a batch over the workers.
+
+pub mod attention;
+pub mod engine;
+pub mod forward;
+pub mod heads;
+pub mod integrate;
+pub mod layer_norm;
+pub mod matmul;
+pub mod normalize;
+pub mod packed;
+
+pub use engine::{CpuEngine, CpuOptions, DEFAULT_CHUNK, MAX_CHUNK, MAX_THREADS, MIN_CHUNKS};
+
+/// The widest SIMD the kernels use on this processor, detected at run time.
+pub fn simd_level() -> &'static str {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if is_x86_feature_detected!("avx512f") {
+            return "AVX-512";
+        }
+        if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
+            return "AVX2+FMA";
+        }
+        "SSE2"
+    }
+    #[cfg(target_arch = "aarch64")]
+    {
+        "NEON"
+    }
+    #[cfg(not(any(target_arch = "x86_64", target_arch = "aarch64")))]
+    {
+        "scalar"
+    }
+}
