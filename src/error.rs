@@ -31,7 +31,7 @@ pub enum Error {
     #[error("aircraft {index}: {msg}")]
     Input { index: usize, msg: String },
     /// The GPU path failed: no adapter, device lost, validation error.
-    #[error("{0} (use `--backend cpu` to run the CPU reference instead)")]
+    #[error("{0} (use `--backend cpu` to run the native CPU backend instead)")]
     Gpu(String),
 }
 

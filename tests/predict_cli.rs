@@ -158,26 +158,8 @@ fn weights_that_do_not_fit_name_the_tensor() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent.safetensors"));
 }
 
-/// `--backend gpu` and `--backend cpu` agree to 1e-4 km on the example file with the embedded
-/// model. Skips loudly without an adapter unless `ASCENT_REQUIRE_GPU=1`.
-#[test]
-fn gpu_and_cpu_backends_agree_on_the_example_with_the_embedded_model() {
-    let run = |backend: &str| ascent(&["predict", "--backend", backend, SAMPLE]);
-    let gpu = run("gpu");
-    if !gpu.status.success() {
-        let err = String::from_utf8_lossy(&gpu.stderr);
-        assert!(
-            std::env::var("ASCENT_REQUIRE_GPU").map_or(true, |v| v != "1"),
-            "GPU run failed: {err}"
-        );
-        eprintln!("SKIPPED: no GPU adapter: {err}");
-        return;
-    }
-    let cpu = run("cpu");
-    assert!(cpu.status.success());
-    let g: serde_json::Value = serde_json::from_slice(&gpu.stdout).unwrap();
-    let c: serde_json::Value = serde_json::from_slice(&cpu.stdout).unwrap();
-    assert!(g["backend"].as_str().unwrap().starts_with("gpu"));
+/// Largest |Δ| between the points of two `predict --format json` outputs, mode by mode.
+fn max_point_diff(g: &serde_json::Value, c: &serde_json::Value) -> f64 {
     let (ga, ca) = (
         g["aircraft"].as_array().unwrap(),
         c["aircraft"].as_array().unwrap(),
@@ -203,5 +185,85 @@ fn gpu_and_cpu_backends_agree_on_the_example_with_the_embedded_model() {
             }
         }
     }
-    assert!(worst <= 1e-4, "GPU and CPU differ by {worst} km");
+    worst
+}
+
+fn json_of(o: &Output) -> serde_json::Value {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+/// `--backend cpu` (native f32) agrees with `--backend reference` (f64) to 1e-4 km on the example
+/// with the embedded model, and says on stderr which ran.
+#[test]
+fn native_cpu_and_reference_backends_agree_on_the_example() {
+    let run = |backend: &str| ascent(&["predict", "--backend", backend, SAMPLE]);
+    let (cpu, reference) = (run("cpu"), run("reference"));
+    let (c, r) = (json_of(&cpu), json_of(&reference));
+    assert!(
+        c["backend"]
+            .as_str()
+            .unwrap()
+            .starts_with("cpu: native f32"),
+        "{}",
+        c["backend"]
+    );
+    assert_eq!(r["backend"], "reference: f64");
+    assert!(String::from_utf8_lossy(&cpu.stderr).contains("backend: cpu: native f32"));
+    let worst = max_point_diff(&c, &r);
+    assert!(
+        worst <= 1e-4,
+        "native CPU and reference differ by {worst} km"
+    );
+}
+
+/// `--backend auto` never picks a software adapter: on a machine without a hardware GPU (CI) it
+/// runs the native CPU backend and says why on stderr.
+#[test]
+fn auto_backend_takes_a_hardware_gpu_or_the_native_cpu_backend() {
+    let o = ascent(&["predict", "--backend", "auto", SAMPLE]);
+    let v = json_of(&o);
+    let backend = v["backend"].as_str().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    if backend.starts_with("gpu") {
+        let lower = backend.to_lowercase();
+        for soft in ["llvmpipe", "lavapipe", "swiftshader"] {
+            assert!(
+                !lower.contains(soft),
+                "auto took a software adapter: {backend}"
+            );
+        }
+    } else {
+        assert!(backend.starts_with("cpu: native f32"), "{backend}");
+        assert!(err.contains("backend auto:"), "stderr says why: {err}");
+    }
+}
+
+#[test]
+fn unknown_backend_is_refused() {
+    let o = ascent(&["predict", "--backend", "fastest", SAMPLE]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("reference"));
+}
+
+/// `--backend gpu` (software adapters included) and `--backend reference` agree to 1e-4 km on the
+/// example file with the embedded model. Skips loudly without an adapter unless
+/// `ASCENT_REQUIRE_GPU=1`.
+#[test]
+fn gpu_and_reference_backends_agree_on_the_example_with_the_embedded_model() {
+    let run = |backend: &str| ascent(&["predict", "--backend", backend, SAMPLE]);
+    let gpu = run("gpu");
+    if !gpu.status.success() {
+        let err = String::from_utf8_lossy(&gpu.stderr);
+        assert!(
+            std::env::var("ASCENT_REQUIRE_GPU").map_or(true, |v| v != "1"),
+            "GPU run failed: {err}"
+        );
+        eprintln!("SKIPPED: no GPU adapter: {err}");
+        return;
+    }
+    let (g, r) = (json_of(&gpu), json_of(&run("reference")));
+    assert!(g["backend"].as_str().unwrap().starts_with("gpu"));
+    let worst = max_point_diff(&g, &r);
+    assert!(worst <= 1e-4, "GPU and reference differ by {worst} km");
 }

@@ -8,8 +8,9 @@ use std::time::Duration;
 
 use anyhow::Context;
 use ascent::bench::{self, RepPolicy, Summary};
-use ascent::gpu::{AdapterChoice, Engine, EngineOptions, PathChoice};
-use ascent::{Config, History, Predictions, Weights};
+use ascent::gpu::{AdapterChoice, EngineOptions, PathChoice};
+use ascent::native::CpuOptions;
+use ascent::{Config, Predictor, PredictorOptions, Weights};
 
 /// Seed of the random weights when no `--weights` is given.
 const RANDOM_WEIGHTS_SEED: u64 = 0;
@@ -46,6 +47,12 @@ pub struct Args {
     /// Seed of the simulated input histories.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// CPU backend: worker threads (default: every core).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// CPU backend: aircraft per chunk (default: the engine's).
+    #[arg(long)]
+    chunk: Option<usize>,
     /// GPU: take the first adapter whose name contains this (see WGPU_BACKEND for the backend).
     #[arg(long)]
     adapter: Option<String>,
@@ -71,76 +78,55 @@ pub struct Args {
     save_weights: Option<PathBuf>,
 }
 
-/// The implementation being timed.
-enum Runner {
-    Gpu(Box<Engine>),
-    Cpu(Weights),
-}
-
-impl Runner {
-    fn predict(&mut self, hs: &[History]) -> ascent::Result<Predictions> {
-        match self {
-            Runner::Gpu(e) => e.predict(hs),
-            Runner::Cpu(w) => ascent::cpu::forward(w, hs),
-        }
-    }
-
-    /// Dispatches and submissions of the last call (0 for the CPU).
-    fn counts(&self) -> (u32, u32) {
-        match self {
-            Runner::Gpu(e) => (e.stats().dispatches, e.stats().submissions),
-            Runner::Cpu(_) => (0, 0),
-        }
-    }
-}
-
 /// What ran, for the header.
 struct Setup {
     adapter: String,
     backend: String,
     detail: String,
+    /// CPU backend: GFLOP/s of the GEMM crate on a large square product, same threads.
+    ceiling_gflops: Option<f64>,
 }
 
-fn open(a: &Args, w: &Weights) -> anyhow::Result<(Runner, Setup)> {
-    use super::Backend;
-    let cpu = |why: &str| {
-        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-        (
-            Runner::Cpu(w.clone()),
-            Setup {
-                adapter: "CPU reference (f64)".into(),
-                backend: "cpu".into(),
-                detail: format!("{threads} threads{why}"),
-            },
-        )
-    };
-    if a.backend == Backend::Cpu {
-        return Ok(cpu(""));
+/// Dispatches and submissions of the last call (0 off the GPU).
+fn counts(p: &Predictor) -> (u32, u32) {
+    match p {
+        Predictor::Gpu(e) => (e.stats().dispatches, e.stats().submissions),
+        _ => (0, 0),
     }
-    let opts = EngineOptions {
-        adapter: AdapterChoice {
-            backends: None,
-            name: a.adapter.clone(),
+}
+
+fn open(a: &Args, w: &Weights) -> anyhow::Result<(Predictor, Setup)> {
+    let opts = PredictorOptions {
+        gpu: EngineOptions {
+            adapter: AdapterChoice {
+                backends: None,
+                name: a.adapter.clone(),
+            },
+            path: if a.staged {
+                PathChoice::Staged
+            } else {
+                PathChoice::Auto
+            },
+            tile: a.tile,
+            workgroup_size: a.workgroup_size,
+            max_stages: a.stages,
+            ..EngineOptions::default()
         },
-        path: if a.staged {
-            PathChoice::Staged
-        } else {
-            PathChoice::Auto
+        cpu: CpuOptions {
+            threads: a.threads,
+            chunk: a.chunk,
         },
-        tile: a.tile,
-        workgroup_size: a.workgroup_size,
-        max_stages: a.stages,
-        ..EngineOptions::default()
     };
-    match Engine::new(w, &opts) {
-        Ok(e) => {
+    let p = super::runner::open(w, a.backend, &opts)?;
+    let setup = match &p {
+        Predictor::Gpu(e) => {
             let st = e.stats();
             let plan = e.plan();
             let stages = match a.stages {
                 Some(n) => format!(", PROFILING: first {n} plan entries only"),
                 None => String::new(),
             };
-            let setup = Setup {
+            Setup {
                 adapter: st.adapter.clone(),
                 backend: st.backend.clone(),
                 detail: format!(
@@ -153,12 +139,52 @@ fn open(a: &Args, w: &Weights) -> anyhow::Result<(Runner, Setup)> {
                     plan.ffn_chunk,
                     plan.act_words
                 ),
-            };
-            Ok((Runner::Gpu(Box::new(e)), setup))
+                ceiling_gflops: None,
+            }
         }
-        Err(e) if a.backend == Backend::Auto => Ok(cpu(&format!(" (no GPU engine: {e})"))),
-        Err(e) => Err(e.into()),
-    }
+        Predictor::Cpu(e) => {
+            let ceiling = (!a.quick).then(|| {
+                ascent::bench::ceiling::gemm_gflops(CEILING_N, e.threads(), Duration::from_secs(2))
+            });
+            Setup {
+                adapter: format!("CPU ({})", cpu_model()),
+                backend: "cpu (native f32)".into(),
+                detail: format!(
+                    "{} threads, {}, chunk {} aircraft",
+                    e.threads(),
+                    ascent::native::simd_level(),
+                    e.chunk_for(usize::MAX)
+                ),
+                ceiling_gflops: ceiling,
+            }
+        }
+        Predictor::Reference(_) => Setup {
+            adapter: format!("CPU ({})", cpu_model()),
+            backend: "reference (f64)".into(),
+            detail: format!(
+                "{} threads",
+                std::thread::available_parallelism().map_or(1, |n| n.get())
+            ),
+            ceiling_gflops: None,
+        },
+    };
+    Ok((p, setup))
+}
+
+/// Side of the square product that measures the GEMM ceiling.
+const CEILING_N: usize = 1024;
+
+/// The processor's name as /proc/cpuinfo gives it, or `unknown`.
+fn cpu_model() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|v| v.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown".into())
 }
 
 fn policy(a: &Args) -> RepPolicy {
@@ -218,7 +244,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             }
         }
         let samples = bench::measure(&pol, || runner.predict(&hs).map(|_| ()))?;
-        let (dispatches, submissions) = runner.counts();
+        let (dispatches, submissions) = counts(&runner);
         let row = Row {
             summary: Summary::new(b, &samples),
             dispatches,
@@ -247,6 +273,11 @@ fn print_header(s: &Setup, origin: &str, flops: u64) {
         s.adapter, s.backend, s.detail
     );
     println!("weights: {origin} | {flops} FLOPs per aircraft | inputs: simulated tracks");
+    if let Some(g) = s.ceiling_gflops {
+        println!(
+            "ceiling: gemm crate, {CEILING_N}³ f32 product on the same threads: {g:.1} GFLOP/s"
+        );
+    }
     println!("{}", header_line());
 }
 
@@ -308,6 +339,8 @@ fn to_json(s: &Setup, origin: &str, flops: u64, rows: &[Row]) -> serde_json::Val
         "adapter": s.adapter,
         "backend": s.backend,
         "detail": s.detail,
+        "ceiling_gflops": s.ceiling_gflops,
+        "ceiling_n": CEILING_N,
         "weights": origin,
         "flops_per_aircraft": flops,
         "results": results,

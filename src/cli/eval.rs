@@ -100,7 +100,7 @@ fn spec(a: &Args, config: &Config, model: bool) -> anyhow::Result<WindowSpec> {
 
 /// Scores buffered windows in one forward pass.
 struct Scorer {
-    runner: Option<super::Runner>,
+    runner: Option<ascent::Predictor>,
     spec: WindowSpec,
     metrics: Metrics,
     buffer: Vec<Window>,
@@ -129,7 +129,7 @@ impl Scorer {
         }
         let s = &self.spec;
         let p: Predictions = match &mut self.runner {
-            Some(r) => r.forward(&histories)?,
+            Some(r) => r.predict(&histories)?,
             None => constant_velocity(&histories, s.hist_step as f64, s.fut_len, s.fut_step as f64),
         };
         let per = p.modes * p.fut_len;
@@ -168,10 +168,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             .progress_chars("=> "),
     );
     let runner = match &weights {
-        Some(w) => Some(super::Runner::new(w, a.backend)?),
+        Some(w) => Some(super::runner::open(w, a.backend, &Default::default())?),
         None => None,
     };
-    let ran = runner.as_ref().map_or("none".to_string(), |r| r.name());
+    let ran = runner.as_ref().map_or("none".to_string(), |r| r.describe());
     let mut scorer = Scorer {
         runner,
         spec,

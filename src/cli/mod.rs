@@ -14,7 +14,7 @@ use anyhow::Context;
 use clap::{Parser, Subcommand};
 
 use ascent::Weights;
-pub use runner::{Backend, Runner};
+pub use runner::Backend;
 
 /// ASCENT: multi-modal trajectory forecasts for general-aviation aircraft.
 #[derive(Parser, Debug)]

@@ -25,6 +25,9 @@ pub struct Args {
     /// Where the forward pass runs.
     #[arg(long, value_enum, default_value = "auto")]
     backend: super::Backend,
+    /// CPU backend: worker threads (default: every core; at most 256).
+    #[arg(long)]
+    threads: Option<usize>,
     /// Write here instead of standard output (atomically: no partial file on error).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -38,9 +41,16 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let scene = super::convert::read_track_file(&a.input, &weights.config.scene)?;
     let selection = select_histories(&scene, &weights.config, a.frame)?;
     let histories: Vec<_> = selection.aircraft.iter().map(|(_, h)| h.clone()).collect();
-    let mut runner = super::Runner::new(&weights, a.backend)?;
-    let predictions = runner.forward(&histories)?;
-    let ran = runner.name();
+    let opts = ascent::PredictorOptions {
+        cpu: ascent::native::CpuOptions {
+            threads: a.threads,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let mut runner = super::runner::open(&weights, a.backend, &opts)?;
+    let predictions = runner.predict(&histories)?;
+    let ran = runner.describe();
     let text = match a.format {
         Format::Json => {
             let v = output::to_json(&weights.config, &selection, &predictions, &ran);

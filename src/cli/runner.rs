@@ -1,69 +1,48 @@
-//! Where a command's forward passes run: the WGSL engine (built once, reused for every batch) or
-//! the CPU reference, chosen by `--backend`.
+//! `--backend` on the command line, and the [`Predictor`] it builds (said on stderr).
 
-use ascent::gpu::{Engine, EngineOptions};
-use ascent::{History, Predictions, Weights};
+use ascent::{Predictor, PredictorOptions, Weights};
 
 /// Which implementation runs the forward pass.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Backend {
-    /// The WGSL engine on a GPU adapter (Mesa's lavapipe/llvmpipe count).
+    /// The WGSL engine on a GPU adapter, software ones (llvmpipe, lavapipe, SwiftShader) included.
     Gpu,
-    /// The f64 CPU reference.
+    /// The native f32 CPU backend (all cores).
     Cpu,
-    /// The GPU when an adapter exists, else the CPU reference (said on stderr).
+    /// The f64 CPU reference (slow; the numerical oracle).
+    Reference,
+    /// A hardware GPU when one exists, otherwise the native CPU backend.
     Auto,
 }
 
-/// A forward-pass runner for one set of weights.
-pub enum Runner {
-    Cpu(Weights),
-    Gpu(Box<Engine>),
-}
-
-impl Runner {
-    /// Builds the runner; `auto` falls back to the CPU reference when the engine cannot be built,
-    /// and says why on stderr.
-    pub fn new(weights: &Weights, backend: Backend) -> anyhow::Result<Runner> {
-        match backend {
-            Backend::Cpu => Ok(Runner::Cpu(weights.clone())),
-            Backend::Gpu => Ok(Runner::Gpu(Box::new(Engine::new(
-                weights,
-                &EngineOptions::default(),
-            )?))),
-            Backend::Auto => match Engine::new(weights, &EngineOptions::default()) {
-                Ok(e) => Ok(Runner::Gpu(Box::new(e))),
-                Err(e) => {
-                    eprintln!("no usable GPU ({e}); running the CPU reference");
-                    Ok(Runner::Cpu(weights.clone()))
-                }
-            },
+impl From<Backend> for ascent::Backend {
+    fn from(b: Backend) -> ascent::Backend {
+        match b {
+            Backend::Gpu => ascent::Backend::Gpu,
+            Backend::Cpu => ascent::Backend::Cpu,
+            Backend::Reference => ascent::Backend::Reference,
+            Backend::Auto => ascent::Backend::Auto,
         }
     }
+}
 
-    /// Forecasts for a batch.
-    pub fn forward(&mut self, histories: &[History]) -> anyhow::Result<Predictions> {
-        Ok(match self {
-            Runner::Cpu(w) => ascent::cpu::forward(w, histories)?,
-            Runner::Gpu(e) => e.predict(histories)?,
-        })
-    }
-
-    /// What runs, for messages and JSON: `cpu` or `gpu: ADAPTER (BACKEND), PATH`.
-    pub fn name(&self) -> String {
-        match self {
-            Runner::Cpu(_) => "cpu".to_string(),
-            Runner::Gpu(e) => {
-                let i = e.adapter_info();
-                format!("gpu: {} ({:?}), {} path", i.name, i.backend, short_path(e))
+/// Builds the predictor and says on stderr which backend runs (and, for `auto`, why the GPU was
+/// passed over).
+pub fn open(
+    weights: &Weights,
+    backend: Backend,
+    opts: &PredictorOptions,
+) -> anyhow::Result<Predictor> {
+    let p = match backend {
+        Backend::Auto => {
+            let (p, why) = Predictor::auto(weights, opts)?;
+            if let Some(why) = why {
+                eprintln!("backend auto: {why}; running the native CPU backend");
             }
+            p
         }
-    }
-}
-
-fn short_path(e: &Engine) -> &'static str {
-    match e.path() {
-        ascent::gpu::ExecPath::Fused => "fused",
-        ascent::gpu::ExecPath::Staged => "staged",
-    }
+        b => Predictor::new(weights, b.into(), opts)?,
+    };
+    eprintln!("backend: {}", p.describe());
+    Ok(p)
 }
