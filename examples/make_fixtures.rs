@@ -6,15 +6,7 @@ use std::collections::BTreeMap;
 use ascent::{Config, Weights};
 
 fn main() -> ascent::Result<()> {
-    let small = Config {
-        d_model: 32,
-        n_heads: 4,
-        ffn_dim: 48,
-        head_hidden: 40,
-        modes: 3,
-        ..Config::default()
-    };
-    let small = Weights::random(&small, 2)?;
+    let small = Weights::random(&Config::small(), 2)?;
     let meta = BTreeMap::from([(
         "ascent.note".to_string(),
         "random weights for tests".to_string(),

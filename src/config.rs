@@ -68,6 +68,19 @@ impl Default for Config {
 }
 
 impl Config {
+    /// A small config for test fixtures and fast tests; its shapes differ from the default (and
+    /// from each other) so that layout bugs show.
+    pub fn small() -> Config {
+        Config {
+            d_model: 32,
+            n_heads: 4,
+            ffn_dim: 48,
+            head_hidden: 40,
+            modes: 3,
+            ..Config::default()
+        }
+    }
+
     /// Width of one attention head.
     pub fn head_dim(&self) -> usize {
         self.d_model / self.n_heads

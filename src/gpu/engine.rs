@@ -9,48 +9,20 @@ use std::time::Instant;
 use super::context::{AdapterChoice, Context};
 use super::packed::PackedWeights;
 use super::params::{Params, Stage};
+use super::path::{select, ExecPath, PathChoice};
+use super::pipeline::{bindings, BindingKind, Entry, PipelineSpec, MAX_STAGES, PARAMS_SIZE};
 use super::plan::Plan;
-use super::shaders::Module;
 use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::forecast::{validate_histories, History, Predictions};
 use crate::weights::Weights;
-
-/// Which implementation of the forward pass runs on the GPU.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ExecPath {
-    /// One dispatch; activations in workgroup memory.
-    Fused,
-    /// One dispatch per plan entry in one submission; activations in a storage buffer. Taken when
-    /// the config's activations do not fit the device's workgroup memory.
-    Staged,
-}
-
-impl std::fmt::Display for ExecPath {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            ExecPath::Fused => "fused (1 dispatch, workgroup memory)",
-            ExecPath::Staged => "staged (1 dispatch per op, storage memory)",
-        })
-    }
-}
-
-/// How to pick the path.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum PathChoice {
-    /// Fused when it fits the device, else staged.
-    #[default]
-    Auto,
-    Fused,
-    Staged,
-}
 
 /// Options of [`Engine::new`].
 #[derive(Clone, Debug)]
 pub struct EngineOptions {
     pub adapter: AdapterChoice,
     pub path: PathChoice,
-    /// Aircraft per workgroup on the fused path (`None`: [`DEFAULT_TILE`], or the largest that
+    /// Aircraft per workgroup on the fused path (`None`: [`DEFAULT_TILE`](super::DEFAULT_TILE), or the largest that
     /// fits below it).
     pub tile: Option<usize>,
     /// Invocations per workgroup (`None`: [`default_workgroup_size`](crate::gpu::default_workgroup_size) for the adapter).
@@ -68,8 +40,6 @@ pub struct EngineOptions {
     pub max_stages: Option<usize>,
 }
 
-/// Aircraft per workgroup unless told otherwise (measured: see BENCHMARKS.md).
-pub const DEFAULT_TILE: usize = 1;
 /// Invocations per workgroup on a GPU unless told otherwise.
 pub const DEFAULT_WORKGROUP_SIZE: u32 = 128;
 
@@ -158,11 +128,6 @@ pub struct Engine {
     test_pipeline: std::sync::OnceLock<(wgpu::ComputePipeline, wgpu::BindGroupLayout)>,
 }
 
-const PARAMS_SIZE: u64 = std::mem::size_of::<Params>() as u64;
-/// Plan entries the uniform plan buffer holds (WGSL `MAX_STAGES`).
-pub const MAX_STAGES: usize = 256;
-const PLAN_BYTES: u64 = (MAX_STAGES * std::mem::size_of::<Stage>()) as u64;
-
 /// The plan as the fixed-size uniform array of `shaders/common.wgsl`.
 fn plan_bytes(stages: &[Stage]) -> Result<Vec<u8>> {
     if stages.len() > MAX_STAGES {
@@ -213,28 +178,13 @@ impl Engine {
                 l.min(lim.max_compute_workgroup_storage_size)
             });
         let budget = (wg_bytes / 4) as usize;
-        let fused = |tile: usize| Plan::build(&config, &packed, tile, budget);
-        let fused_plan = match opts.tile {
-            Some(t) => fused(t.max(1)),
-            None => (1..=DEFAULT_TILE).rev().find_map(fused),
-        };
-        let (path, plan) = match (opts.path, fused_plan) {
-            (PathChoice::Staged, _) | (PathChoice::Auto, None) => {
-                let plan = Plan::build(&config, &packed, 1, usize::MAX / 4)
-                    .ok_or_else(|| Error::Gpu("cannot plan the staged path".into()))?;
-                (ExecPath::Staged, plan)
-            }
-            (_, Some(p)) => (ExecPath::Fused, p),
-            (PathChoice::Fused, None) => {
-                return Err(Error::Gpu(format!(
-                    "the fused path does not fit: this config needs more than the adapter's {} bytes of workgroup memory",
-                    lim.max_compute_workgroup_storage_size
-                )))
-            }
-        };
+        let (path, plan) = select(&config, &packed, opts.path, opts.tile, budget)?;
         let dev = &ctx.device;
         let (pipeline, layout) = ctx.checked("building the compute pipeline", || {
-            build_pipeline(dev, path, wg, plan.act_words)
+            build_pipeline(
+                dev,
+                &PipelineSpec::new(forward_entry(path), wg, plan.act_words),
+            )
         })?;
         let mk = |label: &str, bytes: &[u8], usage: wgpu::BufferUsages| {
             use wgpu::util::DeviceExt;
@@ -599,7 +549,7 @@ impl Engine {
         }
         if self.test_pipeline.get().is_none() {
             let built = self.ctx.checked("building the op-test pipeline", || {
-                build_pipeline_entry(dev, Module::Fused, "run_plan", self.wg, max_words)
+                build_pipeline(dev, &PipelineSpec::new(Entry::RunPlan, self.wg, max_words))
             })?;
             let _ = self.test_pipeline.set(built);
         }
@@ -727,66 +677,46 @@ fn read_back(ctx: &Context, buf: &wgpu::Buffer, words: usize) -> Result<Vec<f32>
     Ok(v)
 }
 
-fn build_pipeline(
-    dev: &wgpu::Device,
-    path: ExecPath,
-    wg: u32,
-    act_words: usize,
-) -> (wgpu::ComputePipeline, wgpu::BindGroupLayout) {
+/// The entry point of the forward pass on `path`.
+fn forward_entry(path: ExecPath) -> Entry {
     match path {
-        ExecPath::Fused => build_pipeline_entry(dev, Module::Fused, "forward", wg, act_words),
-        ExecPath::Staged => {
-            build_pipeline_entry(dev, Module::Staged, "forward_stage", wg, act_words)
-        }
+        ExecPath::Fused => Entry::Forward,
+        ExecPath::Staged => Entry::ForwardStage,
     }
 }
 
-fn build_pipeline_entry(
-    dev: &wgpu::Device,
-    module: Module,
-    entry: &str,
-    wg: u32,
-    act_words: usize,
-) -> (wgpu::ComputePipeline, wgpu::BindGroupLayout) {
-    let storage = |binding: u32, read_only: bool| wgpu::BindGroupLayoutEntry {
-        binding,
+fn layout_entry(b: &super::pipeline::Binding) -> wgpu::BindGroupLayoutEntry {
+    let ty = match b.kind {
+        BindingKind::ReadOnlyStorage | BindingKind::Storage => wgpu::BufferBindingType::Storage {
+            read_only: b.kind == BindingKind::ReadOnlyStorage,
+        },
+        BindingKind::Uniform { .. } => wgpu::BufferBindingType::Uniform,
+    };
+    let (has_dynamic_offset, min_binding_size) = match b.kind {
+        BindingKind::Uniform {
+            min_size,
+            dynamic_offset,
+        } => (dynamic_offset, wgpu::BufferSize::new(min_size)),
+        _ => (false, None),
+    };
+    wgpu::BindGroupLayoutEntry {
+        binding: b.binding,
         visibility: wgpu::ShaderStages::COMPUTE,
         ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only },
-            has_dynamic_offset: false,
-            min_binding_size: None,
+            ty,
+            has_dynamic_offset,
+            min_binding_size,
         },
         count: None,
-    };
-    let mut entries = vec![
-        storage(0, true),
-        storage(1, true),
-        wgpu::BindGroupLayoutEntry {
-            binding: 2,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: wgpu::BufferSize::new(PLAN_BYTES),
-            },
-            count: None,
-        },
-        wgpu::BindGroupLayoutEntry {
-            binding: 3,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: true,
-                min_binding_size: wgpu::BufferSize::new(PARAMS_SIZE),
-            },
-            count: None,
-        },
-        storage(4, false),
-        storage(5, false),
-    ];
-    if module == Module::Staged {
-        entries.push(storage(6, false));
     }
+}
+
+fn build_pipeline(
+    dev: &wgpu::Device,
+    spec: &PipelineSpec,
+) -> (wgpu::ComputePipeline, wgpu::BindGroupLayout) {
+    let module = spec.module();
+    let entries: Vec<_> = bindings(module).iter().map(layout_entry).collect();
     let layout = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("forward"),
         entries: &entries,
@@ -797,22 +727,16 @@ fn build_pipeline_entry(
         immediate_size: 0,
     });
     let desc = wgpu::ShaderModuleDescriptor {
-        label: Some(match module {
-            Module::Fused => "fused forward",
-            Module::Staged => "staged forward",
-        }),
+        label: Some(module.label()),
         source: wgpu::ShaderSource::Wgsl(Cow::Owned(module.source())),
     };
     let shader = dev.create_shader_module(desc);
-    let mut constants: Vec<(&str, f64)> = vec![("WG", wg as f64)];
-    if module == Module::Fused {
-        constants.push(("SMEM_VEC4S", act_words.div_ceil(4).max(1) as f64));
-    }
+    let constants = spec.constants();
     let pipeline = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some(entry),
+        label: Some(spec.entry.name()),
         layout: Some(&pl),
         module: &shader,
-        entry_point: Some(entry),
+        entry_point: Some(spec.entry.name()),
         compilation_options: wgpu::PipelineCompilationOptions {
             constants: &constants,
             zero_initialize_workgroup_memory: false,

@@ -7,11 +7,12 @@ mod context;
 mod engine;
 pub mod packed;
 pub mod params;
+pub mod path;
+pub mod pipeline;
 pub mod plan;
 pub mod shaders;
 
 pub use context::{list_adapters, AdapterChoice};
-pub use engine::{
-    default_workgroup_size, Engine, EngineOptions, ExecPath, PathChoice, Stats, DEFAULT_TILE,
-    DEFAULT_WORKGROUP_SIZE, MAX_STAGES,
-};
+pub use engine::{default_workgroup_size, Engine, EngineOptions, Stats, DEFAULT_WORKGROUP_SIZE};
+pub use path::{ExecPath, PathChoice, DEFAULT_TILE};
+pub use pipeline::MAX_STAGES;

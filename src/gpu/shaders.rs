@@ -98,6 +98,14 @@ impl Module {
         v
     }
 
+    /// A short name, for labels and file names (`fused`, `staged`).
+    pub fn label(self) -> &'static str {
+        match self {
+            Module::Fused => "fused",
+            Module::Staged => "staged",
+        }
+    }
+
     /// The module's WGSL text.
     pub fn source(self) -> String {
         self.files()

@@ -15,14 +15,7 @@ pub fn seed(name: &str, s: u64) -> u64 {
 
 /// A small config for fast tests; shapes differ from the default so layout bugs show.
 pub fn small_config() -> Config {
-    Config {
-        d_model: 32,
-        n_heads: 4,
-        ffn_dim: 48,
-        head_hidden: 40,
-        modes: 3,
-        ..Config::default()
-    }
+    Config::small()
 }
 
 /// Relative and absolute tolerance: |a − e| ≤ abs + rel·|e|. NaN always fails.

@@ -1,0 +1,145 @@
+//! Writes every WGSL module and compute pipeline the engine can build, for a second WGSL
+//! compiler: `cargo run --example dump_wgsl -- DIR`. DIR gets `<module>.wgsl` per module (the text
+//! the engine compiles) and `pipelines.json`: each pipeline's module, entry point, override
+//! constants, bind group layout and the workgroup memory it declares. `tests/browser/` compiles
+//! them all with Chromium's WebGPU (`scripts/check-wgsl-chromium.sh`).
+//!
+//! Every pipeline means: for each config below and each workgroup-memory budget in
+//! [`BUDGETS_BYTES`], the path and plan `Engine::new` chooses (`gpu::path::select`, auto and
+//! forced staged), at each workgroup size in [`WORKGROUP_SIZES`]; plus the op-test pipeline,
+//! sized to the whole budget as `Engine::run_plan` sizes it. The WGSL text does not depend on
+//! the config (shapes are plan arguments), only the override values do.
+
+use std::collections::BTreeSet;
+use std::path::PathBuf;
+
+use ascent::gpu::packed::PackedWeights;
+use ascent::gpu::path::{select, ExecPath, PathChoice};
+use ascent::gpu::pipeline::{bindings, storage_buffers, BindingKind, Entry, PipelineSpec};
+use ascent::gpu::shaders::Module;
+use ascent::{Config, Weights};
+use serde_json::{json, Value};
+
+/// Workgroup memory a device offers: WebGPU's guaranteed minimum (and many mobile GPUs), and
+/// what desktop GPUs and Mesa's CPU adapters offer.
+const BUDGETS_BYTES: [u32; 2] = [16384, 32768];
+
+/// The sizes `default_workgroup_size` picks (16 on CPU adapters, 128 on GPUs) and 256, the most
+/// invocations every WebGPU device allows.
+const WORKGROUP_SIZES: [u32; 3] = [16, 128, 256];
+
+/// The default config, the tests' small one, and the ones that fall back to the staged path on
+/// small devices (T_h = 40, K = 20).
+fn configs() -> Vec<Config> {
+    let d = Config::default();
+    vec![
+        d.clone(),
+        Config::small(),
+        Config {
+            hist_len: 40,
+            ..d.clone()
+        },
+        Config {
+            modes: 20,
+            ..d.clone()
+        },
+    ]
+}
+
+fn every_pipeline() -> ascent::Result<BTreeSet<PipelineSpec>> {
+    let mut specs = BTreeSet::new();
+    for config in configs() {
+        let packed = PackedWeights::new(&Weights::random(&config, 0)?);
+        for budget in BUDGETS_BYTES {
+            let words = (budget / 4) as usize;
+            for wg in WORKGROUP_SIZES {
+                for choice in [PathChoice::Auto, PathChoice::Staged] {
+                    let (path, plan) = select(&config, &packed, choice, None, words)?;
+                    let entry = match path {
+                        ExecPath::Fused => Entry::Forward,
+                        ExecPath::Staged => Entry::ForwardStage,
+                    };
+                    specs.insert(PipelineSpec::new(entry, wg, plan.act_words));
+                }
+                specs.insert(PipelineSpec::new(Entry::RunPlan, wg, words));
+            }
+        }
+    }
+    Ok(specs)
+}
+
+fn binding_json(module: Module) -> Value {
+    let entries: Vec<Value> = bindings(module)
+        .iter()
+        .map(|b| match b.kind {
+            BindingKind::ReadOnlyStorage => {
+                json!({"binding": b.binding, "type": "read-only-storage"})
+            }
+            BindingKind::Storage => json!({"binding": b.binding, "type": "storage"}),
+            BindingKind::Uniform {
+                min_size,
+                dynamic_offset,
+            } => json!({
+                "binding": b.binding,
+                "type": "uniform",
+                "hasDynamicOffset": dynamic_offset,
+                "minBindingSize": min_size,
+            }),
+        })
+        .collect();
+    Value::Array(entries)
+}
+
+fn pipeline_json(s: &PipelineSpec) -> Value {
+    let constants: serde_json::Map<String, Value> = s
+        .constants()
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), json!(v)))
+        .collect();
+    let smem = s
+        .smem_vec4s
+        .map_or(String::new(), |n| format!(" SMEM_VEC4S={n}"));
+    json!({
+        "name": format!("{}/{} WG={}{smem}", s.module().label(), s.entry.name(), s.workgroup_size),
+        "module": s.module().label(),
+        "entryPoint": s.entry.name(),
+        "constants": constants,
+        "bindings": binding_json(s.module()),
+        "needs": {
+            "maxComputeWorkgroupStorageSize": s.workgroup_storage_bytes(),
+            "maxComputeInvocationsPerWorkgroup": s.workgroup_size,
+            "maxComputeWorkgroupSizeX": s.workgroup_size,
+            "maxStorageBuffersPerShaderStage": storage_buffers(s.module()),
+        },
+    })
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let dir: PathBuf = std::env::args_os()
+        .nth(1)
+        .ok_or("usage: cargo run --example dump_wgsl -- DIR")?
+        .into();
+    std::fs::create_dir_all(&dir)?;
+    let modules = [Module::Fused, Module::Staged];
+    for m in modules {
+        let path = dir.join(format!("{}.wgsl", m.label()));
+        std::fs::write(&path, m.source())?;
+    }
+    let specs = every_pipeline()?;
+    let doc = json!({
+        "modules": modules.iter().map(|m| json!({
+            "name": m.label(),
+            "file": format!("{}.wgsl", m.label()),
+        })).collect::<Vec<_>>(),
+        "pipelines": specs.iter().map(pipeline_json).collect::<Vec<_>>(),
+    });
+    let path = dir.join("pipelines.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&doc)?)?;
+    println!(
+        "wrote {} modules and {} pipelines to {}",
+        modules.len(),
+        specs.len(),
+        dir.display()
+    );
+    Ok(())
+}
