@@ -3,7 +3,8 @@
 
 @group(0) @binding(6) var<storage, read_write> scratch: array<vec4<f32>>;
 
-// This workgroup's region, in words (a multiple of 4).
+// This workgroup's region, in words (a multiple of 4). A private variable reads as non-uniform,
+// which is harmless here: it only forms addresses, never a condition that a barrier depends on.
 var<private> act_base: u32;
 
 fn act_ld(i: u32) -> f32 {
@@ -24,6 +25,6 @@ fn sync() {
     storageBarrier();
 }
 
-fn act_begin() {
-    act_base = wg_index * params.act_words;
+fn act_begin(wg: u32) {
+    act_base = wg * params.act_words;
 }

@@ -21,4 +21,4 @@ fn sync() {
     workgroupBarrier();
 }
 
-fn act_begin() {}
+fn act_begin(wg: u32) {}

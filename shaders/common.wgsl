@@ -57,19 +57,21 @@ fn wt4(i: u32) -> vec4<f32> {
     return weights[i >> 2u];
 }
 
-// The workgroup being run, across a 2D grid (more than 65535 workgroups).
-var<private> wg_index: u32;
-
-fn set_wg_index(wid: vec3<u32>) {
-    wg_index = wid.y * params.wg_per_row + wid.x;
+// The index `wg` of the workgroup being run, across a 2D grid (more than 65535 workgroups).
+// Entry points compute it into a `let` and pass it down as a parameter, never through a
+// `var<private>`: derived from `workgroup_id` and a uniform, it is uniform to WGSL's uniformity
+// analysis, so the early return of idle workgroups keeps every later barrier in uniform control
+// flow (a private variable reads as non-uniform, and Tint rejects the module).
+fn workgroup_index(wid: vec3<u32>) -> u32 {
+    return wid.y * params.wg_per_row + wid.x;
 }
 
-// Aircraft `a` of this workgroup's tile; a tile that runs past the batch repeats the last aircraft
-// (its results are not written), so every invocation reaches every barrier.
-fn aircraft(a: u32) -> u32 {
-    return min(wg_index * params.tile + a, params.batch - 1u);
+// Aircraft `a` of workgroup `wg`'s tile; a tile that runs past the batch repeats the last
+// aircraft (its results are not written), so every invocation reaches every barrier.
+fn aircraft(wg: u32, a: u32) -> u32 {
+    return min(wg * params.tile + a, params.batch - 1u);
 }
 
-fn aircraft_valid(a: u32) -> bool {
-    return wg_index * params.tile + a < params.batch;
+fn aircraft_valid(wg: u32, a: u32) -> bool {
+    return wg * params.tile + a < params.batch;
 }

@@ -4,13 +4,13 @@
 
 @compute @workgroup_size(WG)
 fn forward(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
-    set_wg_index(wid);
-    if (wg_index >= params.n_wg) {
+    let wg = workgroup_index(wid);
+    if (wg >= params.n_wg) {
         return;
     }
-    act_begin();
+    act_begin(wg);
     for (var i = 0u; i < params.n_stages; i++) {
-        run_stage(i, lid);
+        run_stage(i, lid, wg);
     }
 }
 
@@ -18,14 +18,14 @@ fn forward(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_inde
 // memory is copied to `taps`. One workgroup; lets a single op be checked against its CPU twin.
 @compute @workgroup_size(WG)
 fn run_plan(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
-    set_wg_index(wid);
-    act_begin();
+    let wg = workgroup_index(wid);
+    act_begin(wg);
     for (var j = lid; j < params.act_words; j += WG) {
         act_st(j, history[j]);
     }
     sync();
     for (var i = 0u; i < params.n_stages; i++) {
-        run_stage(i, lid);
+        run_stage(i, lid, wg);
     }
     for (var j = lid; j < params.act_words; j += WG) {
         taps[j] = act_ld(j);

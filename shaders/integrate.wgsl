@@ -15,7 +15,7 @@ fn unit_pair(a: f32, b: f32) -> vec2<f32> {
     return vec2<f32>(b / n, a / n);
 }
 
-fn op_integrate(s: Stage, lid: u32) {
+fn op_integrate(s: Stage, lid: u32, wg: u32) {
     let k = s.a[0].x;
     let tf = s.a[0].y;
     let aux = s.a[0].z;
@@ -32,8 +32,8 @@ fn op_integrate(s: Stage, lid: u32) {
         let ct = f.z;
         let st = f.w;
         let p = aux_position(base);
-        let b = wg_index * params.tile + a;
-        let valid = aircraft_valid(a);
+        let b = wg * params.tile + a;
+        let valid = aircraft_valid(wg, a);
         var q = vec3<f32>(0.0);
         for (var j = 0u; j < tf; j++) {
             let step = params.speed_scale * act_ld(speed + idx * tf + j) * params.fut_dt;

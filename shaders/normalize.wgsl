@@ -24,7 +24,7 @@ fn aux_position(base: u32) -> vec3<f32> {
     return act_ld4(base + 4u).xyz;
 }
 
-fn op_normalize(s: Stage, lid: u32) {
+fn op_normalize(s: Stage, lid: u32, wg: u32) {
     let d = s.a[0].x;
     let x_off = s.a[0].y;
     let aux = s.a[0].z;
@@ -34,7 +34,7 @@ fn op_normalize(s: Stage, lid: u32) {
     let b_t = s.a[1].z;
     let t = params.hist_len;
     for (var a = lid; a < params.tile; a += WG) {
-        let b = aircraft(a);
+        let b = aircraft(wg, a);
         var f = vec4<f32>(1.0, 0.0, 1.0, 0.0);
         for (var i = t - 1u; i >= 1u; i--) {
             let dv = hist_point(b, i) - hist_point(b, i - 1u);
@@ -76,7 +76,7 @@ fn op_normalize(s: Stage, lid: u32) {
         let ct = f.z;
         let st = f.w;
         let p = aux_position(base);
-        let dv = hist_point(aircraft(a), i) - p;
+        let dv = hist_point(aircraft(wg, a), i) - p;
         let u = vec3<f32>(cg * dv.x + sg * dv.y, -sg * dv.x + cg * dv.y, dv.z);
         let l = vec3<f32>(ct * u.x + st * u.z, u.y, -st * u.x + ct * u.z);
         let tau = f32(i) / f32(t - 1u);

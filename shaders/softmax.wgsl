@@ -3,11 +3,11 @@
 //
 // a: k, score_off (tile·k)
 
-fn op_softmax(s: Stage, lid: u32) {
+fn op_softmax(s: Stage, lid: u32, wg: u32) {
     let k = s.a[0].x;
     let score = s.a[0].y;
     for (var a = lid; a < params.tile; a += WG) {
-        if (!aircraft_valid(a)) {
+        if (!aircraft_valid(wg, a)) {
             continue;
         }
         let row = score + a * k;
@@ -19,7 +19,7 @@ fn op_softmax(s: Stage, lid: u32) {
         for (var j = 0u; j < k; j++) {
             sum += exp(act_ld(row + j) - m);
         }
-        let b = wg_index * params.tile + a;
+        let b = wg * params.tile + a;
         for (var j = 0u; j < k; j++) {
             out[params.prob_off + b * k + j] = exp(act_ld(row + j) - m) / sum;
         }

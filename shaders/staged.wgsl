@@ -4,10 +4,10 @@
 
 @compute @workgroup_size(WG)
 fn forward_stage(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
-    set_wg_index(wid);
-    if (wg_index >= params.n_wg) {
+    let wg = workgroup_index(wid);
+    if (wg >= params.n_wg) {
         return;
     }
-    act_begin();
-    run_stage(params.stage, lid);
+    act_begin(wg);
+    run_stage(params.stage, lid, wg);
 }
