@@ -125,3 +125,10 @@ fn plans_fit_their_budget_and_fall_back_when_they_cannot() {
         assert!((s.tap_src + s.tap_len) as usize <= p16.act_words);
     }
 }
+
+#[test]
+fn the_fused_path_binds_fewer_storage_buffers_than_the_staged_path() {
+    use ascent::gpu::pipeline::storage_buffers;
+    assert_eq!(storage_buffers(Module::Fused), 4);
+    assert_eq!(storage_buffers(Module::Staged), 5);
+}

@@ -15,11 +15,19 @@ pub struct AdapterChoice {
     pub name: Option<String>,
 }
 
+/// Limits to open the device with below the adapter's own, to test how the engine does on a
+/// smaller device (`None`: what the adapter offers).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct DeviceCaps {
+    pub max_storage_buffers_per_shader_stage: Option<u32>,
+}
+
 /// An open device with its queue and what we know of the adapter.
 pub struct Context {
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
     pub info: wgpu::AdapterInfo,
+    /// The device's limits (the adapter's, lowered by [`DeviceCaps`]).
     pub limits: wgpu::Limits,
     lost: Arc<AtomicBool>,
     uncaptured: Arc<Mutex<Option<String>>>,
@@ -45,8 +53,8 @@ pub fn list_adapters(backends: Option<wgpu::Backends>) -> Vec<wgpu::AdapterInfo>
 
 impl Context {
     /// Opens the chosen adapter with its own limits (so the largest workgroup memory it offers is
-    /// available to the planner).
-    pub fn new(choice: &AdapterChoice) -> Result<Context> {
+    /// available to the planner), lowered by `caps`.
+    pub fn new(choice: &AdapterChoice, caps: &DeviceCaps) -> Result<Context> {
         let inst = instance(choice.backends);
         let b = choice
             .backends
@@ -69,7 +77,11 @@ impl Context {
             .map_err(|e| Error::Gpu(format!("no GPU adapter found ({e}); on Linux without a GPU install Mesa (mesa-vulkan-drivers or libgl1-mesa-dri)")))?,
         };
         let info = adapter.get_info();
-        let limits = adapter.limits();
+        let mut limits = adapter.limits();
+        if let Some(n) = caps.max_storage_buffers_per_shader_stage {
+            limits.max_storage_buffers_per_shader_stage =
+                n.min(limits.max_storage_buffers_per_shader_stage);
+        }
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("ascent"),
             required_features: wgpu::Features::empty(),

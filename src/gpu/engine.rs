@@ -6,11 +6,13 @@
 use std::borrow::Cow;
 use std::time::Instant;
 
-use super::context::{AdapterChoice, Context};
+use super::context::{AdapterChoice, Context, DeviceCaps};
 use super::packed::PackedWeights;
 use super::params::{Params, Stage};
 use super::path::{select, ExecPath, PathChoice};
-use super::pipeline::{bindings, BindingKind, Entry, PipelineSpec, MAX_STAGES, PARAMS_SIZE};
+use super::pipeline::{
+    bindings, storage_buffers, BindingKind, Entry, PipelineSpec, MAX_STAGES, PARAMS_SIZE,
+};
 use super::plan::Plan;
 use crate::config::Config;
 use crate::error::{Error, Result};
@@ -38,6 +40,9 @@ pub struct EngineOptions {
     /// Profiling only: run just the first N plan entries (0: an empty dispatch, which times the
     /// upload, dispatch and readback overhead). The forecasts are then meaningless.
     pub max_stages: Option<usize>,
+    /// Open the device with at most this many storage buffers per shader stage even if the
+    /// adapter offers more (to test smaller devices: the fused path needs 4, the staged 5).
+    pub storage_buffer_limit: Option<u32>,
 }
 
 /// Invocations per workgroup on a GPU unless told otherwise.
@@ -68,6 +73,7 @@ impl Default for EngineOptions {
             workgroup_memory_limit: None,
             poison_outputs: false,
             max_stages: None,
+            storage_buffer_limit: None,
         }
     }
 }
@@ -146,7 +152,10 @@ impl Engine {
     /// the pipeline. Fails with [`Error::Gpu`] (never a panic) when there is no adapter or the
     /// device rejects something.
     pub fn new(weights: &Weights, opts: &EngineOptions) -> Result<Engine> {
-        let ctx = Context::new(&opts.adapter)?;
+        let caps = DeviceCaps {
+            max_storage_buffers_per_shader_stage: opts.storage_buffer_limit,
+        };
+        let ctx = Context::new(&opts.adapter, &caps)?;
         let config = weights.config.clone();
         let lim = &ctx.limits;
         let wg = opts
@@ -162,12 +171,6 @@ impl Engine {
                     .min(lim.max_compute_workgroup_size_x)
             )));
         }
-        if lim.max_storage_buffers_per_shader_stage < 7 {
-            return Err(Error::Gpu(format!(
-                "the adapter offers {} storage buffers per shader stage, the engine needs 7",
-                lim.max_storage_buffers_per_shader_stage
-            )));
-        }
         if let Some(why) = super::plan::unsupported(&config) {
             return Err(Error::Gpu(why));
         }
@@ -179,12 +182,25 @@ impl Engine {
             });
         let budget = (wg_bytes / 4) as usize;
         let (path, plan) = select(&config, &packed, opts.path, opts.tile, budget)?;
+        // Checked for the path taken: the fused path binds fewer buffers than the staged one, so a
+        // device with too few for the staged path still runs every config that fits it fused.
+        let entry = forward_entry(path);
+        let needed = storage_buffers(entry.module());
+        let offered = lim.max_storage_buffers_per_shader_stage;
+        if offered < needed {
+            return Err(Error::Gpu(format!(
+                "the {path} path needs {needed} storage buffers per shader stage, the adapter `{}` offers {offered}{}",
+                ctx.info.name,
+                if path == ExecPath::Staged {
+                    "; only configs whose activations fit its workgroup memory (the fused path) can run on it"
+                } else {
+                    ""
+                }
+            )));
+        }
         let dev = &ctx.device;
         let (pipeline, layout) = ctx.checked("building the compute pipeline", || {
-            build_pipeline(
-                dev,
-                &PipelineSpec::new(forward_entry(path), wg, plan.act_words),
-            )
+            build_pipeline(dev, &PipelineSpec::new(entry, wg, plan.act_words))
         })?;
         let mk = |label: &str, bytes: &[u8], usage: wgpu::BufferUsages| {
             use wgpu::util::DeviceExt;

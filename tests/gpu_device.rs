@@ -1,0 +1,76 @@
+//! The engine on devices that offer less: fewer storage buffers than the staged path binds. It
+//! must end in a working engine or a clear error, never a refusal the device does not call for.
+
+mod common;
+
+use ascent::gpu::{list_adapters, Engine, EngineOptions, ExecPath, PathChoice};
+use ascent::{cpu, Config, Weights};
+use common::{random_tracks, seed, Tolerance};
+
+/// `Engine::new`, which must succeed when this machine has an adapter; `None` (loudly) without
+/// one, a failure with `ASCENT_REQUIRE_GPU=1` (CI). Unlike `common::gpu_engine`, a refusal on a
+/// machine with an adapter fails the test instead of skipping it.
+fn engine(w: &Weights, o: &EngineOptions) -> Option<Engine> {
+    if list_adapters(None).is_empty() {
+        let required = std::env::var("ASCENT_REQUIRE_GPU").is_ok_and(|v| v == "1");
+        assert!(
+            !required,
+            "ASCENT_REQUIRE_GPU=1 but there is no GPU adapter"
+        );
+        eprintln!("SKIPPED: no GPU adapter; set ASCENT_REQUIRE_GPU=1 to fail instead");
+        return None;
+    }
+    Some(Engine::new(w, o).unwrap_or_else(|e| panic!("Engine::new refused: {e}")))
+}
+
+fn positions_match_the_reference(w: &Weights, engine: &mut Engine, batch: usize, s: u64) {
+    let hs = random_tracks(&w.config, batch, s);
+    let got = engine.predict(&hs).unwrap();
+    let per = w.config.modes * w.config.fut_len;
+    for (b, h) in hs.iter().enumerate() {
+        let want: Vec<f64> = cpu::stages(w, h)
+            .scene_traj
+            .iter()
+            .flatten()
+            .copied()
+            .collect();
+        let actual: Vec<f64> = got.positions[b * per..(b + 1) * per]
+            .iter()
+            .flatten()
+            .map(|&v| v as f64)
+            .collect();
+        Tolerance::POSITION_KM.check(&format!("aircraft {b}: positions (km)"), &actual, &want);
+    }
+}
+
+#[test]
+fn a_device_with_four_storage_buffers_runs_the_fused_path() {
+    let s = seed("four storage buffers", 11);
+    let w = Weights::random(&Config::small(), s).unwrap();
+    let o = EngineOptions {
+        storage_buffer_limit: Some(4),
+        ..EngineOptions::default()
+    };
+    let Some(mut e) = engine(&w, &o) else { return };
+    assert_eq!(e.path(), ExecPath::Fused);
+    positions_match_the_reference(&w, &mut e, 5, s + 1);
+}
+
+#[test]
+fn a_device_with_four_storage_buffers_refuses_the_staged_path_by_name() {
+    let w = Weights::random(&Config::small(), 12).unwrap();
+    let o = EngineOptions {
+        storage_buffer_limit: Some(4),
+        path: PathChoice::Staged,
+        ..EngineOptions::default()
+    };
+    if list_adapters(None).is_empty() {
+        return;
+    }
+    let err = Engine::new(&w, &o).err().expect("must fail").to_string();
+    eprintln!("{err}");
+    assert!(
+        err.contains("needs 5 storage buffers") && err.contains("offers 4"),
+        "{err}"
+    );
+}
