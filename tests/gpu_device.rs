@@ -1,5 +1,6 @@
-//! The engine on devices that offer less: fewer storage buffers than the staged path binds. It
-//! must end in a working engine or a clear error, never a refusal the device does not call for.
+//! The engine on devices and configs at the edges: fewer storage buffers than the staged path
+//! binds, FFN widths the vec4 kernels can or cannot read. Each must end in a working engine or a
+//! clear error, never a refusal the device does not call for, and never silently wrong numbers.
 
 mod common;
 
@@ -73,4 +74,45 @@ fn a_device_with_four_storage_buffers_refuses_the_staged_path_by_name() {
         err.contains("needs 5 storage buffers") && err.contains("offers 4"),
         "{err}"
     );
+}
+
+#[test]
+fn an_ffn_width_that_is_not_a_multiple_of_4_is_refused_by_name() {
+    let w = Weights::random(
+        &Config {
+            ffn_dim: 30,
+            ..Config::small()
+        },
+        13,
+    )
+    .unwrap();
+    if list_adapters(None).is_empty() {
+        return;
+    }
+    let err = Engine::new(&w, &EngineOptions::default())
+        .err()
+        .expect("ffn_dim 30 must be refused")
+        .to_string();
+    eprintln!("{err}");
+    assert!(
+        err.contains("ffn_dim") && err.contains("multiple of 4") && err.contains("30"),
+        "{err}"
+    );
+}
+
+#[test]
+fn an_ffn_width_that_is_a_multiple_of_4_but_not_8_matches_the_reference() {
+    let s = seed("ffn_dim 36", 14);
+    let w = Weights::random(
+        &Config {
+            ffn_dim: 36,
+            ..Config::small()
+        },
+        s,
+    )
+    .unwrap();
+    let Some(mut e) = engine(&w, &EngineOptions::default()) else {
+        return;
+    };
+    positions_match_the_reference(&w, &mut e, 3, s + 1);
 }

@@ -132,3 +132,32 @@ fn the_fused_path_binds_fewer_storage_buffers_than_the_staged_path() {
     assert_eq!(storage_buffers(Module::Fused), 4);
     assert_eq!(storage_buffers(Module::Staged), 5);
 }
+
+#[test]
+fn the_planner_refuses_row_widths_the_vec4_kernels_would_misread() {
+    use ascent::gpu::path::{select, PathChoice};
+    // The FFN hidden rows are activation rows read 4 words at a time: with ffn_dim 30 every row
+    // after the first would start off a multiple of 4.
+    let cfg = Config {
+        ffn_dim: 30,
+        ..Config::small()
+    };
+    let packed = PackedWeights::new(&Weights::random(&cfg, 1).unwrap());
+    for choice in [PathChoice::Auto, PathChoice::Staged] {
+        let err = select(&cfg, &packed, choice, None, 8192)
+            .err()
+            .unwrap_or_else(|| panic!("{choice:?}: ffn_dim 30 was planned"))
+            .to_string();
+        assert!(
+            err.contains("ffn_dim") && err.contains("multiple of 4") && err.contains("30"),
+            "{err}"
+        );
+    }
+    let ok = Config {
+        ffn_dim: 36,
+        ..Config::small()
+    };
+    let packed = PackedWeights::new(&Weights::random(&ok, 1).unwrap());
+    let (_, plan) = select(&ok, &packed, PathChoice::Auto, None, 8192).unwrap();
+    assert_eq!(plan.ffn_chunk % 4, 0);
+}

@@ -171,9 +171,6 @@ impl Engine {
                     .min(lim.max_compute_workgroup_size_x)
             )));
         }
-        if let Some(why) = super::plan::unsupported(&config) {
-            return Err(Error::Gpu(why));
-        }
         let packed = PackedWeights::new(weights);
         let wg_bytes = opts
             .workgroup_memory_limit

@@ -3,7 +3,7 @@
 //! choose through [`select`], so the dump holds the pipelines an engine can really build.
 
 use super::packed::PackedWeights;
-use super::plan::Plan;
+use super::plan::{unsupported, Plan};
 use crate::config::Config;
 use crate::error::{Error, Result};
 
@@ -41,7 +41,8 @@ pub const DEFAULT_TILE: usize = 1;
 
 /// The path and plan for `config` with `budget_words` words of workgroup memory: fused with
 /// `tile` aircraft per workgroup (`None`: [`DEFAULT_TILE`] or the largest that fits below it)
-/// when it fits and `choice` allows, else staged.
+/// when it fits and `choice` allows, else staged. A config the kernels cannot run (see
+/// [`unsupported`]) is an error on either path.
 pub fn select(
     config: &Config,
     packed: &PackedWeights,
@@ -49,6 +50,9 @@ pub fn select(
     tile: Option<usize>,
     budget_words: usize,
 ) -> Result<(ExecPath, Plan)> {
+    if let Some(why) = unsupported(config) {
+        return Err(Error::Gpu(why));
+    }
     let fused = |tile: usize| Plan::build(config, packed, tile, budget_words);
     let fused_plan = match (choice, tile) {
         (PathChoice::Staged, _) => None,

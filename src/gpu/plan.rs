@@ -62,12 +62,17 @@ fn attention_scratch(c: &Config, hp: usize) -> usize {
     hp * 4 * t * dh + align4(hp * t * t)
 }
 
-/// Why the GPU kernels cannot run `c`, if they cannot: they read rows 4 words at a time.
+/// Why the GPU kernels cannot run `c`, if they cannot: they read rows 4 words at a time. Weight
+/// rows are padded to 4 words when packed, activation rows are not: each activation row a
+/// linear layer reads (d_model wide, a head's dh, head_hidden, and an FFN hidden chunk, ffn_dim
+/// wide when it fits in one) must start at a multiple of 4, or `act_ld4` would read the aligned
+/// vec4 around it, silently.
 pub fn unsupported(c: &Config) -> Option<String> {
     for (name, v) in [
         ("d_model", c.d_model),
         ("d_model / n_heads", c.head_dim()),
         ("head_hidden", c.head_hidden),
+        ("ffn_dim", c.ffn_dim),
     ] {
         if v % 4 != 0 {
             return Some(format!(
@@ -80,8 +85,10 @@ pub fn unsupported(c: &Config) -> Option<String> {
 
 impl Plan {
     /// The plan for `tile` aircraft per workgroup within `budget` words of activation memory,
-    /// or `None` if it does not fit. Attention groups and FFN chunks are as large as fit.
+    /// or `None` if it does not fit. Attention groups and FFN chunks are as large as fit. `c`
+    /// must be a config [`unsupported`] accepts ([`select`](super::path::select) checks).
     pub fn build(c: &Config, w: &PackedWeights, tile: usize, budget: usize) -> Option<Plan> {
+        debug_assert!(unsupported(c).is_none(), "{:?}", unsupported(c));
         let (a, t, d, k, g, f) = (
             tile,
             c.hist_len,
