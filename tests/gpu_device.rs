@@ -1,8 +1,11 @@
 //! The engine on devices and configs at the edges: fewer storage buffers than the staged path
-//! binds, FFN widths the vec4 kernels can or cannot read. Each must end in a working engine or a
-//! clear error, never a refusal the device does not call for, and never silently wrong numbers.
+//! binds, FFN widths the vec4 kernels can or cannot read, a GPU that does not finish in time, a
+//! lost device. Each must end in a working engine or a clear error: never a refusal the device
+//! does not call for, never silently wrong numbers, never a wait forever.
 
 mod common;
+
+use std::time::{Duration, Instant};
 
 use ascent::gpu::{list_adapters, Engine, EngineOptions, ExecPath, PathChoice};
 use ascent::{cpu, Config, Weights};
@@ -115,4 +118,72 @@ fn an_ffn_width_that_is_a_multiple_of_4_but_not_8_matches_the_reference() {
         return;
     };
     positions_match_the_reference(&w, &mut e, 3, s + 1);
+}
+
+#[test]
+fn a_gpu_that_does_not_finish_in_time_is_an_error_and_the_next_call_recovers() {
+    let s = seed("readback timeout", 15);
+    let w = Weights::random(&Config::small(), s).unwrap();
+    let o = EngineOptions {
+        readback_timeout: Duration::ZERO,
+        ..EngineOptions::default()
+    };
+    let Some(mut e) = engine(&w, &o) else { return };
+    // Thousands of aircraft take a CPU adapter far longer than no time at all.
+    let hs = random_tracks(&w.config, 4096, s + 1);
+    let t = Instant::now();
+    match e.predict(&hs) {
+        Err(err) => {
+            let err = err.to_string();
+            eprintln!("{err}");
+            assert!(t.elapsed() < Duration::from_secs(30), "{:?}", t.elapsed());
+            assert!(
+                err.contains("did not finish within") && err.contains("readback_timeout"),
+                "{err}"
+            );
+        }
+        // wgpu's GL backend runs the work inside `submit`, so nothing is left to wait for.
+        Ok(_) if e.adapter_info().backend == wgpu::Backend::Gl => {
+            eprintln!("GL finished the work inside submit: no timeout to test on this backend")
+        }
+        Ok(_) => panic!(
+            "a zero timeout did not expire on {:?}",
+            e.adapter_info().backend
+        ),
+    }
+    assert!(e.device_lost().is_none());
+    e.set_readback_timeout(ascent::gpu::DEFAULT_READBACK_TIMEOUT);
+    positions_match_the_reference(&w, &mut e, 6, s + 2);
+}
+
+#[test]
+fn a_lost_device_fails_every_later_call_promptly_and_says_to_rebuild() {
+    let s = seed("device lost", 16);
+    let w = Weights::random(&Config::small(), s).unwrap();
+    let Some(mut e) = engine(&w, &EngineOptions::default()) else {
+        return;
+    };
+    let hs = random_tracks(&w.config, 3, s + 1);
+    e.predict(&hs).expect("before the loss");
+    e.destroy_device();
+    for attempt in 0..2 {
+        let t = Instant::now();
+        let err = e
+            .predict(&hs)
+            .err()
+            .unwrap_or_else(|| panic!("call {attempt} after the loss succeeded"))
+            .to_string();
+        eprintln!("call {attempt} after the loss: {err}");
+        assert!(t.elapsed() < Duration::from_secs(10), "{:?}", t.elapsed());
+        assert!(
+            err.contains("was lost") && err.contains("build a new Engine"),
+            "call {attempt}: {err}"
+        );
+    }
+    assert!(e.device_lost().is_some());
+    // A rebuilt engine works.
+    let Some(mut fresh) = engine(&w, &EngineOptions::default()) else {
+        return;
+    };
+    positions_match_the_reference(&w, &mut fresh, 3, s + 2);
 }

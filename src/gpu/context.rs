@@ -1,8 +1,9 @@
 //! Finding an adapter and opening a device, with wgpu's asynchronous errors made synchronous:
-//! error scopes around each call, and a device-lost flag instead of a panic.
+//! error scopes around each call, waits bounded in time, and a device-lost record instead of a
+//! panic or a hang.
 
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
+use std::time::Duration;
 
 use crate::error::{Error, Result};
 
@@ -29,8 +30,18 @@ pub struct Context {
     pub info: wgpu::AdapterInfo,
     /// The device's limits (the adapter's, lowered by [`DeviceCaps`]).
     pub limits: wgpu::Limits,
-    lost: Arc<AtomicBool>,
+    /// Why the device was lost, once it was: a lost device never comes back.
+    lost: Arc<Mutex<Option<String>>>,
     uncaptured: Arc<Mutex<Option<String>>>,
+}
+
+/// What a bounded wait found.
+#[derive(Debug)]
+pub enum WaitError {
+    /// The GPU had not finished when the time was up.
+    Timeout(Duration),
+    /// The device was lost or the wait failed (the message says which).
+    Failed(crate::error::Error),
 }
 
 fn instance(backends: Option<wgpu::Backends>) -> wgpu::Instance {
@@ -96,9 +107,15 @@ impl Context {
                 info.name
             ))
         })?;
-        let lost = Arc::new(AtomicBool::new(false));
-        let flag = lost.clone();
-        device.set_device_lost_callback(move |_, _| flag.store(true, Ordering::SeqCst));
+        let lost = Arc::new(Mutex::new(None));
+        let record = lost.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            let mut r = record.lock().unwrap_or_else(|p| p.into_inner());
+            r.get_or_insert_with(|| match message.as_str() {
+                "" => format!("{reason:?}"),
+                m => format!("{reason:?}: {m}"),
+            });
+        });
         let uncaptured = Arc::new(Mutex::new(None));
         let slot = uncaptured.clone();
         device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
@@ -124,6 +141,10 @@ impl Context {
         let verr = pollster::block_on(validation.pop());
         let merr = pollster::block_on(oom.pop());
         if let Some(e) = verr.or(merr) {
+            // On a lost device every call fails, and the loss is the error to report; wgpu only
+            // records a loss (runs the lost callback) when the device is polled.
+            let _ = self.device.poll(wgpu::PollType::Poll);
+            self.check_alive()?;
             return Err(Error::Gpu(format!(
                 "{what} failed on `{}`: {e}",
                 self.info.name
@@ -133,11 +154,34 @@ impl Context {
         Ok(v)
     }
 
+    /// Why the device was lost, if it was.
+    pub fn lost(&self) -> Option<String> {
+        self.lost.lock().unwrap_or_else(|p| p.into_inner()).clone()
+    }
+
+    /// Waits at most `timeout` for the submitted work (and its buffer-mapping callbacks).
+    pub fn wait(&self, timeout: Duration) -> std::result::Result<(), WaitError> {
+        let r = self.device.poll(wgpu::PollType::Wait {
+            submission_index: None,
+            timeout: Some(timeout),
+        });
+        // A lost device is the cause to report, whatever the poll says.
+        self.check_alive().map_err(WaitError::Failed)?;
+        match r {
+            Ok(_) => Ok(()),
+            Err(wgpu::PollError::Timeout) => Err(WaitError::Timeout(timeout)),
+            Err(e) => Err(WaitError::Failed(Error::Gpu(format!(
+                "waiting for the GPU `{}` failed: {e}",
+                self.info.name
+            )))),
+        }
+    }
+
     /// An error if the device was lost or reported an error outside any scope.
     pub fn check_alive(&self) -> Result<()> {
-        if self.lost.load(Ordering::SeqCst) {
+        if let Some(why) = self.lost() {
             return Err(Error::Gpu(format!(
-                "the GPU device `{}` was lost",
+                "the GPU device `{}` was lost ({why}); a lost device never comes back: build a new Engine",
                 self.info.name
             )));
         }

@@ -4,9 +4,9 @@
 //! once and reads back once. Buffers grow with the batch and are reused.
 
 use std::borrow::Cow;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
-use super::context::{AdapterChoice, Context, DeviceCaps};
+use super::context::{AdapterChoice, Context, DeviceCaps, WaitError};
 use super::packed::PackedWeights;
 use super::params::{Params, Stage};
 use super::path::{select, ExecPath, PathChoice};
@@ -43,7 +43,14 @@ pub struct EngineOptions {
     /// Open the device with at most this many storage buffers per shader stage even if the
     /// adapter offers more (to test smaller devices: the fused path needs 4, the staged 5).
     pub storage_buffer_limit: Option<u32>,
+    /// How long a call waits for the GPU to finish before it gives up with an error
+    /// ([`DEFAULT_READBACK_TIMEOUT`] unless told otherwise).
+    pub readback_timeout: Duration,
 }
+
+/// How long a call waits for its results: far above the largest batch on a CPU adapter, so that
+/// reaching it means a hung or lost GPU rather than a slow one.
+pub const DEFAULT_READBACK_TIMEOUT: Duration = Duration::from_secs(60);
 
 /// Invocations per workgroup on a GPU unless told otherwise.
 pub const DEFAULT_WORKGROUP_SIZE: u32 = 128;
@@ -74,6 +81,7 @@ impl Default for EngineOptions {
             poison_outputs: false,
             max_stages: None,
             storage_buffer_limit: None,
+            readback_timeout: DEFAULT_READBACK_TIMEOUT,
         }
     }
 }
@@ -128,6 +136,7 @@ pub struct Engine {
     taps_host: Vec<f32>,
     taps: bool,
     poison: bool,
+    readback_timeout: Duration,
     n_stages: usize,
     stats: Stats,
     /// The `run_plan` pipeline of op tests, built on first use.
@@ -264,6 +273,7 @@ impl Engine {
             taps_host: Vec::new(),
             taps: opts.taps,
             poison: opts.poison_outputs,
+            readback_timeout: opts.readback_timeout,
             n_stages,
             stats,
             test_pipeline: std::sync::OnceLock::new(),
@@ -516,9 +526,23 @@ impl Engine {
             ctx.queue.submit([enc.finish()]);
         })?;
         self.params_host = params_bytes;
-        let out = read_back(ctx, &io.readback, out_words)?;
-        if taps {
-            self.taps_host = read_back(ctx, &io.taps_readback, tap_words)?;
+        let timeout = self.readback_timeout;
+        let read = read_back(ctx, &io.readback, out_words, timeout).and_then(|out| {
+            let t = taps.then(|| read_back(ctx, &io.taps_readback, tap_words, timeout));
+            Ok((out, t.transpose()?))
+        });
+        let (out, taps_read) = match read {
+            Ok(r) => r,
+            Err(e) => {
+                // A buffer whose mapping never completed cannot be mapped again: the next call
+                // allocates fresh ones.
+                self.io = None;
+                self.scratch = None;
+                return Err(e);
+            }
+        };
+        if let Some(t) = taps_read {
+            self.taps_host = t;
         }
         let split = b * c.modes * c.fut_len * 3;
         pred.positions = out[..split]
@@ -647,9 +671,28 @@ impl Engine {
             self.ctx.queue.submit([enc.finish()]);
         })?;
         Ok((
-            read_back(&self.ctx, &rb_mem, words)?,
-            read_back(&self.ctx, &rb_out, out_words)?,
+            read_back(&self.ctx, &rb_mem, words, self.readback_timeout)?,
+            read_back(&self.ctx, &rb_out, out_words, self.readback_timeout)?,
         ))
+    }
+
+    /// Why the GPU device was lost, if it was (a driver reset, a removed GPU). A lost device
+    /// never comes back: every later call fails saying so, and the engine must be rebuilt with
+    /// [`Engine::new`].
+    pub fn device_lost(&self) -> Option<String> {
+        self.ctx.lost()
+    }
+
+    /// How long a call waits for the GPU before it fails (see
+    /// [`EngineOptions::readback_timeout`]).
+    pub fn set_readback_timeout(&mut self, timeout: Duration) {
+        self.readback_timeout = timeout;
+    }
+
+    /// Tests: destroys the device, which loses it as a driver reset would.
+    #[doc(hidden)]
+    pub fn destroy_device(&self) {
+        self.ctx.device.destroy();
     }
 
     /// The packed weights' offset of tensor `name`, for op tests that build their own plan.
@@ -666,21 +709,43 @@ fn whole(binding: u32, b: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
     }
 }
 
-fn read_back(ctx: &Context, buf: &wgpu::Buffer, words: usize) -> Result<Vec<f32>> {
+/// Maps `buf` and copies its first `words` out, waiting at most `timeout` for the GPU: a hung or
+/// lost device is an error, never a wait forever.
+fn read_back(
+    ctx: &Context,
+    buf: &wgpu::Buffer,
+    words: usize,
+    timeout: Duration,
+) -> Result<Vec<f32>> {
     let slice = buf.slice(..words as u64 * 4);
     let (tx, rx) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {
         let _ = tx.send(r);
     });
-    ctx.device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|e| Error::Gpu(format!("waiting for the GPU failed: {e}")))?;
-    match rx.recv() {
+    match ctx.wait(timeout) {
+        Ok(()) => {}
+        Err(WaitError::Timeout(t)) => {
+            return Err(Error::Gpu(format!(
+                "the GPU `{}` did not finish within {t:?}, so the call was abandoned (the next one starts with fresh buffers); for a very large batch on a slow adapter raise EngineOptions::readback_timeout",
+                ctx.info.name
+            )))
+        }
+        Err(WaitError::Failed(e)) => return Err(e),
+    }
+    // A completed wait has run the mapping callback; the grace period only covers a backend
+    // that reports it from another thread.
+    let mapped = rx.recv_timeout(Duration::from_secs(1));
+    ctx.check_alive()?;
+    match mapped {
         Ok(Ok(())) => {}
         Ok(Err(e)) => return Err(Error::Gpu(format!("reading results back failed: {e}"))),
-        Err(_) => return Err(Error::Gpu("the GPU never finished the readback".into())),
+        Err(_) => {
+            return Err(Error::Gpu(format!(
+                "the GPU `{}` finished but never mapped the results for reading",
+                ctx.info.name
+            )))
+        }
     }
-    ctx.check_alive()?;
     let view = slice
         .get_mapped_range()
         .map_err(|e| Error::Gpu(format!("reading results back failed: {e}")))?;

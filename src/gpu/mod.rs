@@ -13,6 +13,9 @@ pub mod plan;
 pub mod shaders;
 
 pub use context::{list_adapters, AdapterChoice};
-pub use engine::{default_workgroup_size, Engine, EngineOptions, Stats, DEFAULT_WORKGROUP_SIZE};
+pub use engine::{
+    default_workgroup_size, Engine, EngineOptions, Stats, DEFAULT_READBACK_TIMEOUT,
+    DEFAULT_WORKGROUP_SIZE,
+};
 pub use path::{ExecPath, PathChoice, DEFAULT_TILE};
 pub use pipeline::MAX_STAGES;
