@@ -3,7 +3,10 @@
 // compiler next to naga: Tint enforces WGSL's uniformity analysis and WebGPU's limits, which
 // naga and wgpu do not fully check. Any error or warning fails.
 //
-//   node check.mjs DIR [--chromium PATH] [--timeout-s N]
+//   node check.mjs DIR [--chromium PATH] [--timeout-s N] [--expect-fail TEXT]
+//
+// --expect-fail TEXT turns the check on itself: it passes only if the dump fails and TEXT is in
+// the report (known-bad/ holds such a dump, so CI proves the check can fail).
 //
 // A tiny HTTP server on 127.0.0.1 (a free port) serves page.html, page.js and DIR; Chromium
 // opens the page headless, the page does the work and sets document.body.dataset.status to
@@ -20,15 +23,16 @@ import puppeteer from "puppeteer-core";
 const here = dirname(fileURLToPath(import.meta.url));
 
 function parseArgs(argv) {
-  const args = { dir: null, chromium: process.env.CHROMIUM || "/usr/bin/chromium", timeoutS: 600 };
+  const args = { dir: null, chromium: process.env.CHROMIUM || "/usr/bin/chromium", timeoutS: 600, expectFail: null };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     if (a === "--chromium") args.chromium = argv[++i];
     else if (a === "--timeout-s") args.timeoutS = Number(argv[++i]);
+    else if (a === "--expect-fail") args.expectFail = argv[++i];
     else if (!args.dir) args.dir = a;
     else throw new Error(`unexpected argument ${a}`);
   }
-  if (!args.dir) throw new Error("usage: node check.mjs DIR [--chromium PATH] [--timeout-s N]");
+  if (!args.dir) throw new Error("usage: node check.mjs DIR [--chromium PATH] [--timeout-s N] [--expect-fail TEXT]");
   if (!existsSync(join(args.dir, "pipelines.json"))) {
     throw new Error(`${args.dir}/pipelines.json is missing: run cargo run --example dump_wgsl -- ${args.dir}`);
   }
@@ -131,7 +135,12 @@ async function main() {
       { timeout: left(), polling: 500 },
     );
     const report = await page.evaluate(() => window.checkReport);
-    print(report);
+    print(report, args.expectFail !== null);
+    if (args.expectFail !== null) {
+      const found = report.status === "fail" && report.log.some((l) => l.includes(args.expectFail));
+      console.log(found ? `as expected, the check failed with: ${args.expectFail}` : `FAIL: expected a failure mentioning: ${args.expectFail}`);
+      return found ? 0 : 1;
+    }
     return report.status === "pass" ? 0 : 1;
   } finally {
     clearTimeout(watchdog);
@@ -139,13 +148,13 @@ async function main() {
   }
 }
 
-function print(r) {
+function print(r, failureExpected) {
   console.log(`adapter: ${r.adapter || "(none)"}`);
   for (const line of r.log) console.log(line);
   console.log(
     `checked ${r.modulesChecked} shader modules and ${r.pipelinesChecked} of ${r.pipelinesTotal} compute pipelines with Chromium's WebGPU: ${r.problems} problem(s)`,
   );
-  console.log(r.status === "pass" ? "PASS" : "FAIL");
+  console.log(r.status === "pass" ? "PASS" : failureExpected ? "failed (expected)" : "FAIL");
 }
 
 main().then(
