@@ -68,7 +68,7 @@ pub fn select(
         }
         (_, Some(p)) => Ok((ExecPath::Fused, p)),
         (PathChoice::Fused, None) => Err(Error::Gpu(format!(
-            "the fused path does not fit: this config needs more than the adapter's {} bytes of workgroup memory",
+            "the fused path does not fit: this config needs more than the {} bytes of workgroup memory available",
             budget_words * 4
         ))),
     }
