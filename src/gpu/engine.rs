@@ -4,53 +4,27 @@
 //! once and reads back once. Buffers grow with the batch and are reused.
 
 use std::borrow::Cow;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
-use super::context::{AdapterChoice, Context};
+use super::context::{AdapterChoice, Context, DeviceCaps, WaitError};
 use super::packed::PackedWeights;
 use super::params::{Params, Stage};
+use super::path::{select, ExecPath, PathChoice};
+use super::pipeline::{
+    bindings, storage_buffers, BindingKind, Entry, PipelineSpec, MAX_STAGES, PARAMS_SIZE,
+};
 use super::plan::Plan;
-use super::shaders::Module;
 use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::forecast::{validate_histories, History, Predictions};
 use crate::weights::Weights;
-
-/// Which implementation of the forward pass runs on the GPU.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ExecPath {
-    /// One dispatch; activations in workgroup memory.
-    Fused,
-    /// One dispatch per plan entry in one submission; activations in a storage buffer. Taken when
-    /// the config's activations do not fit the device's workgroup memory.
-    Staged,
-}
-
-impl std::fmt::Display for ExecPath {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            ExecPath::Fused => "fused (1 dispatch, workgroup memory)",
-            ExecPath::Staged => "staged (1 dispatch per op, storage memory)",
-        })
-    }
-}
-
-/// How to pick the path.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum PathChoice {
-    /// Fused when it fits the device, else staged.
-    #[default]
-    Auto,
-    Fused,
-    Staged,
-}
 
 /// Options of [`Engine::new`].
 #[derive(Clone, Debug)]
 pub struct EngineOptions {
     pub adapter: AdapterChoice,
     pub path: PathChoice,
-    /// Aircraft per workgroup on the fused path (`None`: [`DEFAULT_TILE`], or the largest that
+    /// Aircraft per workgroup on the fused path (`None`: [`DEFAULT_TILE`](super::DEFAULT_TILE), or the largest that
     /// fits below it).
     pub tile: Option<usize>,
     /// Invocations per workgroup (`None`: [`default_workgroup_size`](crate::gpu::default_workgroup_size) for the adapter).
@@ -66,10 +40,18 @@ pub struct EngineOptions {
     /// Profiling only: run just the first N plan entries (0: an empty dispatch, which times the
     /// upload, dispatch and readback overhead). The forecasts are then meaningless.
     pub max_stages: Option<usize>,
+    /// Open the device with at most this many storage buffers per shader stage even if the
+    /// adapter offers more (to test smaller devices: the fused path needs 4, the staged 5).
+    pub storage_buffer_limit: Option<u32>,
+    /// How long a call waits for the GPU to finish before it gives up with an error
+    /// ([`DEFAULT_READBACK_TIMEOUT`] unless told otherwise).
+    pub readback_timeout: Duration,
 }
 
-/// Aircraft per workgroup unless told otherwise (measured: see BENCHMARKS.md).
-pub const DEFAULT_TILE: usize = 1;
+/// How long a call waits for its results: far above the largest batch on a CPU adapter, so that
+/// reaching it means a hung or lost GPU rather than a slow one.
+pub const DEFAULT_READBACK_TIMEOUT: Duration = Duration::from_secs(60);
+
 /// Invocations per workgroup on a GPU unless told otherwise.
 pub const DEFAULT_WORKGROUP_SIZE: u32 = 128;
 
@@ -98,6 +80,8 @@ impl Default for EngineOptions {
             workgroup_memory_limit: None,
             poison_outputs: false,
             max_stages: None,
+            storage_buffer_limit: None,
+            readback_timeout: DEFAULT_READBACK_TIMEOUT,
         }
     }
 }
@@ -152,16 +136,12 @@ pub struct Engine {
     taps_host: Vec<f32>,
     taps: bool,
     poison: bool,
+    readback_timeout: Duration,
     n_stages: usize,
     stats: Stats,
     /// The `run_plan` pipeline of op tests, built on first use.
     test_pipeline: std::sync::OnceLock<(wgpu::ComputePipeline, wgpu::BindGroupLayout)>,
 }
-
-const PARAMS_SIZE: u64 = std::mem::size_of::<Params>() as u64;
-/// Plan entries the uniform plan buffer holds (WGSL `MAX_STAGES`).
-pub const MAX_STAGES: usize = 256;
-const PLAN_BYTES: u64 = (MAX_STAGES * std::mem::size_of::<Stage>()) as u64;
 
 /// The plan as the fixed-size uniform array of `shaders/common.wgsl`.
 fn plan_bytes(stages: &[Stage]) -> Result<Vec<u8>> {
@@ -181,7 +161,10 @@ impl Engine {
     /// the pipeline. Fails with [`Error::Gpu`] (never a panic) when there is no adapter or the
     /// device rejects something.
     pub fn new(weights: &Weights, opts: &EngineOptions) -> Result<Engine> {
-        let ctx = Context::new(&opts.adapter)?;
+        let caps = DeviceCaps {
+            max_storage_buffers_per_shader_stage: opts.storage_buffer_limit,
+        };
+        let ctx = Context::new(&opts.adapter, &caps)?;
         let config = weights.config.clone();
         let lim = &ctx.limits;
         let wg = opts
@@ -197,15 +180,6 @@ impl Engine {
                     .min(lim.max_compute_workgroup_size_x)
             )));
         }
-        if lim.max_storage_buffers_per_shader_stage < 7 {
-            return Err(Error::Gpu(format!(
-                "the adapter offers {} storage buffers per shader stage, the engine needs 7",
-                lim.max_storage_buffers_per_shader_stage
-            )));
-        }
-        if let Some(why) = super::plan::unsupported(&config) {
-            return Err(Error::Gpu(why));
-        }
         let packed = PackedWeights::new(weights);
         let wg_bytes = opts
             .workgroup_memory_limit
@@ -213,28 +187,26 @@ impl Engine {
                 l.min(lim.max_compute_workgroup_storage_size)
             });
         let budget = (wg_bytes / 4) as usize;
-        let fused = |tile: usize| Plan::build(&config, &packed, tile, budget);
-        let fused_plan = match opts.tile {
-            Some(t) => fused(t.max(1)),
-            None => (1..=DEFAULT_TILE).rev().find_map(fused),
-        };
-        let (path, plan) = match (opts.path, fused_plan) {
-            (PathChoice::Staged, _) | (PathChoice::Auto, None) => {
-                let plan = Plan::build(&config, &packed, 1, usize::MAX / 4)
-                    .ok_or_else(|| Error::Gpu("cannot plan the staged path".into()))?;
-                (ExecPath::Staged, plan)
-            }
-            (_, Some(p)) => (ExecPath::Fused, p),
-            (PathChoice::Fused, None) => {
-                return Err(Error::Gpu(format!(
-                    "the fused path does not fit: this config needs more than the adapter's {} bytes of workgroup memory",
-                    lim.max_compute_workgroup_storage_size
-                )))
-            }
-        };
+        let (path, plan) = select(&config, &packed, opts.path, opts.tile, budget)?;
+        // Checked for the path taken: the fused path binds fewer buffers than the staged one, so a
+        // device with too few for the staged path still runs every config that fits it fused.
+        let entry = forward_entry(path);
+        let needed = storage_buffers(entry.module());
+        let offered = lim.max_storage_buffers_per_shader_stage;
+        if offered < needed {
+            return Err(Error::Gpu(format!(
+                "the {path} path needs {needed} storage buffers per shader stage, the adapter `{}` offers {offered}{}",
+                ctx.info.name,
+                if path == ExecPath::Staged {
+                    "; only configs whose activations fit its workgroup memory (the fused path) can run on it"
+                } else {
+                    ""
+                }
+            )));
+        }
         let dev = &ctx.device;
         let (pipeline, layout) = ctx.checked("building the compute pipeline", || {
-            build_pipeline(dev, path, wg, plan.act_words)
+            build_pipeline(dev, &PipelineSpec::new(entry, wg, plan.act_words))
         })?;
         let mk = |label: &str, bytes: &[u8], usage: wgpu::BufferUsages| {
             use wgpu::util::DeviceExt;
@@ -301,6 +273,7 @@ impl Engine {
             taps_host: Vec::new(),
             taps: opts.taps,
             poison: opts.poison_outputs,
+            readback_timeout: opts.readback_timeout,
             n_stages,
             stats,
             test_pipeline: std::sync::OnceLock::new(),
@@ -553,9 +526,23 @@ impl Engine {
             ctx.queue.submit([enc.finish()]);
         })?;
         self.params_host = params_bytes;
-        let out = read_back(ctx, &io.readback, out_words)?;
-        if taps {
-            self.taps_host = read_back(ctx, &io.taps_readback, tap_words)?;
+        let timeout = self.readback_timeout;
+        let read = read_back(ctx, &io.readback, out_words, timeout).and_then(|out| {
+            let t = taps.then(|| read_back(ctx, &io.taps_readback, tap_words, timeout));
+            Ok((out, t.transpose()?))
+        });
+        let (out, taps_read) = match read {
+            Ok(r) => r,
+            Err(e) => {
+                // A buffer whose mapping never completed cannot be mapped again: the next call
+                // allocates fresh ones.
+                self.io = None;
+                self.scratch = None;
+                return Err(e);
+            }
+        };
+        if let Some(t) = taps_read {
+            self.taps_host = t;
         }
         let split = b * c.modes * c.fut_len * 3;
         pred.positions = out[..split]
@@ -599,7 +586,7 @@ impl Engine {
         }
         if self.test_pipeline.get().is_none() {
             let built = self.ctx.checked("building the op-test pipeline", || {
-                build_pipeline_entry(dev, Module::Fused, "run_plan", self.wg, max_words)
+                build_pipeline(dev, &PipelineSpec::new(Entry::RunPlan, self.wg, max_words))
             })?;
             let _ = self.test_pipeline.set(built);
         }
@@ -684,9 +671,28 @@ impl Engine {
             self.ctx.queue.submit([enc.finish()]);
         })?;
         Ok((
-            read_back(&self.ctx, &rb_mem, words)?,
-            read_back(&self.ctx, &rb_out, out_words)?,
+            read_back(&self.ctx, &rb_mem, words, self.readback_timeout)?,
+            read_back(&self.ctx, &rb_out, out_words, self.readback_timeout)?,
         ))
+    }
+
+    /// Why the GPU device was lost, if it was (a driver reset, a removed GPU). A lost device
+    /// never comes back: every later call fails saying so, and the engine must be rebuilt with
+    /// [`Engine::new`].
+    pub fn device_lost(&self) -> Option<String> {
+        self.ctx.lost()
+    }
+
+    /// How long a call waits for the GPU before it fails (see
+    /// [`EngineOptions::readback_timeout`]).
+    pub fn set_readback_timeout(&mut self, timeout: Duration) {
+        self.readback_timeout = timeout;
+    }
+
+    /// Tests: destroys the device, which loses it as a driver reset would.
+    #[doc(hidden)]
+    pub fn destroy_device(&self) {
+        self.ctx.device.destroy();
     }
 
     /// The packed weights' offset of tensor `name`, for op tests that build their own plan.
@@ -703,21 +709,43 @@ fn whole(binding: u32, b: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
     }
 }
 
-fn read_back(ctx: &Context, buf: &wgpu::Buffer, words: usize) -> Result<Vec<f32>> {
+/// Maps `buf` and copies its first `words` out, waiting at most `timeout` for the GPU: a hung or
+/// lost device is an error, never a wait forever.
+fn read_back(
+    ctx: &Context,
+    buf: &wgpu::Buffer,
+    words: usize,
+    timeout: Duration,
+) -> Result<Vec<f32>> {
     let slice = buf.slice(..words as u64 * 4);
     let (tx, rx) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {
         let _ = tx.send(r);
     });
-    ctx.device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|e| Error::Gpu(format!("waiting for the GPU failed: {e}")))?;
-    match rx.recv() {
+    match ctx.wait(timeout) {
+        Ok(()) => {}
+        Err(WaitError::Timeout(t)) => {
+            return Err(Error::Gpu(format!(
+                "the GPU `{}` did not finish within {t:?}, so the call was abandoned (the next one starts with fresh buffers); for a very large batch on a slow adapter raise EngineOptions::readback_timeout",
+                ctx.info.name
+            )))
+        }
+        Err(WaitError::Failed(e)) => return Err(e),
+    }
+    // A completed wait has run the mapping callback; the grace period only covers a backend
+    // that reports it from another thread.
+    let mapped = rx.recv_timeout(Duration::from_secs(1));
+    ctx.check_alive()?;
+    match mapped {
         Ok(Ok(())) => {}
         Ok(Err(e)) => return Err(Error::Gpu(format!("reading results back failed: {e}"))),
-        Err(_) => return Err(Error::Gpu("the GPU never finished the readback".into())),
+        Err(_) => {
+            return Err(Error::Gpu(format!(
+                "the GPU `{}` finished but never mapped the results for reading",
+                ctx.info.name
+            )))
+        }
     }
-    ctx.check_alive()?;
     let view = slice
         .get_mapped_range()
         .map_err(|e| Error::Gpu(format!("reading results back failed: {e}")))?;
@@ -727,66 +755,46 @@ fn read_back(ctx: &Context, buf: &wgpu::Buffer, words: usize) -> Result<Vec<f32>
     Ok(v)
 }
 
-fn build_pipeline(
-    dev: &wgpu::Device,
-    path: ExecPath,
-    wg: u32,
-    act_words: usize,
-) -> (wgpu::ComputePipeline, wgpu::BindGroupLayout) {
+/// The entry point of the forward pass on `path`.
+fn forward_entry(path: ExecPath) -> Entry {
     match path {
-        ExecPath::Fused => build_pipeline_entry(dev, Module::Fused, "forward", wg, act_words),
-        ExecPath::Staged => {
-            build_pipeline_entry(dev, Module::Staged, "forward_stage", wg, act_words)
-        }
+        ExecPath::Fused => Entry::Forward,
+        ExecPath::Staged => Entry::ForwardStage,
     }
 }
 
-fn build_pipeline_entry(
-    dev: &wgpu::Device,
-    module: Module,
-    entry: &str,
-    wg: u32,
-    act_words: usize,
-) -> (wgpu::ComputePipeline, wgpu::BindGroupLayout) {
-    let storage = |binding: u32, read_only: bool| wgpu::BindGroupLayoutEntry {
-        binding,
+fn layout_entry(b: &super::pipeline::Binding) -> wgpu::BindGroupLayoutEntry {
+    let ty = match b.kind {
+        BindingKind::ReadOnlyStorage | BindingKind::Storage => wgpu::BufferBindingType::Storage {
+            read_only: b.kind == BindingKind::ReadOnlyStorage,
+        },
+        BindingKind::Uniform { .. } => wgpu::BufferBindingType::Uniform,
+    };
+    let (has_dynamic_offset, min_binding_size) = match b.kind {
+        BindingKind::Uniform {
+            min_size,
+            dynamic_offset,
+        } => (dynamic_offset, wgpu::BufferSize::new(min_size)),
+        _ => (false, None),
+    };
+    wgpu::BindGroupLayoutEntry {
+        binding: b.binding,
         visibility: wgpu::ShaderStages::COMPUTE,
         ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only },
-            has_dynamic_offset: false,
-            min_binding_size: None,
+            ty,
+            has_dynamic_offset,
+            min_binding_size,
         },
         count: None,
-    };
-    let mut entries = vec![
-        storage(0, true),
-        storage(1, true),
-        wgpu::BindGroupLayoutEntry {
-            binding: 2,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: wgpu::BufferSize::new(PLAN_BYTES),
-            },
-            count: None,
-        },
-        wgpu::BindGroupLayoutEntry {
-            binding: 3,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: true,
-                min_binding_size: wgpu::BufferSize::new(PARAMS_SIZE),
-            },
-            count: None,
-        },
-        storage(4, false),
-        storage(5, false),
-    ];
-    if module == Module::Staged {
-        entries.push(storage(6, false));
     }
+}
+
+fn build_pipeline(
+    dev: &wgpu::Device,
+    spec: &PipelineSpec,
+) -> (wgpu::ComputePipeline, wgpu::BindGroupLayout) {
+    let module = spec.module();
+    let entries: Vec<_> = bindings(module).iter().map(layout_entry).collect();
     let layout = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("forward"),
         entries: &entries,
@@ -797,22 +805,16 @@ fn build_pipeline_entry(
         immediate_size: 0,
     });
     let desc = wgpu::ShaderModuleDescriptor {
-        label: Some(match module {
-            Module::Fused => "fused forward",
-            Module::Staged => "staged forward",
-        }),
+        label: Some(module.label()),
         source: wgpu::ShaderSource::Wgsl(Cow::Owned(module.source())),
     };
     let shader = dev.create_shader_module(desc);
-    let mut constants: Vec<(&str, f64)> = vec![("WG", wg as f64)];
-    if module == Module::Fused {
-        constants.push(("SMEM_VEC4S", act_words.div_ceil(4).max(1) as f64));
-    }
+    let constants = spec.constants();
     let pipeline = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some(entry),
+        label: Some(spec.entry.name()),
         layout: Some(&pl),
         module: &shader,
-        entry_point: Some(entry),
+        entry_point: Some(spec.entry.name()),
         compilation_options: wgpu::PipelineCompilationOptions {
             constants: &constants,
             zero_initialize_workgroup_memory: false,
