@@ -9,7 +9,7 @@ mod common;
 
 use ascent::cpu::{self, Stages};
 use ascent::gpu::{Engine, EngineOptions, ExecPath, PathChoice};
-use ascent::{Config, History, Weights};
+use ascent::{Config, Weights};
 use common::{gpu_engine, random_tracks, seed, Tolerance};
 
 fn opts() -> EngineOptions {
@@ -21,32 +21,6 @@ fn opts() -> EngineOptions {
 
 fn f64s(v: &[f32]) -> Vec<f64> {
     v.iter().map(|&x| x as f64).collect()
-}
-
-/// Checks aircraft `check` of a GPU run against the reference.
-fn check_outputs(w: &Weights, hs: &[History], gpu: &ascent::Predictions, check: &[usize]) {
-    let c = &w.config;
-    let per = c.modes * c.fut_len;
-    for &b in check {
-        let s = cpu::stages(w, &hs[b]);
-        let got: Vec<f64> = gpu.positions[b * per..(b + 1) * per]
-            .iter()
-            .flatten()
-            .map(|&v| v as f64)
-            .collect();
-        let want: Vec<f64> = s.scene_traj.iter().flatten().copied().collect();
-        Tolerance::POSITION_KM.check(&format!("aircraft {b}: positions (km)"), &got, &want);
-        let prob = f64s(&gpu.probabilities[b * c.modes..(b + 1) * c.modes]);
-        Tolerance {
-            rel: 0.0,
-            abs: 1e-5,
-        }
-        .check(
-            &format!("aircraft {b}: probabilities"),
-            &prob,
-            &s.probabilities,
-        );
-    }
 }
 
 /// Every tap of workgroup `wg` (first aircraft `b`) against the reference stages, in plan order,
@@ -126,7 +100,7 @@ fn run_case(
     } else {
         (0..batch).step_by(97).chain([batch - 1]).collect()
     };
-    check_outputs(&w, &hs, &gpu, &check);
+    common::check_against_reference(&w, &hs, &gpu, &check);
     let st = engine.stats().clone();
     assert_eq!((st.aircraft, st.submissions), (batch, 1), "{name}: stats");
     let expect_dispatches = if engine.path() == ExecPath::Fused {

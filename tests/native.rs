@@ -25,32 +25,6 @@ fn engine(w: &Weights, threads: Option<usize>, chunk: Option<usize>) -> CpuEngin
     CpuEngine::new(w, &CpuOptions { threads, chunk }).unwrap()
 }
 
-/// Checks aircraft `check` of `got` against the reference.
-fn check_outputs(w: &Weights, hs: &[History], got: &Predictions, check: &[usize]) {
-    let c = &w.config;
-    let per = c.modes * c.fut_len;
-    for &b in check {
-        let s = cpu::stages(w, &hs[b]);
-        let pos: Vec<f64> = got.positions[b * per..(b + 1) * per]
-            .iter()
-            .flatten()
-            .map(|&v| v as f64)
-            .collect();
-        let want: Vec<f64> = s.scene_traj.iter().flatten().copied().collect();
-        Tolerance::POSITION_KM.check(&format!("aircraft {b}: positions (km)"), &pos, &want);
-        let prob = f64s(&got.probabilities[b * c.modes..(b + 1) * c.modes]);
-        Tolerance {
-            rel: 0.0,
-            abs: 1e-5,
-        }
-        .check(
-            &format!("aircraft {b}: probabilities"),
-            &prob,
-            &s.probabilities,
-        );
-    }
-}
-
 /// Runs `cfg` with `batch` random aircraft into a NaN-poisoned output and checks it.
 fn run_case(name: &str, cfg: &Config, batch: usize) {
     let s = seed(
@@ -74,7 +48,7 @@ fn run_case(name: &str, cfg: &Config, batch: usize) {
     } else {
         (0..batch).step_by(37).chain([batch - 1]).collect()
     };
-    check_outputs(&w, &hs, &out, &check);
+    common::check_against_reference(&w, &hs, &out, &check);
 }
 
 #[test]

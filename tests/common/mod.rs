@@ -100,3 +100,35 @@ pub fn gpu_engine(
         }
     }
 }
+
+/// Checks aircraft `check` of a backend's forecasts against the f64 reference: positions within
+/// 1e-4 km, probabilities within 1e-5.
+pub fn check_against_reference(
+    w: &ascent::Weights,
+    hs: &[ascent::History],
+    got: &ascent::Predictions,
+    check: &[usize],
+) {
+    let c = &w.config;
+    let per = c.modes * c.fut_len;
+    let f64s = |v: &[f32]| v.iter().map(|&x| x as f64).collect::<Vec<f64>>();
+    for &b in check {
+        let s = ascent::cpu::stages(w, &hs[b]);
+        let pos: Vec<f64> = got.positions[b * per..(b + 1) * per]
+            .iter()
+            .flat_map(|p| f64s(p))
+            .collect();
+        let want: Vec<f64> = s.scene_traj.iter().flatten().copied().collect();
+        Tolerance::POSITION_KM.check(&format!("aircraft {b}: positions (km)"), &pos, &want);
+        let prob = f64s(&got.probabilities[b * c.modes..(b + 1) * c.modes]);
+        Tolerance {
+            rel: 0.0,
+            abs: 1e-5,
+        }
+        .check(
+            &format!("aircraft {b}: probabilities"),
+            &prob,
+            &s.probabilities,
+        );
+    }
+}
