@@ -22,7 +22,7 @@ import numpy as np
 import torch
 from safetensors.numpy import load_file
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # peers/ and ascent_train/
 from peers import model as peer_model  # noqa: E402
 from peers.timing import RepPolicy, flops_per_aircraft, measure, summary  # noqa: E402
 

@@ -18,6 +18,14 @@ MIN_HORIZONTAL_KM = 1e-6  # below this the last step has no usable yaw (spec ste
 MIN_PAIR_NORM = 1e-12  # a (sin, cos) pair shorter than this integrates as angle 0 (spec step 9)
 
 
+def hypot(a: Tensor, b: Tensor) -> Tensor:
+    """torch.hypot (overflow-safe), or sqrt(a² + b²) while exporting to ONNX, which has no hypot
+    operator; for the km-sized values of this model the two agree to f32 rounding."""
+    if torch.onnx.is_in_onnx_export():
+        return torch.sqrt(a * a + b * b)
+    return torch.hypot(a, b)
+
+
 class Frame:
     """cos/sin of yaw γ and pitch θ per aircraft, each [B]."""
 
@@ -29,22 +37,24 @@ def heading_frame(hist: Tensor) -> Frame:
     """Spec step 1: the orientation of the latest pair with ≥ 1e-6 km horizontal movement, trig-free;
     identity when the aircraft never moved horizontally. `hist` is [B, T, 3]."""
     d = hist[:, 1:] - hist[:, :-1]  # pair i (1-based in the spec) is d[:, i-1]
-    h = torch.hypot(d[..., 0], d[..., 1])
+    h = hypot(d[..., 0], d[..., 1])
     ok = h >= MIN_HORIZONTAL_KM
     n_pairs = d.shape[1]
     # Index of the latest usable pair: the largest i with ok; argmax finds the first True.
     last = n_pairs - 1 - torch.argmax(ok.flip(1).to(torch.int8), dim=1)
     any_ok = ok.any(dim=1)
-    b = torch.arange(hist.shape[0], device=hist.device)
-    dx, dy, dz, hh = d[b, last, 0], d[b, last, 1], d[b, last, 2], h[b, last]
-    safe_h = torch.where(any_ok, hh, torch.ones_like(hh))
-    n = torch.hypot(safe_h, dz)
-    one, zero = torch.ones_like(hh), torch.zeros_like(hh)
+    # gather, not d[arange(B), last]: an ONNX trace would bake B into the arange.
+    pair = d.gather(1, last[:, None, None].expand(-1, 1, 3)).squeeze(1)
+    dx, dy, dz = pair[:, 0], pair[:, 1], pair[:, 2]
+    hh = h.gather(1, last[:, None]).squeeze(1)
+    # Scalars, not ones_like: an ONNX trace would bake the batch size into a ones_like.
+    safe_h = torch.where(any_ok, hh, 1.0)
+    n = hypot(safe_h, dz)
     return Frame(
-        cg=torch.where(any_ok, dx / safe_h, one),
-        sg=torch.where(any_ok, dy / safe_h, zero),
-        ct=torch.where(any_ok, safe_h / n, one),
-        st=torch.where(any_ok, dz / n, zero),
+        cg=torch.where(any_ok, dx / safe_h, 1.0),
+        sg=torch.where(any_ok, dy / safe_h, 0.0),
+        ct=torch.where(any_ok, safe_h / n, 1.0),
+        st=torch.where(any_ok, dz / n, 0.0),
     )
 
 
@@ -72,10 +82,10 @@ def to_scene(p: Tensor, f: Frame, q: Tensor) -> Tensor:
 def unit_pair(pair: Tensor) -> tuple[Tensor, Tensor]:
     """(a, b) = (sin, cos) → (cos, sin) normalized; (1, 0) for a degenerate pair."""
     a, b = pair[..., 0], pair[..., 1]
-    n = torch.hypot(a, b)
+    n = hypot(a, b)
     small = n < MIN_PAIR_NORM
-    safe = torch.where(small, torch.ones_like(n), n)  # keeps the gradient finite
-    return torch.where(small, torch.ones_like(n), b / safe), torch.where(small, torch.zeros_like(n), a / safe)
+    safe = torch.where(small, 1.0, n)  # keeps the gradient finite
+    return torch.where(small, 1.0, b / safe), torch.where(small, 0.0, a / safe)
 
 
 class Attention(nn.Module):
