@@ -11,8 +11,9 @@ use ascent::cpu;
 use ascent::native::attention::{attention, AttnScratch};
 use ascent::native::heads::{heads, HeadScratch};
 use ascent::native::layer_norm::layer_norm;
-use ascent::native::matmul::{Epilogue, Linear, Rows};
+use ascent::native::matmul::{Epilogue, Linear, Rows, Team};
 use ascent::native::packed::{Norm, Packed};
+use ascent::native::pair::Pair;
 use ascent::native::{CpuEngine, CpuOptions};
 use ascent::{Config, History, Predictions, Weights};
 use common::{random_tracks, seed, Tolerance};
@@ -190,8 +191,16 @@ fn rand_vec(n: usize, seed: u64, scale: f32) -> Vec<f32> {
 }
 
 #[test]
-fn linear_matches_its_cpu_twin_for_every_epilogue() {
-    for (rows, inp, out) in [(1, 7, 128), (7, 128, 384), (64, 256, 128), (11, 40, 3)] {
+fn linear_matches_its_cpu_twin_for_every_epilogue_alone_and_split() {
+    let pair = Pair::new().unwrap();
+    for (rows, inp, out) in [
+        (1, 7, 128),
+        (7, 128, 384),
+        (64, 256, 128),
+        (11, 40, 3),
+        (5, 256, 61),
+        (1, 128, 1024),
+    ] {
         let wt = rand_vec(out * inp, 1, 0.2);
         let b = rand_vec(out, 2, 0.2);
         let x = rand_vec(rows * inp, 3, 1.0);
@@ -212,7 +221,32 @@ fn linear_matches_its_cpu_twin_for_every_epilogue() {
                 cpu::linear::linear(&xs, rows, &t(&wt, vec![out, inp]), &t(&b, vec![out]), relu);
             let init = rand_vec(rows * out, 4, 1.0);
             let mut y = init.clone();
-            l.apply(&x, Rows { rows, stride: inp }, &mut y, out, epi);
+            l.apply(
+                &x,
+                Rows { rows, stride: inp },
+                &mut y,
+                out,
+                epi,
+                Team::Alone,
+            );
+            // Split over two cores: the same bits.
+            let mut split = init.clone();
+            pair.session(|| {
+                l.apply(
+                    &x,
+                    Rows { rows, stride: inp },
+                    &mut split,
+                    out,
+                    epi,
+                    Team::Pair(&pair),
+                )
+            });
+            assert!(
+                y.iter()
+                    .zip(&split)
+                    .all(|(a, b)| a.to_bits() == b.to_bits()),
+                "linear {rows}x{inp}->{out} {epi:?}: the split product differs"
+            );
             match epi {
                 Epilogue::AccumulateBias => want
                     .iter_mut()
@@ -276,6 +310,7 @@ fn attention_matches_its_cpu_twin() {
             &mut qkv,
             3 * d,
             Epilogue::Bias,
+            Team::Alone,
         );
         let mut o = vec![f32::NAN; n * t * d];
         attention(&qkv, n, t, d, heads_n, &mut o, &mut AttnScratch::default());
@@ -289,6 +324,7 @@ fn attention_matches_its_cpu_twin() {
             &mut y,
             d,
             Epilogue::Bias,
+            Team::Alone,
         );
         let g = |s: &str| w.get(&format!("encoder.layers.0.attn.{s}"));
         let aw = cpu::attention::AttentionWeights {
@@ -324,7 +360,14 @@ fn decoder_heads_with_folded_mode_queries_match_their_cpu_twin() {
         let (n, d, k) = (5, cfg.d_model, cfg.modes);
         let a = rand_vec(n * d, 32, 1.0);
         let mut out = vec![f32::NAN; n * k * p.head_width];
-        heads(&p, &a, n, &mut out, &mut HeadScratch::default());
+        heads(
+            &p,
+            &a,
+            n,
+            &mut out,
+            &mut HeadScratch::default(),
+            Team::Alone,
+        );
         let q = &w.get("decoder.mode_queries").data;
         for ac in 0..n {
             let e: Vec<f64> = (0..k * d)

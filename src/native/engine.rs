@@ -3,9 +3,12 @@
 //! runs each chunk's whole forward pass on one worker.
 
 use std::sync::Mutex;
+use std::time::{Duration, Instant};
 
 use super::forward::{forward_chunk, Scratch};
+use super::matmul::Team;
 use super::packed::Packed;
+use super::pair::Pair;
 use crate::error::{Error, Result};
 use crate::forecast::{validate_histories, History, Predictions};
 use crate::weights::Weights;
@@ -13,6 +16,8 @@ use crate::weights::Weights;
 /// Aircraft per chunk unless told otherwise (measured: BENCHMARKS.md). Large enough that the
 /// products see hundreds of rows, small enough that a chunk's activations stay in a core's cache.
 pub const DEFAULT_CHUNK: usize = 32;
+/// How long one-chunk batches run on one core after the pair's helper was late.
+pub const PAIR_PAUSE: Duration = Duration::from_secs(1);
 /// A small batch is cut into this many chunks, so that up to this many cores share it...
 pub const MIN_CHUNKS: usize = 8;
 /// ...but no chunk is cut below this many aircraft (unless asked for): below it each product
@@ -49,6 +54,10 @@ pub struct CpuEngine {
     threads: usize,
     chunk: usize,
     pool: Option<rayon::ThreadPool>,
+    /// The second core of a one-chunk batch (threads ≥ 2).
+    pair: Option<Pair>,
+    /// The pair is not used before this time: its helper was late (the second core was busy).
+    pair_paused_until: Option<Instant>,
     /// One per pool worker, and the last for the calling thread.
     scratch: Vec<Mutex<Scratch>>,
 }
@@ -86,8 +95,18 @@ impl CpuEngine {
         } else {
             None
         };
+        let pair = if threads > 1 {
+            Some(
+                Pair::new()
+                    .map_err(|e| Error::Config(format!("cannot start a CPU helper thread: {e}")))?,
+            )
+        } else {
+            None
+        };
         Ok(CpuEngine {
             packed: Packed::new(weights),
+            pair,
+            pair_paused_until: None,
             threads,
             chunk,
             pool,
@@ -147,7 +166,7 @@ impl CpuEngine {
         let run = |((hs, pos), prob): Job| {
             let slot = rayon::current_thread_index().map_or(caller, |i| i.min(caller));
             let mut s = scratch[slot].lock().unwrap_or_else(|p| p.into_inner());
-            forward_chunk(packed, hs, pos, prob, &mut s);
+            forward_chunk(packed, hs, pos, prob, &mut s, Team::Alone);
         };
         match &self.pool {
             // The calling thread and the pool's workers each take the next chunk until none is
@@ -168,7 +187,25 @@ impl CpuEngine {
                     take();
                 });
             }
-            _ => jobs.for_each(run),
+            // One chunk: the caller runs it with the pair's helper taking half of each product,
+            // unless the helper was late recently.
+            _ => {
+                let now = Instant::now();
+                let paused = self.pair_paused_until.is_some_and(|t| now < t);
+                match &self.pair {
+                    Some(pair) if !paused => {
+                        pair.session(|| {
+                            for ((hs, pos), prob) in jobs {
+                                let mut s =
+                                    scratch[caller].lock().unwrap_or_else(|p| p.into_inner());
+                                forward_chunk(packed, hs, pos, prob, &mut s, Team::Pair(pair));
+                            }
+                        });
+                        self.pair_paused_until = pair.take_late().then(|| now + PAIR_PAUSE);
+                    }
+                    _ => jobs.for_each(run),
+                }
+            }
         }
         check_finite(out)
     }

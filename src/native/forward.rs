@@ -7,7 +7,7 @@ use super::attention::{attention, AttnScratch};
 use super::heads::{heads, HeadScratch};
 use super::integrate::integrate;
 use super::layer_norm::layer_norm;
-use super::matmul::{Epilogue, Rows};
+use super::matmul::{Epilogue, Rows, Team};
 use super::normalize::{tokens, Pose};
 use super::packed::Packed;
 use crate::forecast::History;
@@ -51,6 +51,7 @@ pub fn forward_chunk(
     positions: &mut [[f32; 3]],
     probabilities: &mut [f32],
     s: &mut Scratch,
+    team: Team,
 ) {
     let c = &p.config;
     let (n, t, d, k) = (hs.len(), c.hist_len, c.d_model, c.modes);
@@ -71,13 +72,14 @@ pub fn forward_chunk(
     let tok = Rows { rows, stride: d };
     for b in &p.blocks {
         layer_norm(&s.x, rows, d, &b.norm1, eps, &mut s.xn);
-        b.qkv.apply(&s.xn, tok, &mut s.qkv, 3 * d, Epilogue::Bias);
+        b.qkv
+            .apply(&s.xn, tok, &mut s.qkv, 3 * d, Epilogue::Bias, team);
         attention(&s.qkv, n, t, d, c.n_heads, &mut s.xn, &mut s.attn);
         b.out
-            .apply(&s.xn, tok, &mut s.x, d, Epilogue::AccumulateBias);
+            .apply(&s.xn, tok, &mut s.x, d, Epilogue::AccumulateBias, team);
         layer_norm(&s.x, rows, d, &b.norm2, eps, &mut s.xn);
         b.ffn1
-            .apply(&s.xn, tok, &mut s.ffn, c.ffn_dim, Epilogue::BiasRelu);
+            .apply(&s.xn, tok, &mut s.ffn, c.ffn_dim, Epilogue::BiasRelu, team);
         b.ffn2.apply(
             &s.ffn,
             Rows {
@@ -87,6 +89,7 @@ pub fn forward_chunk(
             &mut s.x,
             d,
             Epilogue::AccumulateBias,
+            team,
         );
     }
     layer_norm(&s.x, rows, d, &p.final_norm, eps, &mut s.xn);
@@ -97,6 +100,7 @@ pub fn forward_chunk(
         &mut s.pose_h,
         d,
         Epilogue::BiasRelu,
+        team,
     );
     p.pose2.apply(
         &s.pose_h,
@@ -104,6 +108,7 @@ pub fn forward_chunk(
         &mut s.a,
         d,
         Epilogue::Bias,
+        team,
     );
     for a in 0..n {
         let pooled = &mut s.pooled[..d];
@@ -117,6 +122,6 @@ pub fn forward_chunk(
             .zip(pooled.iter())
             .for_each(|(a, m)| *a += m);
     }
-    heads(p, &s.a, n, &mut s.head_out, &mut s.heads);
+    heads(p, &s.a, n, &mut s.head_out, &mut s.heads, team);
     integrate(p, &s.head_out, &s.poses, positions, probabilities);
 }

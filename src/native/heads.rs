@@ -2,7 +2,7 @@
 //! per aircraft with the mode queries folded into a per-mode bias (see [`super::packed`]), then
 //! each head's second and third layers as products over all `n · K` mode rows.
 
-use super::matmul::{Epilogue, Rows};
+use super::matmul::{Epilogue, Rows, Team};
 use super::packed::Packed;
 
 /// Per-worker buffers of [`heads`].
@@ -18,7 +18,7 @@ pub struct HeadScratch {
 
 /// Head outputs of `n` aircraft from their `A = M + P` rows (`n × D`): `n · K` rows of
 /// `p.head_width` values, each head at its column in `p.head_cols`.
-pub fn heads(p: &Packed, a: &[f32], n: usize, out: &mut [f32], s: &mut HeadScratch) {
+pub fn heads(p: &Packed, a: &[f32], n: usize, out: &mut [f32], s: &mut HeadScratch, team: Team) {
     let c = &p.config;
     let (d, g, k) = (c.d_model, c.head_hidden, c.modes);
     let wide = p.heads1.out;
@@ -31,6 +31,7 @@ pub fn heads(p: &Packed, a: &[f32], n: usize, out: &mut [f32], s: &mut HeadScrat
         &mut s.first,
         wide,
         Epilogue::NoBias,
+        team,
     );
     for ac in 0..n {
         let y = &s.first[ac * wide..(ac + 1) * wide];
@@ -53,6 +54,7 @@ pub fn heads(p: &Packed, a: &[f32], n: usize, out: &mut [f32], s: &mut HeadScrat
             &mut s.h2[h * g..],
             wide,
             Epilogue::BiasRelu,
+            team,
         );
         l3.apply(
             &s.h2[h * g..],
@@ -60,6 +62,7 @@ pub fn heads(p: &Packed, a: &[f32], n: usize, out: &mut [f32], s: &mut HeadScrat
             &mut out[p.head_cols[h]..],
             p.head_width,
             Epilogue::Bias,
+            team,
         );
     }
 }

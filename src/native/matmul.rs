@@ -2,10 +2,11 @@
 //! repacked once at load from PyTorch's `out × in` layout to `in × out` (the layout in which `gemm`
 //! reads its right-hand side fastest at the small row counts of this model: BENCHMARKS.md).
 //!
-//! Every product runs single-threaded inside one worker: the engine parallelizes over chunks of
-//! aircraft instead, so a worker's activations stay in its own cache and no product waits for
-//! another thread.
+//! A product runs inside one worker: the engine parallelizes over chunks of aircraft, so a
+//! worker's activations stay in its own cache and no product waits for another thread; only a
+//! batch of one chunk splits its products' columns over two cores ([`Team::Pair`]).
 
+use super::pair::Pair;
 use crate::weights::Tensor;
 
 /// One linear layer, stored for [`Linear::apply`]: `w` is `in × out` row-major, `b` has `out`
@@ -84,11 +85,17 @@ impl Linear {
     }
 
     /// `y[r] (op)= x[r] · Wᵀ + b` for `x.rows` rows. `x` holds rows of `inp` values `x.stride`
-    /// apart, `y` rows of `out` values `y_stride` apart.
-    ///
-    /// Single-threaded: splitting one product of a one-aircraft batch over two cores with
-    /// `gemm`'s own threads made B = 1 slower (0.27 vs 0.17 ms, BENCHMARKS.md).
-    pub fn apply(&self, x: &[f32], xr: Rows, y: &mut [f32], y_stride: usize, epi: Epilogue) {
+    /// apart, `y` rows of `out` values `y_stride` apart. With [`Team::Pair`] the helper core takes
+    /// the right half of the columns; each output is computed the same way either way.
+    pub fn apply(
+        &self,
+        x: &[f32],
+        xr: Rows,
+        y: &mut [f32],
+        y_stride: usize,
+        epi: Epilogue,
+        team: Team,
+    ) {
         let m = xr.rows;
         if m == 0 {
             return;
@@ -102,42 +109,102 @@ impl Linear {
             y.len() >= (m - 1) * y_stride + self.out,
             "output rows out of bounds"
         );
-        let read_dst = epi == Epilogue::AccumulateBias;
-        // SAFETY: the asserts above keep every row the product reads or writes inside `x`, `y`
-        // and `self.w` (in × out, checked at construction); `y` does not alias `x` (&mut).
-        unsafe {
-            gemm::gemm(
-                m,
-                self.out,
-                self.inp,
-                y.as_mut_ptr(),
-                1,
-                y_stride as isize,
-                read_dst,
-                x.as_ptr(),
-                1,
-                xr.stride as isize,
-                self.w.as_ptr(),
-                1,
-                self.out as isize,
-                1.0,
-                1.0,
-                false,
-                false,
-                false,
-                gemm::Parallelism::None,
-            );
+        let y = OutPtr(y.as_mut_ptr());
+        let p = Product {
+            lin: self,
+            x,
+            xr,
+            y_stride,
+            epi,
+        };
+        match team {
+            Team::Pair(pair) if self.out >= 2 * SPLIT_ALIGN => {
+                let mid = (self.out / 2).div_ceil(SPLIT_ALIGN) * SPLIT_ALIGN;
+                let theirs = || {
+                    // SAFETY: rows and columns [mid, out) of y, disjoint from the caller's
+                    // [0, mid); bounds checked above.
+                    unsafe { p.columns(y, mid, self.out) }
+                };
+                // SAFETY: as above, columns [0, mid).
+                pair.run(|| unsafe { p.columns(y, 0, mid) }, &theirs);
+            }
+            // SAFETY: all columns, bounds checked above.
+            _ => unsafe { p.columns(y, 0, self.out) },
         }
+    }
+}
+
+/// Who computes a product: the calling thread alone, or it and a [`Pair`] helper.
+#[derive(Clone, Copy)]
+pub enum Team<'a> {
+    Alone,
+    Pair(&'a Pair),
+}
+
+/// Column split points are multiples of this (a 64-byte cache line of f32), so the two cores
+/// never write the same line of an output row.
+const SPLIT_ALIGN: usize = 16;
+
+/// The output's base pointer, shared by the two halves of a split product.
+#[derive(Clone, Copy)]
+struct OutPtr(*mut f32);
+// SAFETY: the halves write disjoint columns (see `Linear::apply`).
+unsafe impl Send for OutPtr {}
+unsafe impl Sync for OutPtr {}
+
+/// One product's operands.
+struct Product<'a> {
+    lin: &'a Linear,
+    x: &'a [f32],
+    xr: Rows,
+    y_stride: usize,
+    epi: Epilogue,
+}
+
+impl Product<'_> {
+    /// Output columns `[c0, c1)` of every row.
+    ///
+    /// # Safety
+    /// `y` points to `(rows − 1) · y_stride + out` values, and no other thread touches columns
+    /// `[c0, c1)` of them meanwhile.
+    unsafe fn columns(&self, y: OutPtr, c0: usize, c1: usize) {
+        let (l, m) = (self.lin, self.xr.rows);
+        if c0 >= c1 {
+            return;
+        }
+        let accumulate = self.epi == Epilogue::AccumulateBias;
+        gemm::gemm(
+            m,
+            c1 - c0,
+            l.inp,
+            y.0.add(c0),
+            1,
+            self.y_stride as isize,
+            accumulate,
+            self.x.as_ptr(),
+            1,
+            self.xr.stride as isize,
+            l.w.as_ptr().add(c0),
+            1,
+            l.out as isize,
+            1.0,
+            1.0,
+            false,
+            false,
+            false,
+            gemm::Parallelism::None,
+        );
+        let b = &l.b[c0..c1];
         for r in 0..m {
-            let row = &mut y[r * y_stride..r * y_stride + self.out];
-            match epi {
+            let row = std::slice::from_raw_parts_mut(y.0.add(r * self.y_stride + c0), c1 - c0);
+            match self.epi {
                 Epilogue::NoBias => {}
                 Epilogue::Bias | Epilogue::AccumulateBias => {
-                    row.iter_mut().zip(&self.b).for_each(|(v, b)| *v += b)
+                    row.iter_mut().zip(b).for_each(|(v, b)| *v += b)
                 }
                 Epilogue::BiasRelu => row
                     .iter_mut()
-                    .zip(&self.b)
+                    .zip(b)
                     .for_each(|(v, b)| *v = (*v + b).max(0.0)),
             }
         }

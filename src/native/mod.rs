@@ -4,7 +4,7 @@
 //!
 //! One module per stage, named like the reference's: [`normalize`] (frame and tokens),
 //! [`layer_norm`], [`attention`], [`heads`] (decoder), [`integrate`]; [`matmul`] wraps the
-//! products; [`packed`] holds the weights in the layout they are read in; [`forward`] chains the
+//! products and [`pair`] lends them a second core for one-chunk batches; [`packed`] holds the weights in the layout they are read in; [`forward`] chains the
 //! stages over one chunk of aircraft; [`engine`] splits a batch over the workers.
 
 pub mod attention;
@@ -16,6 +16,7 @@ pub mod layer_norm;
 pub mod matmul;
 pub mod normalize;
 pub mod packed;
+pub mod pair;
 
 pub use engine::{CpuEngine, CpuOptions, DEFAULT_CHUNK, MAX_CHUNK, MAX_THREADS, MIN_CHUNKS};
 

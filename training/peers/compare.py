@@ -36,6 +36,18 @@ def main():
         for o, p in ratios:
             cells.append(f"{med[o][b] / med[p][b]:.2f}" if b in med[o] and b in med[p] else "-")
         print("| " + " | ".join(cells) + " |")
+    if a.stat == "median_ms":
+        gf = [{r["batch"]: r["gflops"] for r in run["results"]} for run in runs]
+        print("GFLOP/s at the median (FLOPs per aircraft as src/bench/flops.rs counts them)")
+        print("| " + " | ".join(["B"] + cols) + " |")
+        print("|" + "---|" * (len(cols) + 1))
+        for b in batches:
+            print("| " + " | ".join([str(b)] + [f"{g[b]:.1f}" if b in g else "-" for g in gf]) + " |")
+        for i, run in enumerate(ours):
+            if run.get("ceiling_gflops"):
+                n = run.get("ceiling_n", "?")
+                print(f"ceiling of [{i}]: the gemm crate on a {n}³ f32 product, same threads, same run: "
+                      f"{run['ceiling_gflops']:.1f} GFLOP/s")
 
 
 if __name__ == "__main__":
