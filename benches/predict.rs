@@ -1,5 +1,6 @@
 //! End-to-end `predict` latency (upload, forward, readback) for the named batch sizes, on the GPU
-//! engine (whatever adapter is present; pick one with `WGPU_BACKEND`) and the CPU reference.
+//! engine (whatever adapter is present; pick one with `WGPU_BACKEND`), the native CPU backend, and
+//! the f64 CPU reference.
 //! Run: `cargo bench --bench predict`. Random weights with the default config (the trained
 //! model's shapes and cost) and simulated tracks.
 //!
@@ -47,6 +48,18 @@ fn gpu(bencher: Bencher, batch: usize) {
     bencher
         .counter(divan::counter::ItemsCount::new(batch))
         .bench_local(|| engine.predict(&hs).expect("predict"));
+}
+
+#[divan::bench(args = BATCHES, sample_count = 20)]
+fn cpu_native(bencher: Bencher, batch: usize) {
+    let w = weights();
+    let mut engine = ascent::native::CpuEngine::new(&w, &Default::default()).expect("CPU engine");
+    let hs = random_tracks(&w.config, batch, 1);
+    let mut out = ascent::Predictions::empty(&w.config);
+    engine.predict_into(&hs, &mut out).expect("warm-up predict");
+    bencher
+        .counter(divan::counter::ItemsCount::new(batch))
+        .bench_local(|| engine.predict_into(&hs, &mut out).expect("predict"));
 }
 
 #[divan::bench(args = BATCHES, sample_count = 5, sample_size = 1)]

@@ -1,11 +1,12 @@
 //! Embedding the engine in an app: build it once, then predict every tracked aircraft at once,
-//! many times a second. Run with `cargo run --release --example embed`.
+//! many times a second. Run with `cargo run --release --example embed` (`-- cpu`, `-- gpu` or
+//! `-- reference` picks the backend; the default is `auto`: a hardware GPU, else the native CPU
+//! backend).
 //!
 //! Uses the default weights embedded in the library when this build has them, else random
 //! weights of the default shape (the numbers are then meaningless, the API is the same).
 
-use ascent::gpu::{Engine, EngineOptions};
-use ascent::{Config, History, Weights};
+use ascent::{Backend, Config, History, Predictor, Weights};
 
 fn main() -> ascent::Result<()> {
     let weights = match ascent::weights::embedded() {
@@ -14,14 +15,20 @@ fn main() -> ascent::Result<()> {
     };
     let config = weights.config.clone();
 
-    // Once, at start-up: opens the adapter, plans for its limits, uploads the weights.
-    let mut engine = match Engine::new(&weights, &EngineOptions::default()) {
+    let backend: Backend = match std::env::args().nth(1) {
+        Some(b) => b.parse()?,
+        None => Backend::Auto,
+    };
+    // Once, at start-up: opens the adapter and uploads the weights (GPU), or repacks them and
+    // starts the workers (CPU).
+    let mut engine = match Predictor::new(&weights, backend, &Default::default()) {
         Ok(e) => e,
         Err(e) => {
             eprintln!("{e}");
             std::process::exit(1);
         }
     };
+    println!("running on {}", engine.describe());
 
     // Every update: the last `hist_len` positions (km, scene frame, `hist_dt_s` apart) of each
     // aircraft. Here, three aircraft flying straight at about 90 kt.
@@ -49,11 +56,13 @@ fn main() -> ascent::Result<()> {
                 forecast.time_s(forecast.fut_len - 1)
             );
         }
-        let s = engine.stats();
-        println!(
-            "{} aircraft, {} dispatch, {} submission, {:.2} ms on {} ({})",
-            s.aircraft, s.dispatches, s.submissions, s.elapsed_ms, s.adapter, s.backend
-        );
+        if let Predictor::Gpu(e) = &engine {
+            let s = e.stats();
+            println!(
+                "{} aircraft, {} dispatch, {} submission, {:.2} ms on {} ({})",
+                s.aircraft, s.dispatches, s.submissions, s.elapsed_ms, s.adapter, s.backend
+            );
+        }
     }
     Ok(())
 }
