@@ -28,42 +28,17 @@ const SHAPES: [(usize, usize, usize); 10] = [
 ];
 
 fn operands(m: usize, k: usize, n: usize) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
-    let a = (0..m * k).map(|i| ((i * 7 % 13) as f32 - 6.0) * 0.1).collect();
-    let b = (0..k * n).map(|i| ((i * 5 % 11) as f32 - 5.0) * 0.1).collect();
+    let a = (0..m * k)
+        .map(|i| ((i * 7 % 13) as f32 - 6.0) * 0.1)
+        .collect();
+    let b = (0..k * n)
+        .map(|i| ((i * 5 % 11) as f32 - 5.0) * 0.1)
+        .collect();
     (a, b, vec![0.0; m * n])
 }
 
 fn gemm_call(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32], b_torch: bool) {
-    // b is k × n row-major (in × out), or n × k row-major (PyTorch's out × in) read transposed.
-    let (b_cs, b_rs) = if b_torch {
-        (k as isize, 1)
-    } else {
-        (1, n as isize)
-    };
-    // SAFETY: a is m × k, b k × n (in either layout), c m × n, all row-major and distinct.
-    unsafe {
-        gemm::gemm(
-            m,
-            n,
-            k,
-            c.as_mut_ptr(),
-            1,
-            n as isize,
-            false,
-            a.as_ptr(),
-            1,
-            k as isize,
-            b.as_ptr(),
-            b_cs,
-            b_rs,
-            0.0,
-            1.0,
-            false,
-            false,
-            false,
-            gemm::Parallelism::None,
-        )
-    }
+    ascent::bench::ceiling::sgemm(m, k, n, a, b, c, 1, b_torch);
 }
 
 fn flops(m: usize, k: usize, n: usize) -> divan::counter::ItemsCount {
