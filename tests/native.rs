@@ -8,9 +8,9 @@
 mod common;
 
 use ascent::cpu;
-use ascent::native::attention::{attention, AttnScratch};
+use ascent::native::attention::{attention, AttnScratch, Path};
 use ascent::native::heads::{heads, HeadScratch};
-use ascent::native::layer_norm::layer_norm;
+use ascent::native::layer_norm::{layer_norm, layer_norm_portable};
 use ascent::native::matmul::{Epilogue, Linear, Rows, Team};
 use ascent::native::packed::{Norm, Packed};
 use ascent::native::pair::Pair;
@@ -267,28 +267,41 @@ fn linear_matches_its_cpu_twin_for_every_epilogue_alone_and_split() {
     }
 }
 
+type LnFn = fn(&[f32], usize, usize, &Norm, f32, &mut [f32]);
+
 #[test]
-fn layer_norm_matches_its_cpu_twin() {
-    for (rows, d) in [(1, 128), (7, 64), (11, 32), (3, 13)] {
+fn layer_norm_matches_its_cpu_twin_on_every_path() {
+    for (rows, d) in [(1, 128), (7, 64), (11, 32), (3, 13), (5, 48)] {
         let x: Vec<f32> = rand_vec(rows * d, 9, 3.0).iter().map(|v| v + 1.5).collect();
         let n = Norm {
             weight: rand_vec(d, 10, 1.0),
             bias: rand_vec(d, 11, 0.5),
         };
-        let mut y = vec![f32::NAN; rows * d];
-        layer_norm(&x, rows, d, &n, 1e-5, &mut y);
         let t = |v: &[f32]| ascent::weights::Tensor {
             shape: vec![d],
             data: v.to_vec(),
         };
         let want = cpu::layer_norm::layer_norm(&f64s(&x), rows, &t(&n.weight), &t(&n.bias), 1e-5);
-        Tolerance::STAGE.check(&format!("layer_norm {rows}x{d}"), &f64s(&y), &want);
+        for (path, run) in [
+            ("best", layer_norm as LnFn),
+            ("portable", layer_norm_portable),
+        ] {
+            let mut y = vec![f32::NAN; rows * d];
+            run(&x, rows, d, &n, 1e-5, &mut y);
+            Tolerance::STAGE.check(&format!("layer_norm ({path}) {rows}x{d}"), &f64s(&y), &want);
+        }
     }
 }
 
 #[test]
-fn attention_matches_its_cpu_twin() {
-    for (t, d, heads_n) in [(11, 128, 8), (4, 64, 4), (40, 32, 1)] {
+fn attention_matches_its_cpu_twin_on_every_path() {
+    for (t, d, heads_n) in [
+        (11, 128, 8),
+        (4, 64, 4),
+        (16, 64, 4),
+        (17, 64, 4),
+        (40, 32, 1),
+    ] {
         let cfg = Config {
             d_model: d,
             n_heads: heads_n,
@@ -312,35 +325,46 @@ fn attention_matches_its_cpu_twin() {
             Epilogue::Bias,
             Team::Alone,
         );
-        let mut o = vec![f32::NAN; n * t * d];
-        attention(&qkv, n, t, d, heads_n, &mut o, &mut AttnScratch::default());
-        let mut y = vec![f32::NAN; n * t * d];
-        b.out.apply(
-            &o,
-            Rows {
-                rows: n * t,
-                stride: d,
-            },
-            &mut y,
-            d,
-            Epilogue::Bias,
-            Team::Alone,
-        );
-        let g = |s: &str| w.get(&format!("encoder.layers.0.attn.{s}"));
-        let aw = cpu::attention::AttentionWeights {
-            in_w: g("in_proj.weight"),
-            in_b: g("in_proj.bias"),
-            out_w: g("out_proj.weight"),
-            out_b: g("out_proj.bias"),
-        };
-        for a in 0..n {
-            let want =
-                cpu::attention::attention(&f64s(&x[a * t * d..(a + 1) * t * d]), t, heads_n, &aw);
-            Tolerance::STAGE.check(
-                &format!("attention T={t} D={d} H={heads_n} aircraft {a}"),
-                &f64s(&y[a * t * d..(a + 1) * t * d]),
-                &want,
+        for path in [Path::Best, Path::Portable] {
+            let mut o = vec![f32::NAN; n * t * d];
+            attention(
+                &qkv,
+                n,
+                t,
+                d,
+                heads_n,
+                &mut o,
+                &mut AttnScratch::default(),
+                path,
             );
+            let mut y = vec![f32::NAN; n * t * d];
+            b.out.apply(
+                &o,
+                Rows {
+                    rows: n * t,
+                    stride: d,
+                },
+                &mut y,
+                d,
+                Epilogue::Bias,
+                Team::Alone,
+            );
+            let g = |s: &str| w.get(&format!("encoder.layers.0.attn.{s}"));
+            let aw = cpu::attention::AttentionWeights {
+                in_w: g("in_proj.weight"),
+                in_b: g("in_proj.bias"),
+                out_w: g("out_proj.weight"),
+                out_b: g("out_proj.bias"),
+            };
+            for a in 0..n {
+                let x64 = f64s(&x[a * t * d..(a + 1) * t * d]);
+                let want = cpu::attention::attention(&x64, t, heads_n, &aw);
+                Tolerance::STAGE.check(
+                    &format!("attention ({path:?}) T={t} D={d} H={heads_n} aircraft {a}"),
+                    &f64s(&y[a * t * d..(a + 1) * t * d]),
+                    &want,
+                );
+            }
         }
     }
 }

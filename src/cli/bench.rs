@@ -53,6 +53,9 @@ pub struct Args {
     /// CPU backend: aircraft per chunk (default: the engine's).
     #[arg(long)]
     chunk: Option<usize>,
+    /// CPU backend: seconds spent measuring the gemm crate's ceiling before the batches (0: skip).
+    #[arg(long, default_value_t = 2.0)]
+    ceiling_s: f64,
     /// GPU: take the first adapter whose name contains this (see WGPU_BACKEND for the backend).
     #[arg(long)]
     adapter: Option<String>,
@@ -143,8 +146,9 @@ fn open(a: &Args, w: &Weights) -> anyhow::Result<(Predictor, Setup)> {
             }
         }
         Predictor::Cpu(e) => {
-            let ceiling = (!a.quick).then(|| {
-                ascent::bench::ceiling::gemm_gflops(CEILING_N, e.threads(), Duration::from_secs(2))
+            let ceiling = (!a.quick && a.ceiling_s > 0.0).then(|| {
+                let budget = Duration::from_secs_f64(a.ceiling_s.min(60.0));
+                ascent::bench::ceiling::gemm_gflops(CEILING_N, e.threads(), budget)
             });
             Setup {
                 adapter: format!("CPU ({})", cpu_model()),

@@ -3,7 +3,7 @@
 //! MLP over `n` rows, the decoder over `n · K` mode rows, integration. Every buffer lives in a
 //! [`Scratch`] that grows to the largest chunk once and is reused.
 
-use super::attention::{attention, AttnScratch};
+use super::attention::{attention, AttnScratch, Path};
 use super::heads::{heads, HeadScratch};
 use super::integrate::integrate;
 use super::layer_norm::layer_norm;
@@ -74,7 +74,16 @@ pub fn forward_chunk(
         layer_norm(&s.x, rows, d, &b.norm1, eps, &mut s.xn);
         b.qkv
             .apply(&s.xn, tok, &mut s.qkv, 3 * d, Epilogue::Bias, team);
-        attention(&s.qkv, n, t, d, c.n_heads, &mut s.xn, &mut s.attn);
+        attention(
+            &s.qkv,
+            n,
+            t,
+            d,
+            c.n_heads,
+            &mut s.xn,
+            &mut s.attn,
+            Path::Best,
+        );
         b.out
             .apply(&s.xn, tok, &mut s.x, d, Epilogue::AccumulateBias, team);
         layer_norm(&s.x, rows, d, &b.norm2, eps, &mut s.xn);

@@ -1,14 +1,23 @@
-//! LayerNorm over rows of D channels (spec steps 4-5), two-pass mean and variance in f32 with
-//! eight partial sums (so the compiler vectorizes them), compiled for AVX-512 and AVX2 and picked
-//! at run time.
-
-use multiversion::multiversion;
+//! LayerNorm over rows of D channels (spec steps 4-5), two-pass mean and variance in f32. With
+//! AVX-512 and D a multiple of 16, one register per 16 channels (intrinsics: the compiler's own
+//! vectorization of the portable loop used 128-bit registers, BENCHMARKS.md); otherwise a portable
+//! loop with eight partial sums.
 
 use super::packed::Norm;
 
 /// `y[r] = (x[r] − μ)/sqrt(v + ε) · weight + bias` for `rows` rows of `d` values.
-#[multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2+fma"))]
 pub fn layer_norm(x: &[f32], rows: usize, d: usize, n: &Norm, eps: f32, y: &mut [f32]) {
+    assert!(x.len() >= rows * d && y.len() >= rows * d && n.weight.len() == d);
+    #[cfg(target_arch = "x86_64")]
+    if d.is_multiple_of(16) && is_x86_feature_detected!("avx512f") {
+        // SAFETY: AVX-512F is present and the sizes are checked above.
+        return unsafe { avx512(x, rows, d, n, eps, y) };
+    }
+    layer_norm_portable(x, rows, d, n, eps, y)
+}
+
+/// The portable version of [`layer_norm`] (every processor; tests compare the two).
+pub fn layer_norm_portable(x: &[f32], rows: usize, d: usize, n: &Norm, eps: f32, y: &mut [f32]) {
     for r in 0..rows {
         let xr = &x[r * d..(r + 1) * d];
         let mean = sum8(xr, |v| v) / d as f32;
@@ -23,7 +32,7 @@ pub fn layer_norm(x: &[f32], rows: usize, d: usize, n: &Norm, eps: f32, y: &mut 
 
 /// Σ f(v) with eight interleaved partial sums, in a fixed order.
 #[inline(always)]
-pub fn sum8(x: &[f32], f: impl Fn(f32) -> f32) -> f32 {
+fn sum8(x: &[f32], f: impl Fn(f32) -> f32) -> f32 {
     let mut acc = [0.0f32; 8];
     let chunks = x.chunks_exact(8);
     let rest = chunks.remainder();
@@ -37,4 +46,34 @@ pub fn sum8(x: &[f32], f: impl Fn(f32) -> f32) -> f32 {
         s += f(v);
     }
     s
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn avx512(x: &[f32], rows: usize, d: usize, n: &Norm, eps: f32, y: &mut [f32]) {
+    use std::arch::x86_64::*;
+    let (xp, yp) = (x.as_ptr(), y.as_mut_ptr());
+    let (wp, bp) = (n.weight.as_ptr(), n.bias.as_ptr());
+    for r in 0..rows {
+        let row = xp.add(r * d);
+        let mut s = _mm512_setzero_ps();
+        for c in (0..d).step_by(16) {
+            s = _mm512_add_ps(s, _mm512_loadu_ps(row.add(c)));
+        }
+        let mean = _mm512_set1_ps(_mm512_reduce_add_ps(s) / d as f32);
+        let mut v = _mm512_setzero_ps();
+        for c in (0..d).step_by(16) {
+            let dev = _mm512_sub_ps(_mm512_loadu_ps(row.add(c)), mean);
+            v = _mm512_fmadd_ps(dev, dev, v);
+        }
+        let inv = _mm512_set1_ps(1.0 / (_mm512_reduce_add_ps(v) / d as f32 + eps).sqrt());
+        for c in (0..d).step_by(16) {
+            let dev = _mm512_sub_ps(_mm512_loadu_ps(row.add(c)), mean);
+            let scaled = _mm512_mul_ps(_mm512_mul_ps(dev, inv), _mm512_loadu_ps(wp.add(c)));
+            _mm512_storeu_ps(
+                yp.add(r * d + c),
+                _mm512_add_ps(scaled, _mm512_loadu_ps(bp.add(c))),
+            );
+        }
+    }
 }

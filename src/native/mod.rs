@@ -17,6 +17,7 @@ pub mod matmul;
 pub mod normalize;
 pub mod packed;
 pub mod pair;
+pub mod simd;
 
 pub use engine::{CpuEngine, CpuOptions, DEFAULT_CHUNK, MAX_CHUNK, MAX_THREADS, MIN_CHUNKS};
 
