@@ -249,6 +249,15 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
         let samples = bench::measure(&pol, || runner.predict(&hs).map(|_| ()))?;
         let (dispatches, submissions) = counts(&runner);
+        if let Predictor::Cpu(e) = &runner {
+            let st = e.stats();
+            if st.paired_calls + st.single_core_calls > 0 {
+                eprintln!(
+                    "B={b}: one-chunk calls so far: {} on two cores ({} with the helper late), {} on one",
+                    st.paired_calls, st.late_calls, st.single_core_calls
+                );
+            }
+        }
         let row = Row {
             summary: Summary::new(b, &samples),
             dispatches,

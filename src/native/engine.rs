@@ -16,8 +16,10 @@ use crate::weights::Weights;
 /// Aircraft per chunk unless told otherwise (measured: BENCHMARKS.md). Large enough that the
 /// products see hundreds of rows, small enough that a chunk's activations stay in a core's cache.
 pub const DEFAULT_CHUNK: usize = 32;
-/// How long one-chunk batches run on one core after the pair's helper was late.
+/// How long one-chunk batches run on one core once the pair's helper was late too often.
 pub const PAIR_PAUSE: Duration = Duration::from_secs(1);
+/// The share of late helpers (moving average) above which the pair pauses.
+pub const MAX_LATE_RATE: f32 = 0.25;
 /// A small batch is cut into this many chunks, so that up to this many cores share it...
 pub const MIN_CHUNKS: usize = 8;
 /// ...but no chunk is cut below this many aircraft (unless asked for): below it each product
@@ -27,6 +29,17 @@ pub const MIN_CHUNK_AIRCRAFT: usize = 4;
 pub const MAX_THREADS: usize = 256;
 /// The largest chunk [`CpuOptions::chunk`] accepts.
 pub const MAX_CHUNK: usize = 4096;
+
+/// Counts of how the calls whose batch is one chunk ran (see [`crate::native::pair`]).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct CpuStats {
+    /// Split over two cores.
+    pub paired_calls: u64,
+    /// Of those, calls where the helper was late (the second core was busy elsewhere).
+    pub late_calls: u64,
+    /// On the calling thread alone (one thread, or the pair paused after a late call).
+    pub single_core_calls: u64,
+}
 
 /// Options of [`CpuEngine::new`].
 #[derive(Clone, Debug, Default)]
@@ -56,8 +69,12 @@ pub struct CpuEngine {
     pool: Option<rayon::ThreadPool>,
     /// The second core of a one-chunk batch (threads ≥ 2).
     pair: Option<Pair>,
-    /// The pair is not used before this time: its helper was late (the second core was busy).
+    /// The pair is not used before this time: its helper was late too often (the second core
+    /// is busy with other work).
     pair_paused_until: Option<Instant>,
+    /// Moving average of how often the helper was late (weight 1/16 per call).
+    late_rate: f32,
+    stats: CpuStats,
     /// One per pool worker, and the last for the calling thread.
     scratch: Vec<Mutex<Scratch>>,
 }
@@ -107,6 +124,8 @@ impl CpuEngine {
             packed: Packed::new(weights),
             pair,
             pair_paused_until: None,
+            late_rate: 0.0,
+            stats: CpuStats::default(),
             threads,
             chunk,
             pool,
@@ -114,6 +133,11 @@ impl CpuEngine {
                 .map(|_| Mutex::new(Scratch::default()))
                 .collect(),
         })
+    }
+
+    /// How the one-chunk calls ran so far.
+    pub fn stats(&self) -> &CpuStats {
+        &self.stats
     }
 
     /// Worker threads.
@@ -201,9 +225,21 @@ impl CpuEngine {
                                 forward_chunk(packed, hs, pos, prob, &mut s, Team::Pair(pair));
                             }
                         });
-                        self.pair_paused_until = pair.take_late().then(|| now + PAIR_PAUSE);
+                        // A late helper now and then (1-2 % of calls on a quiet VM) costs less than
+                        // the pair gains; one late in four means the second core is taken.
+                        let late = pair.take_late();
+                        self.late_rate += (late as u8 as f32 - self.late_rate) / 16.0;
+                        if self.late_rate > MAX_LATE_RATE {
+                            self.pair_paused_until = Some(now + PAIR_PAUSE);
+                            self.late_rate = 0.0;
+                        }
+                        self.stats.paired_calls += 1;
+                        self.stats.late_calls += late as u64;
                     }
-                    _ => jobs.for_each(run),
+                    _ => {
+                        jobs.for_each(run);
+                        self.stats.single_core_calls += 1;
+                    }
                 }
             }
         }

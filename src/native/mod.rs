@@ -19,7 +19,9 @@ pub mod packed;
 pub mod pair;
 pub mod simd;
 
-pub use engine::{CpuEngine, CpuOptions, DEFAULT_CHUNK, MAX_CHUNK, MAX_THREADS, MIN_CHUNKS};
+pub use engine::{
+    CpuEngine, CpuOptions, CpuStats, DEFAULT_CHUNK, MAX_CHUNK, MAX_THREADS, MIN_CHUNKS,
+};
 
 /// The widest SIMD the kernels use on this processor, detected at run time.
 pub fn simd_level() -> &'static str {

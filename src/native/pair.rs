@@ -24,6 +24,8 @@ struct Shared {
     done: AtomicU64,
     /// While set, the helper spins for the next task instead of parking.
     active: AtomicBool,
+    /// Set by the helper while it is running (not parked).
+    awake: AtomicBool,
     stop: AtomicBool,
     /// Set when a task panicked; the caller re-raises it.
     panicked: AtomicBool,
@@ -51,6 +53,7 @@ impl Pair {
             seq: AtomicU64::new(0),
             done: AtomicU64::new(0),
             active: AtomicBool::new(false),
+            awake: AtomicBool::new(false),
             stop: AtomicBool::new(false),
             panicked: AtomicBool::new(false),
             late: AtomicBool::new(false),
@@ -67,10 +70,17 @@ impl Pair {
     }
 
     /// Runs `f` with the helper awake: every [`Pair::run`] inside it is a cheap hand-over.
+    /// The wake-up of a parked helper is waited for here, so that only a helper that loses its
+    /// core during the call counts as late.
     pub fn session<R>(&self, f: impl FnOnce() -> R) -> R {
-        self.shared.active.store(true, Ordering::SeqCst);
+        let s = &self.shared;
+        s.active.store(true, Ordering::SeqCst);
         if let Some(t) = &self.thread {
             t.thread().unpark();
+        }
+        let mut spins = 0;
+        while !s.awake.load(Ordering::Acquire) {
+            spin_or_yield(&mut spins);
         }
         let r = f();
         self.shared.active.store(false, Ordering::SeqCst);
@@ -133,6 +143,7 @@ impl Drop for Pair {
 const LINGER: std::time::Duration = std::time::Duration::from_micros(500);
 
 fn helper_loop(s: &Shared) {
+    s.awake.store(true, Ordering::Release);
     let mut seen = 0;
     let mut idle_since: Option<std::time::Instant> = None;
     let mut spins = 0u32;
@@ -164,7 +175,12 @@ fn helper_loop(s: &Shared) {
             spin_or_yield(&mut spins);
         } else {
             idle_since = None;
-            std::thread::park();
+            s.awake.store(false, Ordering::Release);
+            // A session that started meanwhile has unparked us already (park returns at once).
+            if !s.active.load(Ordering::Acquire) {
+                std::thread::park();
+            }
+            s.awake.store(true, Ordering::Release);
         }
     }
 }
