@@ -121,11 +121,7 @@ impl Predictor {
                 };
                 format!("gpu: {} ({:?}), {path} path", i.name, i.backend)
             }
-            Predictor::Cpu(e) => format!(
-                "cpu: native f32, {} threads, {}",
-                e.threads(),
-                crate::native::simd_level()
-            ),
+            Predictor::Cpu(e) => format!("cpu: native f32, {} threads, {:?}", e.threads(), e.isa()),
             Predictor::Reference(_) => "reference: f64".to_string(),
         }
     }

@@ -196,7 +196,7 @@ fn native_cpu_backend_matches_pytorch_on_golden_fixtures() {
         check_backend(&format!("native cpu, {threads} threads"), |w, hs| {
             let opts = ascent::native::CpuOptions {
                 threads: Some(threads),
-                chunk: None,
+                ..Default::default()
             };
             ascent::native::CpuEngine::new(w, &opts)?.predict(hs)
         });

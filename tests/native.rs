@@ -8,12 +8,13 @@
 mod common;
 
 use ascent::cpu;
-use ascent::native::attention::{attention, AttnScratch, Path};
+use ascent::native::attention::{attention, AttnScratch};
 use ascent::native::heads::{heads, HeadScratch};
-use ascent::native::layer_norm::{layer_norm, layer_norm_portable};
+use ascent::native::layer_norm::layer_norm;
 use ascent::native::matmul::{Epilogue, Linear, Rows, Team};
 use ascent::native::packed::{Norm, Packed};
 use ascent::native::pair::Pair;
+use ascent::native::simd::Isa;
 use ascent::native::{CpuEngine, CpuOptions};
 use ascent::{Config, History, Predictions, Weights};
 use common::{random_tracks, seed, Tolerance};
@@ -23,7 +24,15 @@ fn f64s(v: &[f32]) -> Vec<f64> {
 }
 
 fn engine(w: &Weights, threads: Option<usize>, chunk: Option<usize>) -> CpuEngine {
-    CpuEngine::new(w, &CpuOptions { threads, chunk }).unwrap()
+    CpuEngine::new(
+        w,
+        &CpuOptions {
+            threads,
+            chunk,
+            ..Default::default()
+        },
+    )
+    .unwrap()
 }
 
 /// Runs `cfg` with `batch` random aircraft into a NaN-poisoned output and checks it.
@@ -176,7 +185,15 @@ fn bad_options_are_refused() {
         (None, Some(1 << 20)),
     ] {
         assert!(
-            CpuEngine::new(&w, &CpuOptions { threads, chunk }).is_err(),
+            CpuEngine::new(
+                &w,
+                &CpuOptions {
+                    threads,
+                    chunk,
+                    ..Default::default()
+                }
+            )
+            .is_err(),
             "{threads:?} {chunk:?}"
         );
     }
@@ -267,8 +284,6 @@ fn linear_matches_its_cpu_twin_for_every_epilogue_alone_and_split() {
     }
 }
 
-type LnFn = fn(&[f32], usize, usize, &Norm, f32, &mut [f32]);
-
 #[test]
 fn layer_norm_matches_its_cpu_twin_on_every_path() {
     for (rows, d) in [(1, 128), (7, 64), (11, 32), (3, 13), (5, 48)] {
@@ -282,13 +297,11 @@ fn layer_norm_matches_its_cpu_twin_on_every_path() {
             data: v.to_vec(),
         };
         let want = cpu::layer_norm::layer_norm(&f64s(&x), rows, &t(&n.weight), &t(&n.bias), 1e-5);
-        for (path, run) in [
-            ("best", layer_norm as LnFn),
-            ("portable", layer_norm_portable),
-        ] {
+        for isa in [Isa::Best, Isa::Avx2, Isa::Portable] {
             let mut y = vec![f32::NAN; rows * d];
-            run(&x, rows, d, &n, 1e-5, &mut y);
-            Tolerance::STAGE.check(&format!("layer_norm ({path}) {rows}x{d}"), &f64s(&y), &want);
+            layer_norm(&x, rows, d, &n, 1e-5, &mut y, isa);
+            let what = format!("layer_norm ({isa:?}: {:?}) {rows}x{d}", isa.resolve());
+            Tolerance::STAGE.check(&what, &f64s(&y), &want);
         }
     }
 }
@@ -325,7 +338,7 @@ fn attention_matches_its_cpu_twin_on_every_path() {
             Epilogue::Bias,
             Team::Alone,
         );
-        for path in [Path::Best, Path::Portable] {
+        for path in [Isa::Best, Isa::Avx2, Isa::Portable] {
             let mut o = vec![f32::NAN; n * t * d];
             attention(
                 &qkv,
@@ -360,7 +373,10 @@ fn attention_matches_its_cpu_twin_on_every_path() {
                 let x64 = f64s(&x[a * t * d..(a + 1) * t * d]);
                 let want = cpu::attention::attention(&x64, t, heads_n, &aw);
                 Tolerance::STAGE.check(
-                    &format!("attention ({path:?}) T={t} D={d} H={heads_n} aircraft {a}"),
+                    &format!(
+                        "attention ({path:?}: {:?}) T={t} D={d} H={heads_n} aircraft {a}",
+                        path.resolve()
+                    ),
                     &f64s(&y[a * t * d..(a + 1) * t * d]),
                     &want,
                 );

@@ -50,6 +50,10 @@ pub struct Args {
     /// CPU backend: worker threads (default: every core).
     #[arg(long)]
     threads: Option<usize>,
+    /// CPU backend: instruction set of the attention and layer-norm kernels (for comparisons;
+    /// the products always take the best).
+    #[arg(long, value_enum, default_value = "best")]
+    isa: IsaArg,
     /// CPU backend: aircraft per chunk (default: the engine's).
     #[arg(long)]
     chunk: Option<usize>,
@@ -79,6 +83,25 @@ pub struct Args {
     /// Write the weights used here (the random ones when no --weights), for the peers' script.
     #[arg(long)]
     save_weights: Option<PathBuf>,
+}
+
+/// `--isa`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+enum IsaArg {
+    Best,
+    Avx2,
+    Portable,
+}
+
+impl From<IsaArg> for ascent::native::simd::Isa {
+    fn from(a: IsaArg) -> Self {
+        use ascent::native::simd::Isa;
+        match a {
+            IsaArg::Best => Isa::Best,
+            IsaArg::Avx2 => Isa::Avx2,
+            IsaArg::Portable => Isa::Portable,
+        }
+    }
 }
 
 /// What ran, for the header.
@@ -118,6 +141,7 @@ fn open(a: &Args, w: &Weights) -> anyhow::Result<(Predictor, Setup)> {
         cpu: CpuOptions {
             threads: a.threads,
             chunk: a.chunk,
+            isa: a.isa.into(),
         },
     };
     let p = super::runner::open(w, a.backend, &opts)?;
@@ -154,9 +178,9 @@ fn open(a: &Args, w: &Weights) -> anyhow::Result<(Predictor, Setup)> {
                 adapter: format!("CPU ({})", cpu_model()),
                 backend: "cpu (native f32)".into(),
                 detail: format!(
-                    "{} threads, {}, chunk {} aircraft",
+                    "{} threads, {:?} attention and layer norm, chunk {} aircraft",
                     e.threads(),
-                    ascent::native::simd_level(),
+                    e.isa(),
                     e.chunk_for(usize::MAX)
                 ),
                 ceiling_gflops: ceiling,

@@ -7,13 +7,13 @@
 //! the padding lanes and uses a vectorized `exp`; the weighted sum of values runs over blocks of
 //! 16 channels. Compiled for AVX-512 and AVX2 and picked at run time; any T and head width work
 //! (the blocks are padded with zeros). The default model's shape (head width 16, T ≤ 16) takes a
-//! path where every block is one register: with AVX-512 written with intrinsics (the keys
-//! transposed by one masked gather per channel, `exp` by `scalef`), which measured 4× faster than
-//! what the compiler made of the portable version (BENCHMARKS.md), else fixed-size portable blocks.
+//! path where every block is one AVX-512 register (or two AVX2 ones), written with intrinsics: the
+//! keys transposed by one masked gather per channel, a vectorized `exp`. It measured 4× faster than
+//! what the compiler made of the portable version (BENCHMARKS.md).
 
 use multiversion::multiversion;
 
-use super::simd::{exp16, L};
+use super::simd::{exp16, Isa, Resolved, L};
 
 /// Per-worker scratch of [`attention`].
 #[derive(Default, Debug)]
@@ -24,15 +24,6 @@ pub struct AttnScratch {
     vb: Vec<[f32; L]>,
     /// One query's scores, `⌈t/16⌉` blocks.
     scores: Vec<[f32; L]>,
-}
-
-/// Which code computes [`attention`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Path {
-    /// The fastest this processor has (the AVX-512 intrinsics when they apply).
-    Best,
-    /// The portable blocks only (tests compare the two on any processor).
-    Portable,
 }
 
 /// `o = concat_h softmax(q_h·k_hᵀ / sqrt(d_h)) · v_h` for `n` aircraft. `qkv` holds `n · t` rows of
@@ -47,7 +38,7 @@ pub fn attention(
     heads: usize,
     o: &mut [f32],
     s: &mut AttnScratch,
-    path: Path,
+    isa: Isa,
 ) {
     let dh = d / heads;
     let scale = 1.0 / (dh as f32).sqrt();
@@ -59,17 +50,25 @@ pub fn attention(
     s.scores.resize(jb, [0.0; L]);
     let w = 3 * d;
     #[cfg(target_arch = "x86_64")]
-    if path == Path::Best && dh == L && t <= L && avx512::available() {
-        for a in 0..n {
-            let rows = &qkv[a * t * w..(a + 1) * t * w];
-            let out = &mut o[a * t * d..(a + 1) * t * d];
-            for h in 0..heads {
-                // SAFETY: AVX-512F is present (checked above); rows holds t rows of 3d values and
-                // out t rows of d, and head h's 16 channels lie inside each (h < heads, dh = 16).
-                unsafe { avx512::head(rows, t, d, h, scale, out) };
+    if dh == L && t <= L {
+        let resolved = isa.resolve();
+        if resolved != Resolved::Portable {
+            for a in 0..n {
+                let rows = &qkv[a * t * w..(a + 1) * t * w];
+                let out = &mut o[a * t * d..(a + 1) * t * d];
+                for h in 0..heads {
+                    // SAFETY: the instruction set was detected (resolve); rows holds t rows of
+                    // 3d values and out t rows of d, and head h's 16 channels lie inside each.
+                    unsafe {
+                        match resolved {
+                            Resolved::Avx512 => avx512::head(rows, t, d, h, scale, out),
+                            _ => avx2::head(rows, t, d, h, scale, out),
+                        }
+                    }
+                }
             }
+            return;
         }
-        return;
     }
     if dh == L && t <= L {
         for a in 0..n {
@@ -212,11 +211,6 @@ mod avx512 {
 
     use super::L;
 
-    /// Whether this processor runs [`head`].
-    pub fn available() -> bool {
-        is_x86_feature_detected!("avx512f")
-    }
-
     /// `e^x` for x ≤ 0 lane by lane: the polynomial of [`super::exp16`], 2ⁿ by `scalef`.
     #[inline(always)]
     unsafe fn exp(x: __m512) -> __m512 {
@@ -278,6 +272,162 @@ mod avx512 {
                 acc = _mm512_fmadd_ps(_mm512_set1_ps(ej * inv), v, acc);
             }
             _mm512_storeu_ps(o.as_mut_ptr().add(i * d + h * L), acc);
+        }
+    }
+}
+
+/// The AVX2 version of [`one_block_head`]: each 16-lane block is two ymm registers.
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use std::arch::x86_64::*;
+
+    use super::super::simd::{EXP_MIN, EXP_POLY, LN2_HI, LN2_LO};
+    use super::L;
+
+    /// Two halves of a 16-lane block.
+    #[derive(Clone, Copy)]
+    struct V([__m256; 2]);
+
+    #[inline(always)]
+    unsafe fn splat(x: f32) -> V {
+        V([_mm256_set1_ps(x); 2])
+    }
+
+    #[inline(always)]
+    unsafe fn fma(a: V, b: V, c: V) -> V {
+        V([
+            _mm256_fmadd_ps(a.0[0], b.0[0], c.0[0]),
+            _mm256_fmadd_ps(a.0[1], b.0[1], c.0[1]),
+        ])
+    }
+
+    #[inline(always)]
+    unsafe fn hsum(v: __m256) -> f32 {
+        let s = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps::<1>(v));
+        let s = _mm_add_ps(s, _mm_movehl_ps(s, s));
+        _mm_cvtss_f32(_mm_add_ss(s, _mm_shuffle_ps::<1>(s, s)))
+    }
+
+    #[inline(always)]
+    unsafe fn hmax(v: __m256) -> f32 {
+        let s = _mm_max_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps::<1>(v));
+        let s = _mm_max_ps(s, _mm_movehl_ps(s, s));
+        _mm_cvtss_f32(_mm_max_ss(s, _mm_shuffle_ps::<1>(s, s)))
+    }
+
+    /// `e^x` for x ≤ 0: the polynomial of [`super::super::simd::exp16`], 2ⁿ through the exponent
+    /// bits.
+    #[inline(always)]
+    unsafe fn exp(x: __m256) -> __m256 {
+        let x = _mm256_max_ps(x, _mm256_set1_ps(EXP_MIN));
+        let n = _mm256_floor_ps(_mm256_fmadd_ps(
+            x,
+            _mm256_set1_ps(std::f32::consts::LOG2_E),
+            _mm256_set1_ps(0.5),
+        ));
+        let r = _mm256_fnmadd_ps(n, _mm256_set1_ps(LN2_HI), x);
+        let r = _mm256_fnmadd_ps(n, _mm256_set1_ps(LN2_LO), r);
+        let mut p = _mm256_set1_ps(EXP_POLY[0]);
+        for &c in &EXP_POLY[1..] {
+            p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(c));
+        }
+        let y = _mm256_fmadd_ps(
+            _mm256_mul_ps(p, r),
+            r,
+            _mm256_add_ps(r, _mm256_set1_ps(1.0)),
+        );
+        let bits = _mm256_slli_epi32::<23>(_mm256_add_epi32(
+            _mm256_cvtps_epi32(n),
+            _mm256_set1_epi32(127),
+        ));
+        _mm256_mul_ps(y, _mm256_castsi256_ps(bits))
+    }
+
+    /// Head `h` of one aircraft, as [`super::avx512::head`].
+    ///
+    /// # Safety
+    /// AVX2 and FMA must be available; `t ≤ 16`, the head width is 16 and `16·(h+1) ≤ d`.
+    #[target_feature(enable = "avx2,fma")]
+    pub unsafe fn head(rows: &[f32], t: usize, d: usize, h: usize, scale: f32, o: &mut [f32]) {
+        let w = 3 * d;
+        assert!(t <= L && L * (h + 1) <= d && rows.len() >= t * w && o.len() >= t * d);
+        let lane = |l: i32| if l < t as i32 { -1 } else { 0 };
+        let mask = [
+            _mm256_setr_epi32(
+                lane(0),
+                lane(1),
+                lane(2),
+                lane(3),
+                lane(4),
+                lane(5),
+                lane(6),
+                lane(7),
+            ),
+            _mm256_setr_epi32(
+                lane(8),
+                lane(9),
+                lane(10),
+                lane(11),
+                lane(12),
+                lane(13),
+                lane(14),
+                lane(15),
+            ),
+        ];
+        let w32 = w as i32;
+        let index = [
+            _mm256_setr_epi32(0, w32, 2 * w32, 3 * w32, 4 * w32, 5 * w32, 6 * w32, 7 * w32),
+            _mm256_setr_epi32(
+                8 * w32,
+                9 * w32,
+                10 * w32,
+                11 * w32,
+                12 * w32,
+                13 * w32,
+                14 * w32,
+                15 * w32,
+            ),
+        ];
+        let base = rows.as_ptr();
+        let k = base.add(d + h * L);
+        let zero = _mm256_setzero_ps();
+        let mut kt = [V([zero; 2]); L];
+        for (c, ktc) in kt.iter_mut().enumerate() {
+            for ((v, ix), m) in ktc.0.iter_mut().zip(&index).zip(&mask) {
+                *v = _mm256_mask_i32gather_ps::<4>(zero, k.add(c), *ix, _mm256_castsi256_ps(*m));
+            }
+        }
+        let mut e = [0.0f32; L];
+        for i in 0..t {
+            let q = base.add(i * w + h * L);
+            let mut sc = V([zero; 2]);
+            for (c, ktc) in kt.iter().enumerate() {
+                sc = fma(splat(*q.add(c) * scale), *ktc, sc);
+            }
+            let ninf = _mm256_set1_ps(f32::NEG_INFINITY);
+            for (v, m) in sc.0.iter_mut().zip(&mask) {
+                *v = _mm256_blendv_ps(ninf, *v, _mm256_castsi256_ps(*m));
+            }
+            let max = _mm256_set1_ps(hmax(_mm256_max_ps(sc.0[0], sc.0[1])));
+            let mut ex = [zero; 2];
+            for ((x, v), m) in ex.iter_mut().zip(&sc.0).zip(&mask) {
+                *x = _mm256_and_ps(exp(_mm256_sub_ps(*v, max)), _mm256_castsi256_ps(*m));
+            }
+            let inv = 1.0 / hsum(_mm256_add_ps(ex[0], ex[1]));
+            _mm256_storeu_ps(e.as_mut_ptr(), ex[0]);
+            _mm256_storeu_ps(e.as_mut_ptr().add(8), ex[1]);
+            let mut acc = V([zero; 2]);
+            for (j, &ej) in e.iter().enumerate().take(t) {
+                let v = base.add(j * w + 2 * d + h * L);
+                acc = fma(
+                    splat(ej * inv),
+                    V([_mm256_loadu_ps(v), _mm256_loadu_ps(v.add(8))]),
+                    acc,
+                );
+            }
+            let out = o.as_mut_ptr().add(i * d + h * L);
+            _mm256_storeu_ps(out, acc.0[0]);
+            _mm256_storeu_ps(out.add(8), acc.0[1]);
         }
     }
 }

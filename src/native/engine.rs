@@ -9,6 +9,7 @@ use super::forward::{forward_chunk, Scratch};
 use super::matmul::Team;
 use super::packed::Packed;
 use super::pair::Pair;
+use super::simd::Isa;
 use crate::error::{Error, Result};
 use crate::forecast::{validate_histories, History, Predictions};
 use crate::weights::Weights;
@@ -42,13 +43,26 @@ pub struct CpuStats {
 }
 
 /// Options of [`CpuEngine::new`].
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct CpuOptions {
     /// Worker threads (`None`: the available cores). 1 runs everything on the calling thread.
     pub threads: Option<usize>,
+    /// Instruction set of the attention and layer-norm kernels (default: the best this processor
+    /// has; the others are for tests and benchmarks).
+    pub isa: Isa,
     /// Aircraft per chunk (`None`: [`DEFAULT_CHUNK`]). A batch of fewer than
     /// [`MIN_CHUNKS`] chunks is cut into [`MIN_CHUNKS`] smaller ones (see [`CpuEngine::chunk_for`]).
     pub chunk: Option<usize>,
+}
+
+impl Default for CpuOptions {
+    fn default() -> Self {
+        CpuOptions {
+            threads: None,
+            isa: Isa::Best,
+            chunk: None,
+        }
+    }
 }
 
 /// The native CPU backend: the whole forward pass of every aircraft of a call as batched f32
@@ -65,6 +79,7 @@ pub struct CpuOptions {
 pub struct CpuEngine {
     packed: Packed,
     threads: usize,
+    isa: Isa,
     chunk: usize,
     pool: Option<rayon::ThreadPool>,
     /// The second core of a one-chunk batch (threads ≥ 2).
@@ -122,6 +137,7 @@ impl CpuEngine {
         };
         Ok(CpuEngine {
             packed: Packed::new(weights),
+            isa: opts.isa,
             pair,
             pair_paused_until: None,
             late_rate: 0.0,
@@ -138,6 +154,11 @@ impl CpuEngine {
     /// How the one-chunk calls ran so far.
     pub fn stats(&self) -> &CpuStats {
         &self.stats
+    }
+
+    /// The instruction set the attention and layer-norm kernels run here.
+    pub fn isa(&self) -> super::simd::Resolved {
+        self.isa.resolve()
     }
 
     /// Worker threads.
@@ -183,6 +204,7 @@ impl CpuEngine {
         let packed = &self.packed;
         let scratch = &self.scratch;
         let caller = self.threads - 1;
+        let isa = self.isa;
         let jobs = histories
             .chunks(chunk)
             .zip(out.positions.chunks_mut(chunk * k * tf))
@@ -190,7 +212,7 @@ impl CpuEngine {
         let run = |((hs, pos), prob): Job| {
             let slot = rayon::current_thread_index().map_or(caller, |i| i.min(caller));
             let mut s = scratch[slot].lock().unwrap_or_else(|p| p.into_inner());
-            forward_chunk(packed, hs, pos, prob, &mut s, Team::Alone);
+            forward_chunk(packed, hs, pos, prob, &mut s, Team::Alone, isa);
         };
         match &self.pool {
             // The calling thread and the pool's workers each take the next chunk until none is
@@ -222,7 +244,7 @@ impl CpuEngine {
                             for ((hs, pos), prob) in jobs {
                                 let mut s =
                                     scratch[caller].lock().unwrap_or_else(|p| p.into_inner());
-                                forward_chunk(packed, hs, pos, prob, &mut s, Team::Pair(pair));
+                                forward_chunk(packed, hs, pos, prob, &mut s, Team::Pair(pair), isa);
                             }
                         });
                         // A late helper now and then (1-2 % of calls on a quiet VM) costs less than

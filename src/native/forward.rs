@@ -3,13 +3,14 @@
 //! MLP over `n` rows, the decoder over `n · K` mode rows, integration. Every buffer lives in a
 //! [`Scratch`] that grows to the largest chunk once and is reused.
 
-use super::attention::{attention, AttnScratch, Path};
+use super::attention::{attention, AttnScratch};
 use super::heads::{heads, HeadScratch};
 use super::integrate::integrate;
 use super::layer_norm::layer_norm;
 use super::matmul::{Epilogue, Rows, Team};
 use super::normalize::{tokens, Pose};
 use super::packed::Packed;
+use super::simd::Isa;
 use crate::forecast::History;
 
 /// One worker's buffers.
@@ -44,7 +45,8 @@ const IDENTITY_POSE: Pose = Pose {
 };
 
 /// Forecasts of `hs` into `positions` (`hs.len() · K · T_f`) and `probabilities`
-/// (`hs.len() · K`). The histories are already validated.
+/// (`hs.len() · K`). The histories are already validated. `isa` picks the attention and layer-norm
+/// kernels (the products' are `gemm`'s own run-time choice).
 pub fn forward_chunk(
     p: &Packed,
     hs: &[History],
@@ -52,6 +54,7 @@ pub fn forward_chunk(
     probabilities: &mut [f32],
     s: &mut Scratch,
     team: Team,
+    isa: Isa,
 ) {
     let c = &p.config;
     let (n, t, d, k) = (hs.len(), c.hist_len, c.d_model, c.modes);
@@ -71,22 +74,13 @@ pub fn forward_chunk(
     tokens(p, hs, &mut s.x, &mut s.poses, &mut s.features, &mut s.hist);
     let tok = Rows { rows, stride: d };
     for b in &p.blocks {
-        layer_norm(&s.x, rows, d, &b.norm1, eps, &mut s.xn);
+        layer_norm(&s.x, rows, d, &b.norm1, eps, &mut s.xn, isa);
         b.qkv
             .apply(&s.xn, tok, &mut s.qkv, 3 * d, Epilogue::Bias, team);
-        attention(
-            &s.qkv,
-            n,
-            t,
-            d,
-            c.n_heads,
-            &mut s.xn,
-            &mut s.attn,
-            Path::Best,
-        );
+        attention(&s.qkv, n, t, d, c.n_heads, &mut s.xn, &mut s.attn, isa);
         b.out
             .apply(&s.xn, tok, &mut s.x, d, Epilogue::AccumulateBias, team);
-        layer_norm(&s.x, rows, d, &b.norm2, eps, &mut s.xn);
+        layer_norm(&s.x, rows, d, &b.norm2, eps, &mut s.xn, isa);
         b.ffn1
             .apply(&s.xn, tok, &mut s.ffn, c.ffn_dim, Epilogue::BiasRelu, team);
         b.ffn2.apply(
@@ -101,7 +95,7 @@ pub fn forward_chunk(
             team,
         );
     }
-    layer_norm(&s.x, rows, d, &p.final_norm, eps, &mut s.xn);
+    layer_norm(&s.x, rows, d, &p.final_norm, eps, &mut s.xn, isa);
     // A = M + P: the pose MLP writes P, the max over each aircraft's tokens is added to it.
     p.pose1.apply(
         &s.features,

@@ -1,23 +1,27 @@
 //! LayerNorm over rows of D channels (spec steps 4-5), two-pass mean and variance in f32. With
-//! AVX-512 and D a multiple of 16, one register per 16 channels (intrinsics: the compiler's own
-//! vectorization of the portable loop used 128-bit registers, BENCHMARKS.md); otherwise a portable
-//! loop with eight partial sums.
+//! D a multiple of 16, one AVX-512 register per 16 channels, or one AVX2 register per 8
+//! (intrinsics: the compiler's own vectorization of the portable loop used 128-bit registers,
+//! BENCHMARKS.md); otherwise a portable loop with eight partial sums.
 
 use super::packed::Norm;
+use super::simd::{Isa, Resolved};
 
 /// `y[r] = (x[r] − μ)/sqrt(v + ε) · weight + bias` for `rows` rows of `d` values.
-pub fn layer_norm(x: &[f32], rows: usize, d: usize, n: &Norm, eps: f32, y: &mut [f32]) {
+pub fn layer_norm(x: &[f32], rows: usize, d: usize, n: &Norm, eps: f32, y: &mut [f32], isa: Isa) {
     assert!(x.len() >= rows * d && y.len() >= rows * d && n.weight.len() == d);
     #[cfg(target_arch = "x86_64")]
-    if d.is_multiple_of(16) && is_x86_feature_detected!("avx512f") {
-        // SAFETY: AVX-512F is present and the sizes are checked above.
-        return unsafe { avx512(x, rows, d, n, eps, y) };
+    if d.is_multiple_of(16) {
+        match isa.resolve() {
+            // SAFETY: the instruction set was detected and the sizes are checked above.
+            Resolved::Avx512 => return unsafe { avx512(x, rows, d, n, eps, y) },
+            Resolved::Avx2 => return unsafe { avx2(x, rows, d, n, eps, y) },
+            Resolved::Portable => {}
+        }
     }
-    layer_norm_portable(x, rows, d, n, eps, y)
+    portable(x, rows, d, n, eps, y)
 }
 
-/// The portable version of [`layer_norm`] (every processor; tests compare the two).
-pub fn layer_norm_portable(x: &[f32], rows: usize, d: usize, n: &Norm, eps: f32, y: &mut [f32]) {
+fn portable(x: &[f32], rows: usize, d: usize, n: &Norm, eps: f32, y: &mut [f32]) {
     for r in 0..rows {
         let xr = &x[r * d..(r + 1) * d];
         let mean = sum8(xr, |v| v) / d as f32;
@@ -73,6 +77,42 @@ unsafe fn avx512(x: &[f32], rows: usize, d: usize, n: &Norm, eps: f32, y: &mut [
             _mm512_storeu_ps(
                 yp.add(r * d + c),
                 _mm512_add_ps(scaled, _mm512_loadu_ps(bp.add(c))),
+            );
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn avx2(x: &[f32], rows: usize, d: usize, n: &Norm, eps: f32, y: &mut [f32]) {
+    use std::arch::x86_64::*;
+    #[inline(always)]
+    unsafe fn hsum(v: __m256) -> f32 {
+        let s = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps::<1>(v));
+        let s = _mm_add_ps(s, _mm_movehl_ps(s, s));
+        _mm_cvtss_f32(_mm_add_ss(s, _mm_shuffle_ps::<1>(s, s)))
+    }
+    let (xp, yp) = (x.as_ptr(), y.as_mut_ptr());
+    let (wp, bp) = (n.weight.as_ptr(), n.bias.as_ptr());
+    for r in 0..rows {
+        let row = xp.add(r * d);
+        let mut s = _mm256_setzero_ps();
+        for c in (0..d).step_by(8) {
+            s = _mm256_add_ps(s, _mm256_loadu_ps(row.add(c)));
+        }
+        let mean = _mm256_set1_ps(hsum(s) / d as f32);
+        let mut v = _mm256_setzero_ps();
+        for c in (0..d).step_by(8) {
+            let dev = _mm256_sub_ps(_mm256_loadu_ps(row.add(c)), mean);
+            v = _mm256_fmadd_ps(dev, dev, v);
+        }
+        let inv = _mm256_set1_ps(1.0 / (hsum(v) / d as f32 + eps).sqrt());
+        for c in (0..d).step_by(8) {
+            let dev = _mm256_sub_ps(_mm256_loadu_ps(row.add(c)), mean);
+            let scaled = _mm256_mul_ps(_mm256_mul_ps(dev, inv), _mm256_loadu_ps(wp.add(c)));
+            _mm256_storeu_ps(
+                yp.add(r * d + c),
+                _mm256_add_ps(scaled, _mm256_loadu_ps(bp.add(c))),
             );
         }
     }

@@ -22,25 +22,3 @@ pub mod simd;
 pub use engine::{
     CpuEngine, CpuOptions, CpuStats, DEFAULT_CHUNK, MAX_CHUNK, MAX_THREADS, MIN_CHUNKS,
 };
-
-/// The widest SIMD the kernels use on this processor, detected at run time.
-pub fn simd_level() -> &'static str {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if is_x86_feature_detected!("avx512f") {
-            return "AVX-512";
-        }
-        if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
-            return "AVX2+FMA";
-        }
-        "SSE2"
-    }
-    #[cfg(target_arch = "aarch64")]
-    {
-        "NEON"
-    }
-    #[cfg(not(any(target_arch = "x86_64", target_arch = "aarch64")))]
-    {
-        "scalar"
-    }
-}

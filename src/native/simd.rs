@@ -5,6 +5,42 @@
 /// Lanes of a block: one 512-bit register of f32.
 pub const L: usize = 16;
 
+/// Which code the hand-vectorized kernels (attention, layer norm) run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Isa {
+    /// The widest this processor has: AVX-512, else AVX2 with FMA, else portable.
+    Best,
+    /// AVX2 with FMA if present, else portable (tests run it on AVX-512 machines too).
+    Avx2,
+    /// Plain Rust that the compiler vectorizes as it can.
+    Portable,
+}
+
+/// What [`Isa`] resolves to on this processor.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Resolved {
+    Avx512,
+    Avx2,
+    Portable,
+}
+
+impl Isa {
+    /// The instruction set this choice runs here (detected at run time).
+    pub fn resolve(self) -> Resolved {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let avx512 = is_x86_feature_detected!("avx512f");
+            let avx2 = is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma");
+            match self {
+                Isa::Best if avx512 => return Resolved::Avx512,
+                Isa::Best | Isa::Avx2 if avx2 => return Resolved::Avx2,
+                _ => {}
+            }
+        }
+        Resolved::Portable
+    }
+}
+
 /// ln 2 in two parts, so that `x − n·ln 2` loses nothing (Cephes).
 pub const LN2_HI: f32 = 0.693_359_4;
 pub const LN2_LO: f32 = -2.121_944_4e-4;
