@@ -1,5 +1,6 @@
 //! `ascent bench`: end-to-end `predict` latency (upload, forward, readback) per batch size, on the
-//! GPU engine or the CPU reference, as a table that has the same columns every run, or as JSON.
+//! GPU engine, the native CPU backend or the f64 reference, as a table that has the same columns
+//! every run, or as JSON.
 //! Without `--weights` the weights are random with the default config: the same shapes and cost as
 //! the trained model, so the timings hold for it.
 

@@ -13,7 +13,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let adapters = list_adapters(None);
     if adapters.is_empty() {
         println!(
-            "no GPU adapter found (WGPU_BACKEND={}); `--backend cpu` runs the CPU reference",
+            "no GPU adapter found (WGPU_BACKEND={}); `--backend cpu` runs the native CPU backend",
             std::env::var("WGPU_BACKEND").unwrap_or_else(|_| "unset".into())
         );
         return Ok(());
