@@ -113,11 +113,10 @@ impl CpuEngine {
                 "chunk of {chunk} aircraft: it must be between 1 and {MAX_CHUNK}"
             )));
         }
-        // The calling thread is one of the `threads` workers of a call.
         let pool = if threads > 1 {
             Some(
                 rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads - 1)
+                    .num_threads(threads)
                     .thread_name(|i| format!("ascent-cpu-{i}"))
                     .build()
                     .map_err(|e| {
@@ -203,7 +202,7 @@ impl CpuEngine {
         let chunk = self.chunk_for(histories.len());
         let packed = &self.packed;
         let scratch = &self.scratch;
-        let caller = self.threads - 1;
+        let caller = self.threads;
         let isa = self.isa;
         let jobs = histories
             .chunks(chunk)
@@ -215,8 +214,7 @@ impl CpuEngine {
             forward_chunk(packed, hs, pos, prob, &mut s, Team::Alone, isa);
         };
         match &self.pool {
-            // The calling thread and the pool's workers each take the next chunk until none is
-            // left: the caller works too, so a small batch pays no hand-over of the whole call.
+            // The pool's workers each take the next chunk until none is left.
             Some(pool) if histories.len() > chunk => {
                 let queue = Mutex::new(jobs);
                 let take = || loop {
@@ -226,12 +224,8 @@ impl CpuEngine {
                         None => break,
                     }
                 };
-                pool.in_place_scope(|scope| {
-                    for _ in 0..pool.current_num_threads() {
-                        scope.spawn(|_| take());
-                    }
-                    take();
-                });
+                // A tree of joins rather than spawns: joins live on the stack, spawns allocate.
+                pool.install(|| fan_out(pool.current_num_threads(), &take));
             }
             // One chunk: the caller runs it with the pair's helper taking half of each product,
             // unless the helper was late recently.
@@ -266,6 +260,16 @@ impl CpuEngine {
             }
         }
         check_finite(out)
+    }
+}
+
+/// Runs `work` on `n` workers of the current pool through nested joins.
+fn fan_out(n: usize, work: &(dyn Fn() + Sync)) {
+    if n <= 1 {
+        work();
+    } else {
+        let half = n / 2;
+        rayon::join(|| fan_out(half, work), || fan_out(n - half, work));
     }
 }
 

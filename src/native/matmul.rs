@@ -134,6 +134,17 @@ impl Linear {
     }
 }
 
+std::thread_local! {
+    static IN_GEMM: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Whether this thread is inside a `gemm` call. `gemm` allocates its packing buffers on every
+/// call; `tests/native_alloc.rs` counts every other allocation of a steady call, which must be 0.
+#[doc(hidden)]
+pub fn in_gemm() -> bool {
+    IN_GEMM.with(|c| c.get())
+}
+
 /// Who computes a product: the calling thread alone, or it and a [`Pair`] helper.
 #[derive(Clone, Copy)]
 pub enum Team<'a> {
@@ -173,6 +184,7 @@ impl Product<'_> {
             return;
         }
         let accumulate = self.epi == Epilogue::AccumulateBias;
+        IN_GEMM.with(|c| c.set(true));
         gemm::gemm(
             m,
             c1 - c0,
@@ -194,6 +206,7 @@ impl Product<'_> {
             false,
             gemm::Parallelism::None,
         );
+        IN_GEMM.with(|c| c.set(false));
         let b = &l.b[c0..c1];
         for r in 0..m {
             let row = std::slice::from_raw_parts_mut(y.0.add(r * self.y_stride + c0), c1 - c0);
