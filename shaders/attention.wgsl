@@ -9,19 +9,43 @@
 // The in- and out-projection are linear_rows over row and column ranges of the PyTorch-layout
 // matrices; d and dh are multiples of 4.
 
+// The arguments of this op (src/gpu/stage.rs `AttentionArgs`, same fields in the same order).
+struct AttentionArgs {
+    t: u32,
+    d: u32,
+    n_heads: u32,
+    dh: u32,
+    x_off: u32,
+    y_off: u32,
+    in_w: u32,
+    in_b: u32,
+    out_w: u32,
+    out_b: u32,
+    sc: u32,
+    hp: u32,
+}
+
+fn attention_args(s: Stage) -> AttentionArgs {
+    return AttentionArgs(
+        arg(s, 0u), arg(s, 1u), arg(s, 2u), arg(s, 3u), arg(s, 4u), arg(s, 5u), arg(s, 6u),
+        arg(s, 7u), arg(s, 8u), arg(s, 9u), arg(s, 10u), arg(s, 11u)
+    );
+}
+
 fn op_attention(s: Stage, lid: u32) {
-    let t = s.a[0].x;
-    let d = s.a[0].y;
-    let n_heads = s.a[0].z;
-    let dh = s.a[0].w;
-    let x_off = s.a[1].x;
-    let y_off = s.a[1].y;
-    let in_w = s.a[1].z;
-    let in_b = s.a[1].w;
-    let out_w = s.a[2].x;
-    let out_b = s.a[2].y;
-    let sc = s.a[2].z;
-    let hp = s.a[2].w;
+    let args = attention_args(s);
+    let t = args.t;
+    let d = args.d;
+    let n_heads = args.n_heads;
+    let dh = args.dh;
+    let x_off = args.x_off;
+    let y_off = args.y_off;
+    let in_w = args.in_w;
+    let in_b = args.in_b;
+    let out_w = args.out_w;
+    let out_b = args.out_b;
+    let sc = args.sc;
+    let hp = args.hp;
     let gw = hp * dh;              // channels per group
     let q_at = sc;
     let k_at = q_at + t * gw;

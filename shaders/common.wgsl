@@ -20,9 +20,11 @@ struct Params {
     _pad: u32,
 }
 
-// One entry of the plan: an op code, where its result is tapped from, and 12 op arguments
-// (offsets into activation memory or the weights buffer, sizes, flags), packed as vec4s because
-// the plan is a uniform buffer.
+// One entry of the plan: an op code, where its result is tapped from, and the op's arguments
+// (offsets into activation memory or the weights buffer, sizes, flags). WGSL has no unions, so
+// the arguments are 12 raw words, packed as vec4s because the plan is a uniform buffer; each op's
+// file declares its `<Op>Args` struct (mirrored in src/gpu/stage.rs) and an `<op>_args` function
+// that reads the words into it in field order.
 struct Stage {
     op: u32,
     tap_src: u32,
@@ -44,6 +46,11 @@ const MAX_STAGES: u32 = 256u;
 @group(0) @binding(5) var<storage, read_write> taps: array<f32>;
 
 override WG: u32 = 128u;
+
+// Argument word `i` of a plan entry (only the `<op>_args` functions read it).
+fn arg(s: Stage, i: u32) -> u32 {
+    return s.a[i / 4u][i % 4u];
+}
 
 const NONE: u32 = 0xffffffffu;
 

@@ -15,13 +15,30 @@ fn unit_pair(a: f32, b: f32) -> vec2<f32> {
     return vec2<f32>(b / n, a / n);
 }
 
+// The arguments of this op (src/gpu/stage.rs `IntegrateArgs`, same fields in the same order).
+struct IntegrateArgs {
+    k: u32,
+    fut_len: u32,
+    aux: u32,
+    speed: u32,
+    yaw: u32,
+    pitch: u32,
+}
+
+fn integrate_args(s: Stage) -> IntegrateArgs {
+    return IntegrateArgs(
+        arg(s, 0u), arg(s, 1u), arg(s, 2u), arg(s, 3u), arg(s, 4u), arg(s, 5u)
+    );
+}
+
 fn op_integrate(s: Stage, lid: u32, wg: u32) {
-    let k = s.a[0].x;
-    let tf = s.a[0].y;
-    let aux = s.a[0].z;
-    let speed = s.a[0].w;
-    let yaw = s.a[1].x;
-    let pitch = s.a[1].y;
+    let args = integrate_args(s);
+    let k = args.k;
+    let tf = args.fut_len;
+    let aux = args.aux;
+    let speed = args.speed;
+    let yaw = args.yaw;
+    let pitch = args.pitch;
     for (var idx = lid; idx < params.tile * k; idx += WG) {
         let a = idx / k;
         let m = idx % k;

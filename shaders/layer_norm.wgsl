@@ -6,15 +6,35 @@
 
 const LN_LANES: u32 = 8u;
 
+// The arguments of this op (src/gpu/stage.rs `LayerNormArgs`, same fields in the same order).
+struct LayerNormArgs {
+    rows: u32,
+    d: u32,
+    x_off: u32,
+    y_off: u32,
+    w_off: u32,
+    b_off: u32,
+    eps: f32,
+    part: u32,
+}
+
+fn layer_norm_args(s: Stage) -> LayerNormArgs {
+    return LayerNormArgs(
+        arg(s, 0u), arg(s, 1u), arg(s, 2u), arg(s, 3u), arg(s, 4u),
+        arg(s, 5u), bitcast<f32>(arg(s, 6u)), arg(s, 7u)
+    );
+}
+
 fn op_layer_norm(s: Stage, lid: u32) {
-    let rows = s.a[0].x;
-    let d = s.a[0].y;
-    let x_off = s.a[0].z;
-    let y_off = s.a[0].w;
-    let w_off = s.a[1].x;
-    let b_off = s.a[1].y;
-    let eps = bitcast<f32>(s.a[1].z);
-    let part = s.a[1].w;
+    let args = layer_norm_args(s);
+    let rows = args.rows;
+    let d = args.d;
+    let x_off = args.x_off;
+    let y_off = args.y_off;
+    let w_off = args.w_off;
+    let b_off = args.b_off;
+    let eps = args.eps;
+    let part = args.part;
     let mean_at = part + rows * LN_LANES;
     let inv_at = mean_at + rows;
     for (var idx = lid; idx < rows * LN_LANES; idx += WG) {

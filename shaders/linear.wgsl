@@ -84,7 +84,30 @@ fn linear_rows(rows: u32, in_dim: u32, out_dim: u32, x_off: u32, x_stride: u32, 
     }
 }
 
+// The arguments of this op (src/gpu/stage.rs `LinearArgs`, same fields in the same order).
+struct LinearArgs {
+    rows: u32,
+    in_dim: u32,
+    out_dim: u32,
+    x_off: u32,
+    x_stride: u32,
+    y_off: u32,
+    y_stride: u32,
+    w_off: u32,
+    w_stride: u32,
+    b_off: u32,
+    flags: u32,
+}
+
+fn linear_args(s: Stage) -> LinearArgs {
+    return LinearArgs(
+        arg(s, 0u), arg(s, 1u), arg(s, 2u), arg(s, 3u), arg(s, 4u), arg(s, 5u), arg(s, 6u),
+        arg(s, 7u), arg(s, 8u), arg(s, 9u), arg(s, 10u)
+    );
+}
+
 fn op_linear(s: Stage, lid: u32) {
-    linear_rows(s.a[0].x, s.a[0].y, s.a[0].z, s.a[0].w, s.a[1].x, s.a[1].y, s.a[1].z, s.a[1].w,
-                s.a[2].x, s.a[2].y, s.a[2].z, lid);
+    let a = linear_args(s);
+    linear_rows(a.rows, a.in_dim, a.out_dim, a.x_off, a.x_stride, a.y_off, a.y_stride, a.w_off,
+                a.w_stride, a.b_off, a.flags, lid);
 }

@@ -2,12 +2,28 @@
 //
 // a: d, k, x_off (A, tile × d), q (weights, k × d), y_off (E, tile·k × d)
 
+// The arguments of this op (src/gpu/stage.rs `ModesArgs`, same fields in the same order).
+struct ModesArgs {
+    d: u32,
+    k: u32,
+    x_off: u32,
+    q: u32,
+    y_off: u32,
+}
+
+fn modes_args(s: Stage) -> ModesArgs {
+    return ModesArgs(
+        arg(s, 0u), arg(s, 1u), arg(s, 2u), arg(s, 3u), arg(s, 4u)
+    );
+}
+
 fn op_modes(s: Stage, lid: u32) {
-    let d = s.a[0].x;
-    let k = s.a[0].y;
-    let x_off = s.a[0].z;
-    let q = s.a[0].w;
-    let y_off = s.a[1].x;
+    let args = modes_args(s);
+    let d = args.d;
+    let k = args.k;
+    let x_off = args.x_off;
+    let q = args.q;
+    let y_off = args.y_off;
     for (var idx = lid; idx < params.tile * k * d; idx += WG) {
         let c = idx % d;
         let m = (idx / d) % k;

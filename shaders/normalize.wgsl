@@ -24,14 +24,32 @@ fn aux_position(base: u32) -> vec3<f32> {
     return act_ld4(base + 4u).xyz;
 }
 
+// The arguments of this op (src/gpu/stage.rs `NormalizeArgs`, same fields in the same order).
+struct NormalizeArgs {
+    d: u32,
+    x_off: u32,
+    aux: u32,
+    w_in: u32,
+    b_in: u32,
+    w_t: u32,
+    b_t: u32,
+}
+
+fn normalize_args(s: Stage) -> NormalizeArgs {
+    return NormalizeArgs(
+        arg(s, 0u), arg(s, 1u), arg(s, 2u), arg(s, 3u), arg(s, 4u), arg(s, 5u), arg(s, 6u)
+    );
+}
+
 fn op_normalize(s: Stage, lid: u32, wg: u32) {
-    let d = s.a[0].x;
-    let x_off = s.a[0].y;
-    let aux = s.a[0].z;
-    let w_in = s.a[0].w;
-    let b_in = s.a[1].x;
-    let w_t = s.a[1].y;
-    let b_t = s.a[1].z;
+    let args = normalize_args(s);
+    let d = args.d;
+    let x_off = args.x_off;
+    let aux = args.aux;
+    let w_in = args.w_in;
+    let b_in = args.b_in;
+    let w_t = args.w_t;
+    let b_t = args.b_t;
     let t = params.hist_len;
     for (var a = lid; a < params.tile; a += WG) {
         let b = aircraft(wg, a);

@@ -3,9 +3,22 @@
 //
 // a: k, score_off (tile·k)
 
+// The arguments of this op (src/gpu/stage.rs `SoftmaxArgs`, same fields in the same order).
+struct SoftmaxArgs {
+    k: u32,
+    score: u32,
+}
+
+fn softmax_args(s: Stage) -> SoftmaxArgs {
+    return SoftmaxArgs(
+        arg(s, 0u), arg(s, 1u)
+    );
+}
+
 fn op_softmax(s: Stage, lid: u32, wg: u32) {
-    let k = s.a[0].x;
-    let score = s.a[0].y;
+    let args = softmax_args(s);
+    let k = args.k;
+    let score = args.score;
     for (var a = lid; a < params.tile; a += WG) {
         if (!aircraft_valid(wg, a)) {
             continue;

@@ -9,7 +9,10 @@ mod common;
 
 use ascent::cpu;
 use ascent::gpu::packed::PackedWeights;
-use ascent::gpu::params::{Op, Stage, LINEAR_ACCUMULATE, LINEAR_RELU, NONE};
+use ascent::gpu::stage::{
+    AttentionArgs, IntegrateArgs, LayerNormArgs, LinearArgs, MaxPoolArgs, ModesArgs, SoftmaxArgs,
+    Stage, LINEAR_ACCUMULATE, LINEAR_RELU, NONE,
+};
 use ascent::gpu::{Engine, EngineOptions};
 use ascent::rng::Rng;
 use ascent::{Config, Weights};
@@ -37,15 +40,6 @@ fn bench(cfg: &Config, name: &str) -> Option<Bench> {
 impl Bench {
     fn random(&mut self, n: usize, scale: f64) -> Vec<f32> {
         (0..n).map(|_| (self.rng.normal() * scale) as f32).collect()
-    }
-
-    fn stage(op: Op, args: &[u32]) -> Stage {
-        let mut s = Stage {
-            op: op as u32,
-            ..Stage::default()
-        };
-        s.a[..args.len()].copy_from_slice(args);
-        s
     }
 
     /// Runs `stage` on `mem`, checks region [at, at+want.len()) against `want` and that every
@@ -109,22 +103,19 @@ fn linear_matches_cpu_linear() {
                 let mem: Vec<f32> = x.iter().chain(&y0).copied().collect();
                 let flags =
                     if relu { LINEAR_RELU } else { 0 } | if acc { LINEAR_ACCUMULATE } else { 0 };
-                let st = Bench::stage(
-                    Op::Linear,
-                    &[
-                        rows as u32,
-                        d as u32,
-                        f as u32,
-                        0,
-                        d as u32,
-                        (rows * d) as u32,
-                        f as u32,
-                        b.at(&format!("{name}.weight")),
-                        b.stride(&format!("{name}.weight")),
-                        b.at(&format!("{name}.bias")),
-                        flags,
-                    ],
-                );
+                let st = Stage::new(LinearArgs {
+                    rows: rows as u32,
+                    in_dim: d as u32,
+                    out_dim: f as u32,
+                    x_off: 0,
+                    x_stride: d as u32,
+                    y_off: (rows * d) as u32,
+                    y_stride: f as u32,
+                    w_off: b.at(&format!("{name}.weight")),
+                    w_stride: b.stride(&format!("{name}.weight")),
+                    b_off: b.at(&format!("{name}.bias")),
+                    flags,
+                });
                 let mut want = cpu::linear::linear(
                     &f64s(&x),
                     rows,
@@ -156,22 +147,19 @@ fn linear_matches_cpu_linear() {
             .chain(std::iter::repeat_n(0.5, rows * d))
             .collect();
         let w_off = b.at(&format!("{name}.weight")) + c0 as u32;
-        let st = Bench::stage(
-            Op::Linear,
-            &[
-                rows as u32,
-                (c1 - c0) as u32,
-                d as u32,
-                0,
-                (c1 - c0) as u32,
-                x.len() as u32,
-                d as u32,
-                w_off,
-                b.stride(&format!("{name}.weight")),
-                NONE,
-                LINEAR_ACCUMULATE,
-            ],
-        );
+        let st = Stage::new(LinearArgs {
+            rows: rows as u32,
+            in_dim: (c1 - c0) as u32,
+            out_dim: d as u32,
+            x_off: 0,
+            x_stride: (c1 - c0) as u32,
+            y_off: x.len() as u32,
+            y_stride: d as u32,
+            w_off,
+            w_stride: b.stride(&format!("{name}.weight")),
+            b_off: NONE,
+            flags: LINEAR_ACCUMULATE,
+        });
         let wt = b.w.get(&format!("{name}.weight"));
         let want: Vec<f64> = (0..rows * d)
             .map(|i| {
@@ -201,21 +189,17 @@ fn layer_norm_matches_cpu_layer_norm() {
                 .chain(std::iter::repeat_n(7.0, rows * d + scratch))
                 .collect();
             let name = "encoder.layers.0.norm2";
-            let eps = (cfg.ln_eps as f32).to_bits();
             let y = rows * d;
-            let st = Bench::stage(
-                Op::LayerNorm,
-                &[
-                    rows as u32,
-                    d as u32,
-                    0,
-                    y as u32,
-                    b.at(&format!("{name}.weight")),
-                    b.at(&format!("{name}.bias")),
-                    eps,
-                    (2 * y) as u32,
-                ],
-            );
+            let st = Stage::new(LayerNormArgs {
+                rows: rows as u32,
+                d: d as u32,
+                x_off: 0,
+                y_off: y as u32,
+                w_off: b.at(&format!("{name}.weight")),
+                b_off: b.at(&format!("{name}.bias")),
+                eps: cfg.ln_eps as f32,
+                part: (2 * y) as u32,
+            });
             let want = cpu::layer_norm::layer_norm(
                 &f64s(&x),
                 rows,
@@ -252,23 +236,20 @@ fn attention_matches_cpu_attention_for_every_head_grouping() {
                 .chain(std::iter::repeat_n(0.0, scratch))
                 .collect();
             let p = "encoder.layers.1.attn";
-            let st = Bench::stage(
-                Op::Attention,
-                &[
-                    t as u32,
-                    d as u32,
-                    h as u32,
-                    dh as u32,
-                    0,
-                    (t * d) as u32,
-                    b.at(&format!("{p}.in_proj.weight")),
-                    b.at(&format!("{p}.in_proj.bias")),
-                    b.at(&format!("{p}.out_proj.weight")),
-                    b.at(&format!("{p}.out_proj.bias")),
-                    (2 * t * d) as u32,
-                    hp as u32,
-                ],
-            );
+            let st = Stage::new(AttentionArgs {
+                t: t as u32,
+                d: d as u32,
+                n_heads: h as u32,
+                dh: dh as u32,
+                x_off: 0,
+                y_off: (t * d) as u32,
+                in_w: b.at(&format!("{p}.in_proj.weight")),
+                in_b: b.at(&format!("{p}.in_proj.bias")),
+                out_w: b.at(&format!("{p}.out_proj.weight")),
+                out_b: b.at(&format!("{p}.out_proj.bias")),
+                sc: (2 * t * d) as u32,
+                hp: hp as u32,
+            });
             let g = |n: &str| b.w.get(&format!("{p}.{n}"));
             let aw = cpu::attention::AttentionWeights {
                 in_w: g("in_proj.weight"),
@@ -311,7 +292,12 @@ fn max_pool_and_modes_match_their_twins() {
             .copied()
             .chain(std::iter::repeat_n(-9.0, d))
             .collect();
-        let st = Bench::stage(Op::MaxPool, &[t as u32, d as u32, 0, (t * d) as u32]);
+        let st = Stage::new(MaxPoolArgs {
+            t: t as u32,
+            d: d as u32,
+            x_off: 0,
+            y_off: (t * d) as u32,
+        });
         b.run(
             &format!("max_pool D={d}"),
             st,
@@ -327,8 +313,13 @@ fn max_pool_and_modes_match_their_twins() {
             .copied()
             .chain(std::iter::repeat_n(3.0, k * d))
             .collect();
-        let q = b.at("decoder.mode_queries");
-        let st = Bench::stage(Op::Modes, &[d as u32, k as u32, 0, q, d as u32]);
+        let st = Stage::new(ModesArgs {
+            d: d as u32,
+            k: k as u32,
+            x_off: 0,
+            q: b.at("decoder.mode_queries"),
+            y_off: d as u32,
+        });
         let want = cpu::modes::modes(&f64s(&a), &b.w.get("decoder.mode_queries").data);
         b.run(&format!("modes D={d}"), st, &mem, d, &want, 4);
     }
@@ -363,18 +354,18 @@ fn integrate_and_softmax_match_their_twins() {
         mem.extend(&pitch);
         mem.extend(&score);
         let out_words = k * tf * 3 + k;
-        let integ = Bench::stage(
-            Op::Integrate,
-            &[
-                k as u32,
-                tf as u32,
-                0,
-                s_at as u32,
-                y_at as u32,
-                p_at as u32,
-            ],
-        );
-        let soft = Bench::stage(Op::Softmax, &[k as u32, sc_at as u32]);
+        let integ = Stage::new(IntegrateArgs {
+            k: k as u32,
+            fut_len: tf as u32,
+            aux: 0,
+            speed: s_at as u32,
+            yaw: y_at as u32,
+            pitch: p_at as u32,
+        });
+        let soft = Stage::new(SoftmaxArgs {
+            k: k as u32,
+            score: sc_at as u32,
+        });
         let (_, out) = b.engine.run_plan(&[integ, soft], &mem, out_words).unwrap();
         let frame = cpu::normalize::Frame {
             cg: cg as f64,

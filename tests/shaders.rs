@@ -2,9 +2,13 @@
 //! WGSL structs have the same layout, and the plan fits the budgets it was built for.
 
 use ascent::gpu::packed::PackedWeights;
-use ascent::gpu::params::{Params, Stage};
+use ascent::gpu::params::Params;
 use ascent::gpu::plan::Plan;
 use ascent::gpu::shaders::{Module, Shader};
+use ascent::gpu::stage::{
+    AttentionArgs, FieldType, IntegrateArgs, LayerNormArgs, LinearArgs, MaxPoolArgs, ModesArgs,
+    NormalizeArgs, OpArgs, SoftmaxArgs, Stage, ARG_WORDS,
+};
 use ascent::{Config, Weights};
 
 fn parse(module: Module) -> naga::Module {
@@ -41,30 +45,107 @@ fn every_shader_file_is_in_a_module() {
     }
 }
 
-fn struct_layout(m: &naga::Module, name: &str) -> (u32, Vec<(String, u32)>) {
-    let ty = m
+/// A WGSL struct as naga lays it out: size, alignment, and each member's name, offset and type.
+struct Layout {
+    size: u32,
+    align: u32,
+    members: Vec<(String, u32, naga::TypeInner)>,
+}
+
+fn struct_layout(m: &naga::Module, name: &str) -> Layout {
+    let (handle, ty) = m
         .types
         .iter()
         .find(|(_, t)| t.name.as_deref() == Some(name))
-        .unwrap_or_else(|| panic!("no struct {name}"))
-        .1;
+        .unwrap_or_else(|| panic!("no struct {name} in the WGSL"));
+    let mut layouter = naga::proc::Layouter::default();
+    layouter
+        .update(m.to_ctx())
+        .expect("naga lays out the types");
     match &ty.inner {
-        naga::TypeInner::Struct { members, span } => (
-            *span,
-            members
+        naga::TypeInner::Struct { members, span } => Layout {
+            size: *span,
+            align: layouter[handle].alignment * 1,
+            members: members
                 .iter()
-                .map(|mb| (mb.name.clone().unwrap_or_default(), mb.offset))
+                .map(|mb| {
+                    let inner = m.types[mb.ty].inner.clone();
+                    (mb.name.clone().unwrap_or_default(), mb.offset, inner)
+                })
                 .collect(),
-        ),
+        },
         _ => panic!("{name} is not a struct"),
     }
+}
+
+/// The WGSL struct `A::NAME` has `A`'s size, alignment, field names, offsets and types, and its
+/// unpacking function `A::UNPACK` reads argument word `i` into field `i`.
+fn check_args<A: OpArgs>(m: &naga::Module, src: &str) {
+    let name = A::NAME;
+    let l = struct_layout(m, name);
+    assert_eq!(l.size as usize, std::mem::size_of::<A>(), "{name}: size");
+    assert_eq!(
+        l.align as usize,
+        std::mem::align_of::<A>(),
+        "{name}: alignment"
+    );
+    assert!(
+        l.size as usize <= ARG_WORDS * 4,
+        "{name} does not fit a plan entry"
+    );
+    let wgsl: Vec<(&str, usize, FieldType)> = l
+        .members
+        .iter()
+        .map(|(n, o, ty)| {
+            let t = match ty {
+                naga::TypeInner::Scalar(naga::Scalar::U32) => FieldType::U32,
+                naga::TypeInner::Scalar(naga::Scalar::F32) => FieldType::F32,
+                other => panic!("{name}.{n}: a plan argument must be u32 or f32, not {other:?}"),
+            };
+            (n.as_str(), *o as usize, t)
+        })
+        .collect();
+    let rust: Vec<(&str, usize, FieldType)> =
+        A::FIELDS.iter().map(|f| (f.name, f.offset, f.ty)).collect();
+    assert_eq!(
+        wgsl, rust,
+        "{name}: fields (name, offset, type), WGSL vs Rust"
+    );
+    // The unpacking is the one positional step left; it must read the words in field order
+    // (word = offset / 4), with f32 fields bitcast from their bits.
+    let words: Vec<String> = A::FIELDS
+        .iter()
+        .map(|f| {
+            let w = format!("arg(s, {}u)", f.offset / 4);
+            match f.ty {
+                FieldType::U32 => w,
+                FieldType::F32 => format!("bitcast<f32>({w})"),
+            }
+        })
+        .collect();
+    let want = format!(
+        "fn {}(s: Stage) -> {name} {{ return {name}({}); }}",
+        A::UNPACK,
+        words.join(", ")
+    );
+    let squash = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
+    let flat = squash(src).replace("( ", "(").replace(" )", ")");
+    assert!(
+        flat.contains(&want),
+        "{name}: the WGSL has no unpacking function reading the fields in order; expected\n{want}"
+    );
 }
 
 #[test]
 fn params_and_stage_layouts_match_the_rust_mirrors() {
     let m = parse(Module::Fused);
-    let (size, members) = struct_layout(&m, "Params");
+    let Layout {
+        size,
+        align,
+        members,
+    } = struct_layout(&m, "Params");
     assert_eq!(size as usize, std::mem::size_of::<Params>());
+    assert_eq!(align as usize % std::mem::align_of::<Params>(), 0);
     let rust: Vec<(&str, usize)> = vec![
         ("batch", std::mem::offset_of!(Params, batch)),
         ("tile", std::mem::offset_of!(Params, tile)),
@@ -85,15 +166,41 @@ fn params_and_stage_layouts_match_the_rust_mirrors() {
     ];
     let wgsl: Vec<(&str, usize)> = members
         .iter()
-        .map(|(n, o)| (n.as_str(), *o as usize))
+        .map(|(n, o, _)| (n.as_str(), *o as usize))
         .collect();
     assert_eq!(wgsl, rust);
-    let (size, members) = struct_layout(&m, "Stage");
-    assert_eq!(size as usize, std::mem::size_of::<Stage>());
-    assert_eq!(
-        members.last().unwrap(),
-        &("a".to_string(), std::mem::offset_of!(Stage, a) as u32)
-    );
+    let stage = struct_layout(&m, "Stage");
+    assert_eq!(stage.size as usize, std::mem::size_of::<Stage>());
+    assert_eq!(stage.align as usize % std::mem::align_of::<Stage>(), 0);
+    let wgsl: Vec<(&str, usize)> = stage
+        .members
+        .iter()
+        .map(|(n, o, _)| (n.as_str(), *o as usize))
+        .collect();
+    let rust = vec![
+        ("op", std::mem::offset_of!(Stage, op)),
+        ("tap_src", std::mem::offset_of!(Stage, tap_src)),
+        ("tap_len", std::mem::offset_of!(Stage, tap_len)),
+        ("tap_dst", std::mem::offset_of!(Stage, tap_dst)),
+        ("a", Stage::ARGS_OFFSET),
+    ];
+    assert_eq!(wgsl, rust);
+}
+
+#[test]
+fn every_op_args_struct_matches_its_wgsl_mirror() {
+    for module in [Module::Fused, Module::Staged] {
+        let m = parse(module);
+        let src = module.source();
+        check_args::<NormalizeArgs>(&m, &src);
+        check_args::<LayerNormArgs>(&m, &src);
+        check_args::<AttentionArgs>(&m, &src);
+        check_args::<LinearArgs>(&m, &src);
+        check_args::<MaxPoolArgs>(&m, &src);
+        check_args::<ModesArgs>(&m, &src);
+        check_args::<IntegrateArgs>(&m, &src);
+        check_args::<SoftmaxArgs>(&m, &src);
+    }
 }
 
 #[test]

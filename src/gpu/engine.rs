@@ -8,12 +8,13 @@ use std::time::{Duration, Instant};
 
 use super::context::{AdapterChoice, Context, DeviceCaps, WaitError};
 use super::packed::PackedWeights;
-use super::params::{Params, Stage};
+use super::params::Params;
 use super::path::{select, ExecPath, PathChoice};
 use super::pipeline::{
     bindings, storage_buffers, BindingKind, Entry, PipelineSpec, MAX_STAGES, PARAMS_SIZE,
 };
 use super::plan::Plan;
+use super::stage::Stage;
 use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::forecast::{validate_histories, History, Predictions};

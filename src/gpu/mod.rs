@@ -11,6 +11,7 @@ pub mod path;
 pub mod pipeline;
 pub mod plan;
 pub mod shaders;
+pub mod stage;
 
 pub use context::{list_adapters, AdapterChoice};
 pub use engine::{

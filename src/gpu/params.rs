@@ -1,5 +1,6 @@
-//! The uniform `Params` and the plan entry `Stage`, mirrored in `shaders/common.wgsl`
-//! (`tests/shaders.rs` checks that the layouts agree).
+//! The uniform `Params`, mirrored in `shaders/common.wgsl` (`tests/shaders.rs` checks that the
+//! layouts agree), and the constants the planner shares with the shaders. The plan entry and the
+//! op arguments are in [`stage`](super::stage).
 
 use bytemuck::{Pod, Zeroable};
 
@@ -24,41 +25,6 @@ pub struct Params {
     pub stage: u32,
     pub _pad: u32,
 }
-
-/// Op codes of `shaders/plan.wgsl`.
-#[repr(u32)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Op {
-    /// No work; used for a tap of memory an earlier op wrote.
-    Tap = 0,
-    Normalize = 1,
-    LayerNorm = 2,
-    Attention = 3,
-    Linear = 4,
-    MaxPool = 5,
-    Modes = 6,
-    Integrate = 7,
-    Softmax = 8,
-}
-
-/// One entry of the plan (WGSL `Stage`): the op, its tap, and 12 arguments.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct Stage {
-    pub op: u32,
-    pub tap_src: u32,
-    pub tap_len: u32,
-    pub tap_dst: u32,
-    pub a: [u32; 12],
-}
-
-/// "No offset" (no bias) in a plan argument.
-pub const NONE: u32 = u32::MAX;
-
-/// Linear flag: ReLU on the output.
-pub const LINEAR_RELU: u32 = 1;
-/// Linear flag: add to the output instead of overwriting it.
-pub const LINEAR_ACCUMULATE: u32 = 2;
 
 /// Words of per-aircraft auxiliary data written by the normalize op.
 pub const AUX_WORDS: usize = 16;

@@ -4,8 +4,9 @@
 //! specs out for a second WGSL compiler (`tests/browser/`, Chromium's WebGPU), so what is checked
 //! there is what runs here.
 
-use super::params::{Params, Stage};
+use super::params::Params;
 use super::shaders::Module;
+use super::stage::Stage;
 
 /// Plan entries the uniform plan buffer holds (WGSL `MAX_STAGES`).
 pub const MAX_STAGES: usize = 256;

@@ -11,7 +11,11 @@
 //!   the four head outputs.
 
 use super::packed::{align4, PackedWeights};
-use super::params::{Op, Stage, AUX_WORDS, LINEAR_ACCUMULATE, LINEAR_RELU, LN_LANES, NONE};
+use super::params::{AUX_WORDS, LN_LANES};
+use super::stage::{
+    AttentionArgs, IntegrateArgs, LayerNormArgs, LinearArgs, MaxPoolArgs, ModesArgs, NormalizeArgs,
+    SoftmaxArgs, Stage, LINEAR_ACCUMULATE, LINEAR_RELU, NONE,
+};
 use crate::config::Config;
 use crate::weights::{head_out, HEADS};
 
@@ -169,14 +173,7 @@ impl<'a> Builder<'a> {
         }
     }
 
-    fn push(&mut self, op: Op, args: &[usize], tap: Option<(&str, usize, usize)>) {
-        let mut st = Stage {
-            op: op as u32,
-            ..Stage::default()
-        };
-        for (i, &v) in args.iter().enumerate() {
-            st.a[i] = if v == usize::MAX { NONE } else { u(v) };
-        }
+    fn push(&mut self, mut st: Stage, tap: Option<(&str, usize, usize)>) {
         if let Some((name, src, len)) = tap {
             st.tap_src = u(src);
             st.tap_len = u(len);
@@ -216,45 +213,42 @@ impl<'a> Builder<'a> {
         let (c0, c1) = cols;
         let w_off = self.wt(&weight) + c0 * stride + i0;
         let b_off = if bias {
-            self.wt(&format!("{name}.bias")) + c0
+            u(self.wt(&format!("{name}.bias")) + c0)
         } else {
-            usize::MAX
+            NONE
         };
         // Inputs are read 4 at a time; a short last group reads zero weights (the pose's 7
         // features are followed by a zero word in `aux`).
-        let n_in = align4(i1 - i0);
-        self.push(
-            Op::Linear,
-            &[
-                rows,
-                n_in,
-                c1 - c0,
-                x,
-                xs,
-                y,
-                ys,
-                w_off,
-                stride,
-                b_off,
-                flags as usize,
-            ],
-            tap,
-        );
+        let args = LinearArgs {
+            rows: u(rows),
+            in_dim: u(align4(i1 - i0)),
+            out_dim: u(c1 - c0),
+            x_off: u(x),
+            x_stride: u(xs),
+            y_off: u(y),
+            y_stride: u(ys),
+            w_off: u(w_off),
+            w_stride: u(stride),
+            b_off,
+            flags,
+        };
+        self.push(Stage::new(args), tap);
     }
 
+    /// LayerNorm `prefix` of the residual stream `x` into `y`, over every token of the tile.
     fn layer_norm(&mut self, prefix: &str, r: &Regions, tap: &str) {
         let c = self.c;
-        let rows = self.a * c.hist_len;
-        let (w, b) = (
-            self.wt(&format!("{prefix}.weight")),
-            self.wt(&format!("{prefix}.bias")),
-        );
-        let eps = (c.ln_eps as f32).to_bits() as usize;
-        self.push(
-            Op::LayerNorm,
-            &[rows, c.d_model, r.x, r.y, w, b, eps, r.s],
-            Some((tap, r.y, c.hist_len * c.d_model)),
-        );
+        let args = LayerNormArgs {
+            rows: u(self.a * c.hist_len),
+            d: u(c.d_model),
+            x_off: u(r.x),
+            y_off: u(r.y),
+            w_off: u(self.wt(&format!("{prefix}.weight"))),
+            b_off: u(self.wt(&format!("{prefix}.bias"))),
+            eps: c.ln_eps as f32,
+            part: u(r.s),
+        };
+        self.push(Stage::new(args), Some((tap, r.y, c.hist_len * c.d_model)));
     }
 
     fn finish(mut self, r: &Regions, hp: usize, chunk: usize) -> Plan {
@@ -268,37 +262,36 @@ impl<'a> Builder<'a> {
             c.ffn_dim,
         );
         let td = t * d;
-        let (w_in, b_in) = (
-            self.wt("encoder.input.weight"),
-            self.wt("encoder.input.bias"),
-        );
-        let (w_t, b_t) = (self.wt("encoder.time.weight"), self.wt("encoder.time.bias"));
-        self.push(
-            Op::Normalize,
-            &[d, r.x, r.aux, w_in, b_in, w_t, b_t],
-            Some(("tokens", r.x, td)),
-        );
-        self.push(Op::Tap, &[], Some(("aux", r.aux, AUX_WORDS)));
+        let args = NormalizeArgs {
+            d: u(d),
+            x_off: u(r.x),
+            aux: u(r.aux),
+            w_in: u(self.wt("encoder.input.weight")),
+            b_in: u(self.wt("encoder.input.bias")),
+            w_t: u(self.wt("encoder.time.weight")),
+            b_t: u(self.wt("encoder.time.bias")),
+        };
+        self.push(Stage::new(args), Some(("tokens", r.x, td)));
+        self.push(Stage::tap_only(), Some(("aux", r.aux, AUX_WORDS)));
         for l in 0..c.n_layers {
             let p = format!("encoder.layers.{l}");
             self.layer_norm(&format!("{p}.norm1"), r, &format!("blocks.{l}.norm1"));
-            let args = [
-                t,
-                d,
-                c.n_heads,
-                c.head_dim(),
-                r.y,
-                r.x,
-                self.wt(&format!("{p}.attn.in_proj.weight")),
-                self.wt(&format!("{p}.attn.in_proj.bias")),
-                self.wt(&format!("{p}.attn.out_proj.weight")),
-                self.wt(&format!("{p}.attn.out_proj.bias")),
-                r.s,
-                hp,
-            ];
+            let args = AttentionArgs {
+                t: u(t),
+                d: u(d),
+                n_heads: u(c.n_heads),
+                dh: u(c.head_dim()),
+                x_off: u(r.y),
+                y_off: u(r.x),
+                in_w: u(self.wt(&format!("{p}.attn.in_proj.weight"))),
+                in_b: u(self.wt(&format!("{p}.attn.in_proj.bias"))),
+                out_w: u(self.wt(&format!("{p}.attn.out_proj.weight"))),
+                out_b: u(self.wt(&format!("{p}.attn.out_proj.bias"))),
+                sc: u(r.s),
+                hp: u(hp),
+            };
             self.push(
-                Op::Attention,
-                &args,
+                Stage::new(args),
                 Some((&format!("blocks.{l}.resid"), r.x, td)),
             );
             self.layer_norm(&format!("{p}.norm2"), r, &format!("blocks.{l}.norm2"));
@@ -333,14 +326,14 @@ impl<'a> Builder<'a> {
                 c0 = c1;
             }
         }
-        let (nw, nb) = (self.wt("encoder.norm.weight"), self.wt("encoder.norm.bias"));
-        let eps = (c.ln_eps as f32).to_bits() as usize;
-        self.push(
-            Op::LayerNorm,
-            &[a * t, d, r.x, r.y, nw, nb, eps, r.s],
-            Some(("final_norm", r.y, td)),
-        );
-        self.push(Op::MaxPool, &[t, d, r.y, r.m], Some(("pooled", r.m, d)));
+        self.layer_norm("encoder.norm", r, "final_norm");
+        let pool = MaxPoolArgs {
+            t: u(t),
+            d: u(d),
+            x_off: u(r.y),
+            y_off: u(r.m),
+        };
+        self.push(Stage::new(pool), Some(("pooled", r.m, d)));
         self.linear(
             "pose.linear1",
             a,
@@ -363,8 +356,14 @@ impl<'a> Builder<'a> {
             LINEAR_ACCUMULATE,
             Some(("pooled_plus_pose", r.m, d)),
         );
-        let q = self.wt("decoder.mode_queries");
-        self.push(Op::Modes, &[d, k, r.m, q, r.e], Some(("modes", r.e, k * d)));
+        let modes = ModesArgs {
+            d: u(d),
+            k: u(k),
+            x_off: u(r.m),
+            q: u(self.wt("decoder.mode_queries")),
+            y_off: u(r.e),
+        };
+        self.push(Stage::new(modes), Some(("modes", r.e, k * d)));
         for (i, h) in HEADS.iter().enumerate() {
             let p = format!("decoder.{h}");
             let out = head_out(c, h);
@@ -402,12 +401,20 @@ impl<'a> Builder<'a> {
                 Some((h, r.heads[i], k * out)),
             );
         }
-        self.push(
-            Op::Integrate,
-            &[k, c.fut_len, r.aux, r.heads[0], r.heads[1], r.heads[2]],
-            None,
-        );
-        self.push(Op::Softmax, &[k, r.heads[3]], None);
+        let integrate = IntegrateArgs {
+            k: u(k),
+            fut_len: u(c.fut_len),
+            aux: u(r.aux),
+            speed: u(r.heads[0]),
+            yaw: u(r.heads[1]),
+            pitch: u(r.heads[2]),
+        };
+        self.push(Stage::new(integrate), None);
+        let softmax = SoftmaxArgs {
+            k: u(k),
+            score: u(r.heads[3]),
+        };
+        self.push(Stage::new(softmax), None);
         Plan {
             stages: self.stages,
             taps: self.taps,
