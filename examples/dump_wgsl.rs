@@ -14,7 +14,7 @@ use std::collections::BTreeSet;
 use std::path::PathBuf;
 
 use ascent::gpu::packed::PackedWeights;
-use ascent::gpu::path::{select, ExecPath, PathChoice};
+use ascent::gpu::path::{select, PathChoice};
 use ascent::gpu::pipeline::{bindings, storage_buffers, BindingKind, Entry, PipelineSpec};
 use ascent::gpu::shaders::Module;
 use ascent::{Config, Weights};
@@ -55,10 +55,7 @@ fn every_pipeline() -> ascent::Result<BTreeSet<PipelineSpec>> {
             for wg in WORKGROUP_SIZES {
                 for choice in [PathChoice::Auto, PathChoice::Staged] {
                     let (path, plan) = select(&config, &packed, choice, None, words)?;
-                    let entry = match path {
-                        ExecPath::Fused => Entry::Forward,
-                        ExecPath::Staged => Entry::ForwardStage,
-                    };
+                    let entry = Entry::forward(path);
                     specs.insert(PipelineSpec::new(entry, wg, plan.act_words));
                 }
                 specs.insert(PipelineSpec::new(Entry::RunPlan, wg, words));

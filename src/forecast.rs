@@ -20,26 +20,29 @@ impl History {
 /// Checks that every history has `hist_len` finite points; the error names the aircraft's index.
 pub fn validate_histories(config: &Config, histories: &[History]) -> Result<()> {
     for (index, h) in histories.iter().enumerate() {
-        if h.points.len() != config.hist_len {
-            return Err(Error::Input {
-                index,
-                msg: format!(
-                    "history has {} points, the model needs {}",
-                    h.points.len(),
-                    config.hist_len
-                ),
-            });
-        }
-        if let Some(i) = h
-            .points
-            .iter()
-            .position(|p| p.iter().any(|v| !v.is_finite()))
-        {
-            return Err(Error::Input {
-                index,
-                msg: format!("history point {i} is not finite: {:?}", h.points[i]),
-            });
-        }
+        validate_history(config, h).map_err(|msg| Error::Input { index, msg })?;
+    }
+    Ok(())
+}
+
+/// What is wrong with one history, if anything: its length, or its first non-finite point.
+pub fn validate_history(config: &Config, h: &History) -> std::result::Result<(), String> {
+    if h.points.len() != config.hist_len {
+        return Err(format!(
+            "history has {} points, the model needs {}",
+            h.points.len(),
+            config.hist_len
+        ));
+    }
+    if let Some(i) = h
+        .points
+        .iter()
+        .position(|p| p.iter().any(|v| !v.is_finite()))
+    {
+        return Err(format!(
+            "history point {i} is not finite: {:?}",
+            h.points[i]
+        ));
     }
     Ok(())
 }

@@ -1,6 +1,12 @@
 //! Finding an adapter and opening a device, with wgpu's asynchronous errors made synchronous:
 //! error scopes around each call, waits bounded in time, and a device-lost record instead of a
 //! panic or a hang.
+//!
+//! A device the engine opened itself gets a device-lost callback and an uncaptured-error handler.
+//! A device a host app hands over ([`Context::from_device`]) gets neither: wgpu keeps one of each
+//! per device, and setting ours would replace the host's. There the engine relies on error scopes
+//! alone, and device loss is the host's to notice (its callback fires; our calls then fail with
+//! the validation errors of a lost device).
 
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -33,6 +39,8 @@ pub struct Context {
     /// Why the device was lost, once it was: a lost device never comes back.
     lost: Arc<Mutex<Option<String>>>,
     uncaptured: Arc<Mutex<Option<String>>>,
+    /// Whether the device came from a host app (then its callbacks are the host's).
+    hosted: bool,
 }
 
 /// What a bounded wait found.
@@ -129,7 +137,33 @@ impl Context {
             limits,
             lost,
             uncaptured,
+            hosted: false,
         })
+    }
+
+    /// Wraps a device a host app opened, without touching its callbacks. The limits are the
+    /// device's own (what the host requested), lowered by `caps`.
+    pub fn from_device(device: wgpu::Device, queue: wgpu::Queue, caps: &DeviceCaps) -> Context {
+        let info = device.adapter_info();
+        let mut limits = device.limits();
+        if let Some(n) = caps.max_storage_buffers_per_shader_stage {
+            limits.max_storage_buffers_per_shader_stage =
+                n.min(limits.max_storage_buffers_per_shader_stage);
+        }
+        Context {
+            device,
+            queue,
+            info,
+            limits,
+            lost: Arc::new(Mutex::new(None)),
+            uncaptured: Arc::new(Mutex::new(None)),
+            hosted: true,
+        }
+    }
+
+    /// Whether the device belongs to a host app ([`Context::from_device`]).
+    pub fn hosted(&self) -> bool {
+        self.hosted
     }
 
     /// Runs `f` inside validation and out-of-memory error scopes and reports what they caught.

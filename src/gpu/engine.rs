@@ -1,115 +1,43 @@
 //! The GPU engine: built once from weights (pipelines, bind group layout, weights and plan
-//! uploaded), then `predict` many times. Each call writes the histories and params, records one
-//! compute pass (one dispatch on the fused path, one per plan entry on the staged path), submits
-//! once and reads back once. Buffers grow with the batch and are reused.
+//! uploaded), then run many times. Each run writes the histories and params, records one compute
+//! pass (one dispatch on the fused path, one per plan entry on the staged path) and leaves the
+//! results in the output buffer. [`Engine::predict`] submits that pass itself and reads the
+//! results back once; [`Engine::encode`] records it into a host app's encoder instead and hands
+//! back the buffer. Buffers grow with the batch and are reused.
 
-use std::borrow::Cow;
 use std::time::{Duration, Instant};
 
-use super::context::{AdapterChoice, Context, DeviceCaps, WaitError};
+use super::buffers::{bind_group, init_buffer, plan_bytes, Bound, Io, IoSizes};
+use super::compile::build_pipeline;
+use super::context::{Context, DeviceCaps};
+use super::options::{default_workgroup_size, EngineOptions};
+use super::output::{OutputLayout, OutputView};
 use super::packed::PackedWeights;
 use super::params::Params;
-use super::path::{select, ExecPath, PathChoice};
-use super::pipeline::{
-    bindings, storage_buffers, BindingKind, Entry, PipelineSpec, MAX_STAGES, PARAMS_SIZE,
-};
+use super::path::{select, ExecPath};
+use super::pipeline::{storage_buffers, Entry, PipelineSpec, PARAMS_SIZE};
 use super::plan::Plan;
-use super::stage::Stage;
+use super::readback::{read_back, ReadAsync};
+use super::tracked::{AircraftId, Failure, TrackedForecast};
 use crate::config::Config;
 use crate::error::{Error, Result};
-use crate::forecast::{validate_histories, History, Predictions};
+use crate::forecast::{validate_histories, validate_history, History, Predictions};
 use crate::weights::Weights;
 
-/// Options of [`Engine::new`].
-#[derive(Clone, Debug)]
-pub struct EngineOptions {
-    pub adapter: AdapterChoice,
-    pub path: PathChoice,
-    /// Aircraft per workgroup on the fused path (`None`: [`DEFAULT_TILE`](super::DEFAULT_TILE), or the largest that
-    /// fits below it).
-    pub tile: Option<usize>,
-    /// Invocations per workgroup (`None`: [`default_workgroup_size`](crate::gpu::default_workgroup_size) for the adapter).
-    pub workgroup_size: Option<u32>,
-    /// Copy every stage's output for the first aircraft of each workgroup (see [`Engine::taps`]).
-    pub taps: bool,
-    /// Plan for at most this many bytes of workgroup memory even if the adapter offers more (to
-    /// test the layouts of smaller devices, e.g. 16384).
-    pub workgroup_memory_limit: Option<u32>,
-    /// Fill the output and tap buffers with NaN before every run, so that an element a kernel
-    /// fails to write shows up (tests; costs an upload per call).
-    pub poison_outputs: bool,
-    /// Profiling only: run just the first N plan entries (0: an empty dispatch, which times the
-    /// upload, dispatch and readback overhead). The forecasts are then meaningless.
-    pub max_stages: Option<usize>,
-    /// Open the device with at most this many storage buffers per shader stage even if the
-    /// adapter offers more (to test smaller devices: the fused path needs 4, the staged 5).
-    pub storage_buffer_limit: Option<u32>,
-    /// How long a call waits for the GPU to finish before it gives up with an error
-    /// ([`DEFAULT_READBACK_TIMEOUT`] unless told otherwise).
-    pub readback_timeout: Duration,
-}
-
-/// How long a call waits for its results: far above the largest batch on a CPU adapter, so that
-/// reaching it means a hung or lost GPU rather than a slow one.
-pub const DEFAULT_READBACK_TIMEOUT: Duration = Duration::from_secs(60);
-
-/// Invocations per workgroup on a GPU unless told otherwise.
-pub const DEFAULT_WORKGROUP_SIZE: u32 = 128;
-
-/// Invocations per workgroup for an adapter: 128 on GPUs; on CPU adapters (Mesa's llvmpipe and
-/// lavapipe) 16, two SIMD groups of 8, because there every workgroup barrier switches between the
-/// workgroup's SIMD groups and costs more than the parallelism inside a workgroup gains
-/// (measured: BENCHMARKS.md). Not 8: llvmpipe stops a shader's loops after 65535 iterations
-/// counted across one outermost loop (the fused pass's stage loop), and with one SIMD group per
-/// workgroup each lane runs twice as many iterations; tests/gpu_forward.rs catches a cut-off
-/// forward pass as NaN.
-pub fn default_workgroup_size(info: &wgpu::AdapterInfo) -> u32 {
-    match info.device_type {
-        wgpu::DeviceType::Cpu => 16,
-        _ => DEFAULT_WORKGROUP_SIZE,
-    }
-}
-
-impl Default for EngineOptions {
-    fn default() -> Self {
-        EngineOptions {
-            adapter: AdapterChoice::default(),
-            path: PathChoice::Auto,
-            tile: None,
-            workgroup_size: None,
-            taps: false,
-            workgroup_memory_limit: None,
-            poison_outputs: false,
-            max_stages: None,
-            storage_buffer_limit: None,
-            readback_timeout: DEFAULT_READBACK_TIMEOUT,
-        }
-    }
-}
-
-/// What the last [`Engine::predict`] did.
+/// What the last [`Engine::predict`] or [`Engine::encode`] did.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Stats {
     pub aircraft: usize,
     pub dispatches: u32,
+    /// Submissions the engine made: 1 for `predict`, 0 for `encode` (the host submits).
     pub submissions: u32,
     pub workgroups: u32,
     pub path: ExecPath,
     pub tile: usize,
     pub adapter: String,
     pub backend: String,
-    /// Wall time of the call: upload, forward, readback.
+    /// Wall time of the call: upload, forward, readback (`encode`: upload and recording).
     pub elapsed_ms: f64,
-}
-
-struct Io {
-    capacity: usize,
-    history: wgpu::Buffer,
-    out: wgpu::Buffer,
-    readback: wgpu::Buffer,
-    taps: wgpu::Buffer,
-    taps_readback: wgpu::Buffer,
-    bind_group: wgpu::BindGroup,
 }
 
 /// The WGSL forward pass of ASCENT on one GPU adapter.
@@ -118,43 +46,29 @@ struct Io {
 /// app that predicts from several threads shares it as `Mutex<Engine>` (one forward at a time per
 /// device is also what the GPU does best), or builds one engine per thread.
 pub struct Engine {
-    ctx: Context,
-    config: Config,
+    pub(super) ctx: Context,
+    pub(super) config: Config,
     plan: Plan,
     path: ExecPath,
-    wg: u32,
+    pub(super) wg: u32,
     pipeline: wgpu::ComputePipeline,
     layout: wgpu::BindGroupLayout,
-    weights: wgpu::Buffer,
+    pub(super) weights: wgpu::Buffer,
     plan_buf: wgpu::Buffer,
     params: wgpu::Buffer,
     params_stride: u64,
-    scratch: Option<wgpu::Buffer>,
-    io: Option<Io>,
+    io: Option<(Io, wgpu::BindGroup)>,
     host_in: Vec<f32>,
     /// The params of every dispatch, reused across calls.
     params_host: Vec<u8>,
     taps_host: Vec<f32>,
     taps: bool,
     poison: bool,
-    readback_timeout: Duration,
+    pub(super) readback_timeout: Duration,
     n_stages: usize,
     stats: Stats,
     /// The `run_plan` pipeline of op tests, built on first use.
-    test_pipeline: std::sync::OnceLock<(wgpu::ComputePipeline, wgpu::BindGroupLayout)>,
-}
-
-/// The plan as the fixed-size uniform array of `shaders/common.wgsl`.
-fn plan_bytes(stages: &[Stage]) -> Result<Vec<u8>> {
-    if stages.len() > MAX_STAGES {
-        return Err(Error::Gpu(format!(
-            "the plan has {} entries, the engine holds at most {MAX_STAGES}",
-            stages.len()
-        )));
-    }
-    let mut all = vec![Stage::default(); MAX_STAGES];
-    all[..stages.len()].copy_from_slice(stages);
-    Ok(bytemuck::cast_slice(&all).to_vec())
+    pub(super) test_pipeline: std::sync::OnceLock<(wgpu::ComputePipeline, wgpu::BindGroupLayout)>,
 }
 
 impl Engine {
@@ -162,10 +76,34 @@ impl Engine {
     /// the pipeline. Fails with [`Error::Gpu`] (never a panic) when there is no adapter or the
     /// device rejects something.
     pub fn new(weights: &Weights, opts: &EngineOptions) -> Result<Engine> {
-        let caps = DeviceCaps {
-            max_storage_buffers_per_shader_stage: opts.storage_buffer_limit,
-        };
-        let ctx = Context::new(&opts.adapter, &caps)?;
+        let ctx = Context::new(&opts.adapter, &caps(opts))?;
+        Engine::build(ctx, weights, opts)
+    }
+
+    /// Builds the engine on a device a host app already uses (to render, say), so that the
+    /// forecasts stay on that GPU for the host's own passes (see [`Engine::encode`]). Opens no
+    /// instance or device of its own and sets no device-lost or uncaptured-error handler (the
+    /// host's stay in place): the engine catches its own errors with error scopes, and a lost
+    /// device is the host's to notice. `opts.adapter` is ignored.
+    ///
+    /// The engine plans for the limits the host requested (`device.limits()`), not the
+    /// adapter's: a host that wants the fused path on the largest configs asks for the
+    /// adapter's `max_compute_workgroup_storage_size` when it opens the device. It needs 4
+    /// storage buffers per shader stage (the staged path 5), which every WebGPU default meets.
+    pub fn from_device(
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+        weights: &Weights,
+        opts: &EngineOptions,
+    ) -> Result<Engine> {
+        Engine::build(
+            Context::from_device(device, queue, &caps(opts)),
+            weights,
+            opts,
+        )
+    }
+
+    fn build(ctx: Context, weights: &Weights, opts: &EngineOptions) -> Result<Engine> {
         let config = weights.config.clone();
         let lim = &ctx.limits;
         let wg = opts
@@ -191,12 +129,13 @@ impl Engine {
         let (path, plan) = select(&config, &packed, opts.path, opts.tile, budget)?;
         // Checked for the path taken: the fused path binds fewer buffers than the staged one, so a
         // device with too few for the staged path still runs every config that fits it fused.
-        let entry = forward_entry(path);
+        let entry = Entry::forward(path);
         let needed = storage_buffers(entry.module());
         let offered = lim.max_storage_buffers_per_shader_stage;
         if offered < needed {
             return Err(Error::Gpu(format!(
-                "the {path} path needs {needed} storage buffers per shader stage, the adapter `{}` offers {offered}{}",
+                "the {path} path needs {needed} storage buffers per shader stage, the {} `{}` offers {offered}{}",
+                if ctx.hosted() { "host's device on" } else { "adapter" },
                 ctx.info.name,
                 if path == ExecPath::Staged {
                     "; only configs whose activations fit its workgroup memory (the fused path) can run on it"
@@ -209,23 +148,16 @@ impl Engine {
         let (pipeline, layout) = ctx.checked("building the compute pipeline", || {
             build_pipeline(dev, &PipelineSpec::new(entry, wg, plan.act_words))
         })?;
-        let mk = |label: &str, bytes: &[u8], usage: wgpu::BufferUsages| {
-            use wgpu::util::DeviceExt;
-            dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: bytes,
-                usage,
-            })
-        };
         let plan_init = plan_bytes(&plan.stages)?;
         let (weights_buf, plan_buf) = ctx.checked("uploading the weights", || {
             (
-                mk(
+                init_buffer(
+                    dev,
                     "weights (all tensors, matrices transposed)",
                     bytemuck::cast_slice(&packed.data),
                     wgpu::BufferUsages::STORAGE,
                 ),
-                mk("plan", &plan_init, wgpu::BufferUsages::UNIFORM),
+                init_buffer(dev, "plan", &plan_init, wgpu::BufferUsages::UNIFORM),
             )
         })?;
         let align = lim.min_uniform_buffer_offset_alignment as u64;
@@ -267,7 +199,6 @@ impl Engine {
             plan_buf,
             params,
             params_stride,
-            scratch: None,
             io: None,
             host_in: Vec::new(),
             params_host: Vec::new(),
@@ -319,125 +250,64 @@ impl Engine {
         self.taps_host.get(start..start + tap.len)
     }
 
+    /// Where a batch of `aircraft` leaves its results in the output buffer.
+    pub fn output_layout(&self, aircraft: usize) -> OutputLayout {
+        let align = self.ctx.limits.min_storage_buffer_offset_alignment as u64;
+        OutputLayout::new(&self.config, aircraft, align.max(4))
+    }
+
     fn ensure_io(&mut self, batch: usize) -> Result<()> {
-        if self.io.as_ref().is_some_and(|io| io.capacity >= batch) {
+        if self.io.as_ref().is_some_and(|(io, _)| io.capacity >= batch) {
             return Ok(());
         }
-        let cap = batch.next_power_of_two();
+        let cap = batch.max(1).next_power_of_two();
         let c = &self.config;
         let n_wg = cap.div_ceil(self.plan.tile);
-        let f = 4u64;
-        let out_words = cap * c.modes * (c.fut_len * 3 + 1);
-        let tap_words = if self.taps {
-            n_wg * self.plan.tap_words
-        } else {
-            1
-        };
+        let out_words = (self.output_layout(cap).total_bytes() / 4) as usize;
         let max_binding = self.ctx.limits.max_storage_buffer_binding_size;
-        let scratch_bytes = (n_wg * self.plan.act_words) as u64 * f;
+        let scratch_words = n_wg * self.plan.act_words;
+        let scratch_bytes = scratch_words as u64 * 4;
         if self.path == ExecPath::Staged && scratch_bytes > max_binding {
             return Err(Error::Gpu(format!(
                 "a batch of {batch} needs {scratch_bytes} bytes of activation memory on the staged path, over the adapter's {max_binding}; predict smaller batches"
             )));
         }
-        let dev = &self.ctx.device;
-        let buf = |label: &str, words: usize, usage: wgpu::BufferUsages| {
-            dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: (words.max(4) as u64) * f,
-                usage,
-                mapped_at_creation: false,
-            })
-        };
-        use wgpu::BufferUsages as U;
-        let io = self.ctx.checked("allocating the per-call buffers", || {
-            let history = buf("histories", cap * c.hist_len * 3, U::STORAGE | U::COPY_DST);
-            let out = buf(
-                "trajectories and probabilities",
-                out_words,
-                U::STORAGE | U::COPY_SRC | U::COPY_DST,
-            );
-            let readback = buf("readback", out_words, U::MAP_READ | U::COPY_DST);
-            let taps = buf("taps", tap_words, U::STORAGE | U::COPY_SRC | U::COPY_DST);
-            let taps_readback = buf("taps readback", tap_words, U::MAP_READ | U::COPY_DST);
-            let scratch = (self.path == ExecPath::Staged).then(|| {
-                buf(
-                    "activations (staged path)",
-                    n_wg * self.plan.act_words,
-                    U::STORAGE,
-                )
-            });
-            (history, out, readback, taps, taps_readback, scratch)
-        })?;
-        let (history, out, readback, taps, taps_readback, scratch) = io;
-        self.scratch = scratch;
-        let bind_group = self.bind_group(&history, &out, &taps)?;
-        self.io = Some(Io {
+        let sizes = IoSizes {
             capacity: cap,
-            history,
-            out,
-            readback,
-            taps,
-            taps_readback,
-            bind_group,
-        });
+            history_words: cap * c.hist_len * 3,
+            out_words,
+            tap_words: if self.taps {
+                n_wg * self.plan.tap_words
+            } else {
+                1
+            },
+            scratch_words: (self.path == ExecPath::Staged).then_some(scratch_words),
+        };
+        let io = Io::new(&self.ctx, &sizes)?;
+        let bound = Bound {
+            history: &io.history,
+            weights: &self.weights,
+            plan: &self.plan_buf,
+            params: &self.params,
+            out: &io.out,
+            taps: &io.taps,
+            scratch: io.scratch.as_ref(),
+        };
+        let group = bind_group(&self.ctx, &self.layout, "forward", &bound)?;
+        self.io = Some((io, group));
         Ok(())
     }
 
-    fn bind_group(
-        &self,
-        history: &wgpu::Buffer,
-        out: &wgpu::Buffer,
-        taps: &wgpu::Buffer,
-    ) -> Result<wgpu::BindGroup> {
-        let mut entries = vec![
-            whole(0, history),
-            whole(1, &self.weights),
-            whole(2, &self.plan_buf),
-            wgpu::BindGroupEntry {
-                binding: 3,
-                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                    buffer: &self.params,
-                    offset: 0,
-                    size: wgpu::BufferSize::new(PARAMS_SIZE),
-                }),
-            },
-            whole(4, out),
-            whole(5, taps),
-        ];
-        if let Some(s) = &self.scratch {
-            entries.push(whole(6, s));
-        }
-        self.ctx.checked("creating the bind group", || {
-            self.ctx
-                .device
-                .create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("forward"),
-                    layout: &self.layout,
-                    entries: &entries,
-                })
-        })
-    }
-
-    /// Forecasts for every history (each `hist_len` finite points), in one submission.
-    pub fn predict(&mut self, histories: &[History]) -> Result<Predictions> {
-        let start = Instant::now();
-        validate_histories(&self.config, histories)?;
-        let mut pred = Predictions::empty(&self.config);
+    /// Writes the inputs and params of `histories` (validated) and records the forward pass into
+    /// `enc`. Nothing is recorded for an empty batch.
+    fn record(
+        &mut self,
+        enc: &mut wgpu::CommandEncoder,
+        histories: &[&History],
+    ) -> Result<OutputView> {
         let b = histories.len();
-        if b == 0 {
-            self.stats = Stats {
-                aircraft: 0,
-                dispatches: 0,
-                submissions: 0,
-                workgroups: 0,
-                elapsed_ms: 0.0,
-                ..self.stats.clone()
-            };
-            return Ok(pred);
-        }
         self.ensure_io(b)?;
-        let c = self.config.clone();
+        let layout = self.output_layout(b);
         self.host_in.clear();
         self.host_in.extend(
             histories
@@ -446,34 +316,29 @@ impl Engine {
         );
         let n_wg = b.div_ceil(self.plan.tile) as u32;
         let max_x = self.ctx.limits.max_compute_workgroups_per_dimension;
-        let grid_x = n_wg.min(max_x);
+        let grid_x = n_wg.clamp(1, max_x);
         let grid_y = n_wg.div_ceil(grid_x);
         let p = Params {
             batch: b as u32,
             tile: self.plan.tile as u32,
             n_wg,
             wg_per_row: grid_x,
-            hist_len: c.hist_len as u32,
-            modes: c.modes as u32,
-            fut_len: c.fut_len as u32,
             act_words: self.plan.act_words as u32,
-            prob_off: (b * c.modes * c.fut_len * 3) as u32,
+            prob_off: (layout.probabilities_offset / 4) as u32,
             taps: self.taps as u32,
             tap_words: self.plan.tap_words as u32,
             n_stages: self.n_stages as u32,
-            speed_scale: c.speed_scale_km_s as f32,
-            fut_dt: c.fut_dt_s as f32,
-            stage: 0,
-            _pad: 0,
+            ..Params::for_config(&self.config)
         };
-        let n_dispatch = if self.path == ExecPath::Staged {
-            self.n_stages
-        } else {
-            1
+        // An empty batch dispatches nothing: the shaders' tile clamp needs one aircraft.
+        let n_dispatch = match (b, self.path) {
+            (0, _) => 0,
+            (_, ExecPath::Staged) => self.n_stages,
+            _ => 1,
         };
         let mut params_bytes = std::mem::take(&mut self.params_host);
         params_bytes.clear();
-        params_bytes.resize(self.params_stride as usize * n_dispatch, 0);
+        params_bytes.resize(self.params_stride as usize * n_dispatch.max(1), 0);
         for s in 0..n_dispatch {
             let ps = Params {
                 stage: s as u32,
@@ -482,17 +347,19 @@ impl Engine {
             let at = s * self.params_stride as usize;
             params_bytes[at..at + PARAMS_SIZE as usize].copy_from_slice(bytemuck::bytes_of(&ps));
         }
-        let out_words = b * c.modes * (c.fut_len * 3 + 1);
+        let out_words = (layout.total_bytes() / 4) as usize;
         let tap_words = n_wg as usize * self.plan.tap_words;
-        let io = self.io.as_ref().expect("buffers allocated");
+        let (io, group) = self.io.as_ref().expect("buffers allocated");
         let (ctx, pipeline, stride, taps) =
             (&self.ctx, &self.pipeline, self.params_stride, self.taps);
         let poison = self
             .poison
             .then(|| vec![f32::NAN; out_words.max(tap_words)]);
-        let params_buf = &self.params;
-        let host_in = &self.host_in;
-        ctx.checked("the forward pass", || {
+        let (params_buf, host_in) = (&self.params, &self.host_in);
+        ctx.checked("recording the forward pass", || {
+            if n_dispatch == 0 {
+                return;
+            }
             ctx.queue
                 .write_buffer(&io.history, 0, bytemuck::cast_slice(host_in));
             ctx.queue.write_buffer(params_buf, 0, &params_bytes);
@@ -504,31 +371,185 @@ impl Engine {
                         .write_buffer(&io.taps, 0, bytemuck::cast_slice(&nan[..tap_words]));
                 }
             }
-            let mut enc = ctx
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("forward"),
-                });
-            {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("forward"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(pipeline);
-                for s in 0..n_dispatch {
-                    pass.set_bind_group(0, &io.bind_group, &[(s as u64 * stride) as u32]);
-                    pass.dispatch_workgroups(grid_x, grid_y, 1);
-                }
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("ascent forward"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(pipeline);
+            for s in 0..n_dispatch {
+                pass.set_bind_group(0, group, &[(s as u64 * stride) as u32]);
+                pass.dispatch_workgroups(grid_x, grid_y, 1);
             }
-            enc.copy_buffer_to_buffer(&io.out, 0, &io.readback, 0, out_words as u64 * 4);
+        })?;
+        self.params_host = params_bytes;
+        self.stats = Stats {
+            aircraft: b,
+            dispatches: n_dispatch as u32,
+            submissions: 0,
+            workgroups: if b == 0 { 0 } else { n_wg },
+            ..self.stats.clone()
+        };
+        Ok(OutputView {
+            buffer: io.out.clone(),
+            layout,
+        })
+    }
+
+    /// Records the forward pass over `histories` into a host app's encoder, for the host to
+    /// submit with its own work; the results are then in the returned view's buffer (layout:
+    /// [`OutputLayout`]), ready for the host's later passes in the same submission, with no
+    /// readback. The inputs are written with `queue.write_buffer`, which wgpu orders before the
+    /// next submission.
+    ///
+    /// One `encode` per submission: a second call before the host submits overwrites the inputs
+    /// of the first. Validation is as strict as [`Engine::predict`]'s. Errors in the recorded
+    /// commands that wgpu only reports when the encoder is finished go to the host's error
+    /// handling.
+    ///
+    /// ```no_run
+    /// # fn demo(device: wgpu::Device, queue: wgpu::Queue, w: &ascent::Weights, tracks: &[ascent::History]) -> ascent::Result<()> {
+    /// use ascent::gpu::{Engine, EngineOptions};
+    /// let mut engine = Engine::from_device(device.clone(), queue.clone(), w, &EngineOptions::default())?;
+    /// let mut enc = device.create_command_encoder(&Default::default());
+    /// let out = engine.encode(&mut enc, tracks)?;
+    /// // ... the host's own passes bind `out.buffer` (STORAGE) or draw from it (VERTEX) ...
+    /// engine.encode_readback(&mut enc, &out); // only if the host wants the numbers on the CPU
+    /// queue.submit([enc.finish()]);
+    /// let forecasts = engine.read_output(&out); // a future; completes as the device is polled
+    /// device.poll(wgpu::PollType::wait_indefinitely()).ok();
+    /// let forecasts = pollster::block_on(forecasts)?;
+    /// # Ok(()) }
+    /// ```
+    pub fn encode(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        histories: &[History],
+    ) -> Result<OutputView> {
+        let start = Instant::now();
+        validate_histories(&self.config, histories)?;
+        let refs: Vec<&History> = histories.iter().collect();
+        let view = self.record(encoder, &refs)?;
+        self.stats.elapsed_ms = start.elapsed().as_secs_f64() * 1e3;
+        Ok(view)
+    }
+
+    /// Records a copy of `view`'s results into the engine's readback buffer, for a later
+    /// [`Engine::read_output`]. `view` must come from this engine's last `encode`.
+    pub fn encode_readback(&self, encoder: &mut wgpu::CommandEncoder, view: &OutputView) {
+        if let Some((io, _)) = &self.io {
+            let bytes = view.layout.total_bytes().min(io.readback.size());
+            if bytes > 0 {
+                encoder.copy_buffer_to_buffer(&view.buffer, 0, &io.readback, 0, bytes);
+            }
+        }
+    }
+
+    /// The forecasts of `view`, read from the copy [`Engine::encode_readback`] recorded, once the
+    /// submission holding it has run. The future maps the readback buffer and completes when
+    /// wgpu runs the mapping callback, which happens while the host polls the device (its frame
+    /// loop, or `device.poll(wgpu::PollType::wait_indefinitely())`); it never polls or blocks
+    /// itself. Await it before the engine's next call, which reuses the buffer.
+    pub fn read_output(
+        &self,
+        view: &OutputView,
+    ) -> impl std::future::Future<Output = Result<Predictions>> + Send + 'static {
+        let layout = view.layout;
+        let fut_dt_s = self.config.fut_dt_s;
+        let words = (layout.total_bytes() / 4) as usize;
+        // The mapping is requested now, not when the future is first polled, so that the host's
+        // next device poll already completes it.
+        let pending = match (&self.io, words) {
+            (_, 0) => None,
+            (Some((io, _)), _) => Some(Ok(ReadAsync::start(io.readback.clone(), words))),
+            (None, _) => Some(Err(Error::Gpu(
+                "read_output: nothing was encoded on this engine yet".into(),
+            ))),
+        };
+        async move {
+            let out = match pending {
+                None => Vec::new(),
+                Some(p) => p?.finish().await?,
+            };
+            Ok(layout.predictions(&out, fut_dt_s))
+        }
+    }
+
+    /// Forecasts for every history (each `hist_len` finite points), in one submission. Fails
+    /// for the whole batch if any history is invalid (see [`Engine::predict_tracked`] to
+    /// forecast the others).
+    pub fn predict(&mut self, histories: &[History]) -> Result<Predictions> {
+        validate_histories(&self.config, histories)?;
+        let refs: Vec<&History> = histories.iter().collect();
+        self.run(&refs)
+    }
+
+    /// Forecasts for every aircraft whose history is valid, keyed by the caller's ids; an
+    /// invalid history (wrong length, a non-finite point) or a repeated id is listed in
+    /// [`TrackedForecast::failures`] with the reason, and the other aircraft are still
+    /// forecast. Fails as a whole only for what is no aircraft's fault (the GPU).
+    pub fn predict_tracked(&mut self, tracks: &[(AircraftId, History)]) -> Result<TrackedForecast> {
+        let mut ids = Vec::with_capacity(tracks.len());
+        let mut good = Vec::with_capacity(tracks.len());
+        let mut failures = Vec::new();
+        let mut seen = std::collections::HashSet::with_capacity(tracks.len());
+        for (id, h) in tracks {
+            let verdict = if seen.insert(*id) {
+                validate_history(&self.config, h)
+            } else {
+                Err(format!(
+                    "aircraft {id} was given more than once in this batch"
+                ))
+            };
+            match verdict {
+                Ok(()) => {
+                    ids.push(*id);
+                    good.push(h);
+                }
+                Err(reason) => failures.push(Failure { id: *id, reason }),
+            }
+        }
+        let predictions = self.run(&good)?;
+        Ok(TrackedForecast {
+            ids,
+            predictions,
+            failures,
+        })
+    }
+
+    /// Records, submits and reads back the forward pass over valid `histories`.
+    fn run(&mut self, histories: &[&History]) -> Result<Predictions> {
+        let start = Instant::now();
+        if histories.is_empty() {
+            self.stats = Stats {
+                aircraft: 0,
+                dispatches: 0,
+                submissions: 0,
+                workgroups: 0,
+                elapsed_ms: 0.0,
+                ..self.stats.clone()
+            };
+            return Ok(Predictions::empty(&self.config));
+        }
+        let mut enc = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("ascent predict"),
+            });
+        let view = self.record(&mut enc, histories)?;
+        let words = (view.layout.total_bytes() / 4) as usize;
+        let tap_words = self.stats.workgroups as usize * self.plan.tap_words;
+        let (io, _) = self.io.as_ref().expect("buffers allocated");
+        let (ctx, taps) = (&self.ctx, self.taps);
+        ctx.checked("the forward pass", || {
+            self.encode_readback(&mut enc, &view);
             if taps {
                 enc.copy_buffer_to_buffer(&io.taps, 0, &io.taps_readback, 0, tap_words as u64 * 4);
             }
             ctx.queue.submit([enc.finish()]);
         })?;
-        self.params_host = params_bytes;
         let timeout = self.readback_timeout;
-        let read = read_back(ctx, &io.readback, out_words, timeout).and_then(|out| {
+        let read = read_back(ctx, &io.readback, words, timeout).and_then(|out| {
             let t = taps.then(|| read_back(ctx, &io.taps_readback, tap_words, timeout));
             Ok((out, t.transpose()?))
         });
@@ -538,148 +559,21 @@ impl Engine {
                 // A buffer whose mapping never completed cannot be mapped again: the next call
                 // allocates fresh ones.
                 self.io = None;
-                self.scratch = None;
                 return Err(e);
             }
         };
         if let Some(t) = taps_read {
             self.taps_host = t;
         }
-        let split = b * c.modes * c.fut_len * 3;
-        pred.positions = out[..split]
-            .chunks_exact(3)
-            .map(|p| [p[0], p[1], p[2]])
-            .collect();
-        pred.probabilities = out[split..].to_vec();
-        self.stats = Stats {
-            aircraft: b,
-            dispatches: n_dispatch as u32,
-            submissions: 1,
-            workgroups: n_wg,
-            elapsed_ms: start.elapsed().as_secs_f64() * 1e3,
-            ..self.stats.clone()
-        };
-        Ok(pred)
-    }
-
-    /// Op tests: runs `stages` on one workgroup whose activation memory starts as `memory`, and
-    /// returns the memory afterwards and the first `out_words` of the output buffer. Fused path
-    /// only; slow (allocates per call), for tests.
-    #[doc(hidden)]
-    pub fn run_plan(
-        &self,
-        stages: &[Stage],
-        memory: &[f32],
-        out_words: usize,
-    ) -> Result<(Vec<f32>, Vec<f32>)> {
-        if self.path != ExecPath::Fused {
-            return Err(Error::Gpu("run_plan needs the fused path".into()));
-        }
-        let dev = &self.ctx.device;
-        let mut memory = memory.to_vec();
-        memory.resize(super::packed::align4(memory.len()), 0.0);
-        let words = memory.len();
-        let max_words = (self.ctx.limits.max_compute_workgroup_storage_size / 4) as usize;
-        if words > max_words {
-            return Err(Error::Gpu(format!(
-                "op test memory of {words} words exceeds the {max_words} of workgroup memory"
-            )));
-        }
-        if self.test_pipeline.get().is_none() {
-            let built = self.ctx.checked("building the op-test pipeline", || {
-                build_pipeline(dev, &PipelineSpec::new(Entry::RunPlan, self.wg, max_words))
-            })?;
-            let _ = self.test_pipeline.set(built);
-        }
-        let (pipeline, layout) = self.test_pipeline.get().expect("op-test pipeline built");
-        use wgpu::util::DeviceExt;
-        use wgpu::BufferUsages as U;
-        let init = |label: &str, bytes: &[u8], usage| {
-            dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: bytes,
-                usage,
-            })
-        };
-        let buf = |words: usize, usage| {
-            dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("op test"),
-                size: words.max(4) as u64 * 4,
-                usage,
-                mapped_at_creation: false,
-            })
-        };
-        let p = Params {
-            batch: 1,
-            tile: 1,
-            n_wg: 1,
-            wg_per_row: 1,
-            hist_len: self.config.hist_len as u32,
-            modes: self.config.modes as u32,
-            fut_len: self.config.fut_len as u32,
-            act_words: words as u32,
-            prob_off: (self.config.modes * self.config.fut_len * 3) as u32,
-            n_stages: stages.len() as u32,
-            speed_scale: self.config.speed_scale_km_s as f32,
-            fut_dt: self.config.fut_dt_s as f32,
-            ..Params::default()
-        };
-        let mem_in = init("memory in", bytemuck::cast_slice(&memory), U::STORAGE);
-        let plan = init("op plan", &plan_bytes(stages)?, U::UNIFORM);
-        let params = init("op params", bytemuck::bytes_of(&p), U::UNIFORM);
-        let out = init(
-            "op out",
-            bytemuck::cast_slice(&vec![f32::NAN; out_words.max(4)]),
-            U::STORAGE | U::COPY_SRC,
-        );
-        let mem_out = buf(words, U::STORAGE | U::COPY_SRC);
-        let rb_mem = buf(words, U::MAP_READ | U::COPY_DST);
-        let rb_out = buf(out_words, U::MAP_READ | U::COPY_DST);
-        self.ctx.checked("the op test", || {
-            let bg = dev.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("op test"),
-                layout,
-                entries: &[
-                    whole(0, &mem_in),
-                    whole(1, &self.weights),
-                    whole(2, &plan),
-                    wgpu::BindGroupEntry {
-                        binding: 3,
-                        resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                            buffer: &params,
-                            offset: 0,
-                            size: wgpu::BufferSize::new(PARAMS_SIZE),
-                        }),
-                    },
-                    whole(4, &out),
-                    whole(5, &mem_out),
-                ],
-            });
-            let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("op test"),
-            });
-            {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: None,
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(pipeline);
-                pass.set_bind_group(0, &bg, &[0]);
-                pass.dispatch_workgroups(1, 1, 1);
-            }
-            enc.copy_buffer_to_buffer(&mem_out, 0, &rb_mem, 0, words as u64 * 4);
-            enc.copy_buffer_to_buffer(&out, 0, &rb_out, 0, out_words.max(4) as u64 * 4);
-            self.ctx.queue.submit([enc.finish()]);
-        })?;
-        Ok((
-            read_back(&self.ctx, &rb_mem, words, self.readback_timeout)?,
-            read_back(&self.ctx, &rb_out, out_words, self.readback_timeout)?,
-        ))
+        self.stats.submissions = 1;
+        self.stats.elapsed_ms = start.elapsed().as_secs_f64() * 1e3;
+        Ok(view.layout.predictions(&out, self.config.fut_dt_s))
     }
 
     /// Why the GPU device was lost, if it was (a driver reset, a removed GPU). A lost device
     /// never comes back: every later call fails saying so, and the engine must be rebuilt with
-    /// [`Engine::new`].
+    /// [`Engine::new`]. Always `None` on a host's device ([`Engine::from_device`]), whose loss
+    /// the host's own callback reports.
     pub fn device_lost(&self) -> Option<String> {
         self.ctx.lost()
     }
@@ -695,132 +589,10 @@ impl Engine {
     pub fn destroy_device(&self) {
         self.ctx.device.destroy();
     }
-
-    /// The packed weights' offset of tensor `name`, for op tests that build their own plan.
-    #[doc(hidden)]
-    pub fn packed_offsets(weights: &Weights) -> super::packed::PackedWeights {
-        PackedWeights::new(weights)
-    }
 }
 
-fn whole(binding: u32, b: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
-    wgpu::BindGroupEntry {
-        binding,
-        resource: b.as_entire_binding(),
+fn caps(opts: &EngineOptions) -> DeviceCaps {
+    DeviceCaps {
+        max_storage_buffers_per_shader_stage: opts.storage_buffer_limit,
     }
-}
-
-/// Maps `buf` and copies its first `words` out, waiting at most `timeout` for the GPU: a hung or
-/// lost device is an error, never a wait forever.
-fn read_back(
-    ctx: &Context,
-    buf: &wgpu::Buffer,
-    words: usize,
-    timeout: Duration,
-) -> Result<Vec<f32>> {
-    let slice = buf.slice(..words as u64 * 4);
-    let (tx, rx) = std::sync::mpsc::channel();
-    slice.map_async(wgpu::MapMode::Read, move |r| {
-        let _ = tx.send(r);
-    });
-    match ctx.wait(timeout) {
-        Ok(()) => {}
-        Err(WaitError::Timeout(t)) => {
-            return Err(Error::Gpu(format!(
-                "the GPU `{}` did not finish within {t:?}, so the call was abandoned (the next one starts with fresh buffers); for a very large batch on a slow adapter raise EngineOptions::readback_timeout",
-                ctx.info.name
-            )))
-        }
-        Err(WaitError::Failed(e)) => return Err(e),
-    }
-    // A completed wait has run the mapping callback; the grace period only covers a backend
-    // that reports it from another thread.
-    let mapped = rx.recv_timeout(Duration::from_secs(1));
-    ctx.check_alive()?;
-    match mapped {
-        Ok(Ok(())) => {}
-        Ok(Err(e)) => return Err(Error::Gpu(format!("reading results back failed: {e}"))),
-        Err(_) => {
-            return Err(Error::Gpu(format!(
-                "the GPU `{}` finished but never mapped the results for reading",
-                ctx.info.name
-            )))
-        }
-    }
-    let view = slice
-        .get_mapped_range()
-        .map_err(|e| Error::Gpu(format!("reading results back failed: {e}")))?;
-    let v = bytemuck::cast_slice::<u8, f32>(&view).to_vec();
-    drop(view);
-    buf.unmap();
-    Ok(v)
-}
-
-/// The entry point of the forward pass on `path`.
-fn forward_entry(path: ExecPath) -> Entry {
-    match path {
-        ExecPath::Fused => Entry::Forward,
-        ExecPath::Staged => Entry::ForwardStage,
-    }
-}
-
-fn layout_entry(b: &super::pipeline::Binding) -> wgpu::BindGroupLayoutEntry {
-    let ty = match b.kind {
-        BindingKind::ReadOnlyStorage | BindingKind::Storage => wgpu::BufferBindingType::Storage {
-            read_only: b.kind == BindingKind::ReadOnlyStorage,
-        },
-        BindingKind::Uniform { .. } => wgpu::BufferBindingType::Uniform,
-    };
-    let (has_dynamic_offset, min_binding_size) = match b.kind {
-        BindingKind::Uniform {
-            min_size,
-            dynamic_offset,
-        } => (dynamic_offset, wgpu::BufferSize::new(min_size)),
-        _ => (false, None),
-    };
-    wgpu::BindGroupLayoutEntry {
-        binding: b.binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty,
-            has_dynamic_offset,
-            min_binding_size,
-        },
-        count: None,
-    }
-}
-
-fn build_pipeline(
-    dev: &wgpu::Device,
-    spec: &PipelineSpec,
-) -> (wgpu::ComputePipeline, wgpu::BindGroupLayout) {
-    let module = spec.module();
-    let entries: Vec<_> = bindings(module).iter().map(layout_entry).collect();
-    let layout = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("forward"),
-        entries: &entries,
-    });
-    let pl = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("forward"),
-        bind_group_layouts: &[Some(&layout)],
-        immediate_size: 0,
-    });
-    let desc = wgpu::ShaderModuleDescriptor {
-        label: Some(module.label()),
-        source: wgpu::ShaderSource::Wgsl(Cow::Owned(module.source())),
-    };
-    let shader = dev.create_shader_module(desc);
-    let constants = spec.constants();
-    let pipeline = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some(spec.entry.name()),
-        layout: Some(&pl),
-        module: &shader,
-        entry_point: Some(spec.entry.name()),
-        compilation_options: wgpu::PipelineCompilationOptions {
-            constants: &constants,
-            zero_initialize_workgroup_memory: false,
-        },
-        cache: None,
-    });
-    (pipeline, layout)
 }

@@ -1,22 +1,34 @@
 //! The WGSL engine: every tracked aircraft's forward pass in one dispatch.
 //!
 //! [`Engine`] is built once from [`Weights`](crate::Weights) and reused; `predict` uploads the
-//! histories, runs the plan (see [`plan`]) and reads the forecasts back in one submission.
+//! histories, runs the plan (see [`plan`]) and reads the forecasts back in one submission. A
+//! host app that renders with wgpu builds it on its own device ([`Engine::from_device`]) and
+//! records the forward pass into its own encoder ([`Engine::encode`]), keeping the forecasts on
+//! the GPU ([`OutputView`]).
 
+mod buffers;
+mod compile;
 mod context;
 mod engine;
+mod harness;
+mod options;
+mod output;
 pub mod packed;
 pub mod params;
 pub mod path;
 pub mod pipeline;
 pub mod plan;
+mod readback;
 pub mod shaders;
 pub mod stage;
+mod tracked;
 
 pub use context::{list_adapters, AdapterChoice};
-pub use engine::{
-    default_workgroup_size, Engine, EngineOptions, Stats, DEFAULT_READBACK_TIMEOUT,
-    DEFAULT_WORKGROUP_SIZE,
+pub use engine::{Engine, Stats};
+pub use options::{
+    default_workgroup_size, EngineOptions, DEFAULT_READBACK_TIMEOUT, DEFAULT_WORKGROUP_SIZE,
 };
+pub use output::{OutputLayout, OutputView, POSITION_BYTES};
 pub use path::{ExecPath, PathChoice, DEFAULT_TILE};
 pub use pipeline::MAX_STAGES;
+pub use tracked::{AircraftId, Failure, TrackedForecast};

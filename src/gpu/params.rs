@@ -4,6 +4,8 @@
 
 use bytemuck::{Pod, Zeroable};
 
+use crate::config::Config;
+
 /// Per-call constants of the forward pass (WGSL `Params`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -24,6 +26,21 @@ pub struct Params {
     pub fut_dt: f32,
     pub stage: u32,
     pub _pad: u32,
+}
+
+impl Params {
+    /// The fields that come from the model config (shapes, scales); the rest, which depend on
+    /// the call, are zero for the caller to set.
+    pub fn for_config(c: &Config) -> Params {
+        Params {
+            hist_len: c.hist_len as u32,
+            modes: c.modes as u32,
+            fut_len: c.fut_len as u32,
+            speed_scale: c.speed_scale_km_s as f32,
+            fut_dt: c.fut_dt_s as f32,
+            ..Params::default()
+        }
+    }
 }
 
 /// Words of per-aircraft auxiliary data written by the normalize op.

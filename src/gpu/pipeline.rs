@@ -5,6 +5,7 @@
 //! there is what runs here.
 
 use super::params::Params;
+use super::path::ExecPath;
 use super::shaders::Module;
 use super::stage::Stage;
 
@@ -33,6 +34,14 @@ impl Entry {
             Entry::Forward => "forward",
             Entry::RunPlan => "run_plan",
             Entry::ForwardStage => "forward_stage",
+        }
+    }
+
+    /// The entry point of the forward pass on `path`.
+    pub fn forward(path: ExecPath) -> Entry {
+        match path {
+            ExecPath::Fused => Entry::Forward,
+            ExecPath::Staged => Entry::ForwardStage,
         }
     }
 
