@@ -4,8 +4,10 @@
 //! specs out for a second WGSL compiler (`tests/browser/`, Chromium's WebGPU), so what is checked
 //! there is what runs here.
 
-use super::params::{Params, Stage};
+use super::params::Params;
+use super::path::ExecPath;
 use super::shaders::Module;
+use super::stage::Stage;
 
 /// Plan entries the uniform plan buffer holds (WGSL `MAX_STAGES`).
 pub const MAX_STAGES: usize = 256;
@@ -32,6 +34,14 @@ impl Entry {
             Entry::Forward => "forward",
             Entry::RunPlan => "run_plan",
             Entry::ForwardStage => "forward_stage",
+        }
+    }
+
+    /// The entry point of the forward pass on `path`.
+    pub fn forward(path: ExecPath) -> Entry {
+        match path {
+            ExecPath::Fused => Entry::Forward,
+            ExecPath::Staged => Entry::ForwardStage,
         }
     }
 
