@@ -9,6 +9,7 @@
 //! KBTP traffic; [`metrics`] scores forecasts. `ARCHITECTURE.md` shows how they fit.
 
 pub mod baseline;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod bench;
 pub mod config;
 pub mod cpu;
@@ -18,15 +19,20 @@ pub mod forecast;
 pub mod geo;
 pub mod gpu;
 pub mod metrics;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod native;
 pub mod output;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod predictor;
 pub mod rng;
 pub mod sim;
+#[cfg(target_arch = "wasm32")]
+pub mod web;
 pub mod weights;
 
 pub use config::{Config, Scene};
 pub use error::{Error, Result};
 pub use forecast::{History, Predictions};
+#[cfg(not(target_arch = "wasm32"))]
 pub use predictor::{Backend, Predictor, PredictorOptions};
 pub use weights::Weights;

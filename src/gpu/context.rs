@@ -167,6 +167,34 @@ impl Context {
     }
 
     /// Runs `f` inside validation and out-of-memory error scopes and reports what they caught.
+    ///
+    /// In the browser nothing may block, so the scopes are popped by a spawned task that records
+    /// what they caught: the error is then reported by the next call's [`Context::check_alive`].
+    #[cfg(target_arch = "wasm32")]
+    pub fn checked<T>(&self, what: &str, f: impl FnOnce() -> T) -> Result<T> {
+        self.check_alive()?;
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let v = f();
+        // Popped here, in reverse order of the pushes (WebGPU requires it); only awaited later.
+        let (validation, oom) = (validation.pop(), oom.pop());
+        let (slot, what, name) = (
+            self.uncaptured.clone(),
+            what.to_string(),
+            self.info.name.clone(),
+        );
+        wasm_bindgen_futures::spawn_local(async move {
+            let e = validation.await.or(oom.await);
+            if let Some(e) = e {
+                let mut s = slot.lock().unwrap_or_else(|p| p.into_inner());
+                s.get_or_insert_with(|| format!("{what} failed on `{name}`: {e}"));
+            }
+        });
+        Ok(v)
+    }
+
+    /// Runs `f` inside validation and out-of-memory error scopes and reports what they caught.
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn checked<T>(&self, what: &str, f: impl FnOnce() -> T) -> Result<T> {
         self.check_alive()?;
         let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);

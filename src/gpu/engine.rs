@@ -5,7 +5,9 @@
 //! results back once; [`Engine::encode`] records it into a host app's encoder instead and hands
 //! back the buffer. Buffers grow with the batch and are reused.
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+use web_time::Instant;
 
 use super::buffers::{bind_group, init_buffer, plan_bytes, Bound, Io, IoSizes};
 use super::compile::build_pipeline;
@@ -452,7 +454,7 @@ impl Engine {
     pub fn read_output(
         &self,
         view: &OutputView,
-    ) -> impl std::future::Future<Output = Result<Predictions>> + Send + 'static {
+    ) -> impl std::future::Future<Output = Result<Predictions>> + wgpu::WasmNotSend + 'static {
         let layout = view.layout;
         let fut_dt_s = self.config.fut_dt_s;
         let words = (layout.total_bytes() / 4) as usize;
