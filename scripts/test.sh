@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The project's whole test suite: lint, every Rust test (the GPU tests on lavapipe through
 # Vulkan), the GPU tests again on llvmpipe through GL, every shader module and pipeline compiled
-# by Chromium's WebGPU (a second WGSL compiler; needs chromium, node and npm), and the Python
+# by Chromium's WebGPU (a second WGSL compiler; needs chromium, node and npm), the web page's
+# forecast in Chromium against the native CPU backend (builds for wasm32), and the Python
 # trainer's quick tests when present. ASCENT_REQUIRE_GPU=1 turns a missing GPU adapter into a test failure (CI sets it);
 # without it, GPU tests print SKIPPED and pass.
 set -euo pipefail
@@ -20,6 +21,8 @@ done
 WGPU_BACKEND=gl cargo test "${gpu_tests[@]}"
 echo "== every WGSL module and pipeline on Chromium's WebGPU (Dawn/Tint)"
 bash scripts/check-wgsl-chromium.sh
+echo "== the web page (WebAssembly + the browser's WebGPU) against the native CPU backend"
+bash scripts/check-web.sh
 if [ -x scripts/ci-python.sh ]; then
   echo "== the trainer's quick tests (Python), compared with this build's CLI"
   ASCENT_BIN="$PWD/target/debug/ascent" bash scripts/ci-python.sh
