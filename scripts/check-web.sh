@@ -11,7 +11,9 @@ cargo build --quiet --bin ascent
 out="$(mktemp -d "${TMPDIR:-/tmp}/ascent-web.XXXXXX")"
 trap 'rm -rf "$out"' EXIT
 target/debug/ascent predict --backend cpu examples/kbtp-sample.txt --out "$out/expected.json"
+target/debug/ascent predict --backend cpu --frame 40 examples/kbtp-sample.txt --out "$out/frame40.json"
 (cd tests/browser && npm ci --silent --no-audit --no-fund)
 shot=()
 if [ -n "${SCREENSHOT:-}" ]; then shot=(--screenshot "$SCREENSHOT"); fi
-timeout 400 node tests/browser/web.mjs --expected "$out/expected.json" --timeout-s 360 "${shot[@]}"
+timeout 400 node tests/browser/web.mjs --expected "$out/expected.json" \
+  --frame-case 40 "$out/frame40.json" --timeout-s 360 "${shot[@]}"

@@ -14,7 +14,7 @@ use web_time::Instant;
 
 use crate::data::{select_histories, SceneFile};
 use crate::gpu::{Engine, EngineOptions};
-use crate::{output, History, Predictions};
+use crate::{output, History};
 
 #[wasm_bindgen]
 extern "C" {
@@ -100,10 +100,16 @@ async fn run(scene: &str, frame: Option<f64>, label: Option<String>) -> Result<S
     )
     .map_err(|e| e.to_string())?;
 
-    let mut predictions = predict(&mut engine, &device, &queue, &histories).await?;
+    let mut predictions = engine
+        .predict_async(&histories)
+        .await
+        .map_err(|e| e.to_string())?;
     let start = Instant::now();
     if !histories.is_empty() {
-        predictions = predict(&mut engine, &device, &queue, &histories).await?;
+        predictions = engine
+            .predict_async(&histories)
+            .await
+            .map_err(|e| e.to_string())?;
     }
     let latency_ms = start.elapsed().as_secs_f64() * 1e3;
 
@@ -128,24 +134,6 @@ async fn run(scene: &str, frame: Option<f64>, label: Option<String>) -> Result<S
         "latency_ms": latency_ms,
     })
     .to_string())
-}
-
-/// One forward pass: encode into a fresh encoder, submit, await the readback.
-async fn predict(
-    engine: &mut Engine,
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    histories: &[History],
-) -> Result<Predictions, String> {
-    let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-        label: Some("ascent web"),
-    });
-    let view = engine
-        .encode(&mut enc, histories)
-        .map_err(|e| e.to_string())?;
-    engine.encode_readback(&mut enc, &view);
-    queue.submit([enc.finish()]);
-    engine.read_output(&view).await.map_err(|e| e.to_string())
 }
 
 /// Browsers leave the adapter's name empty (fingerprinting); say what they do tell.

@@ -123,6 +123,8 @@ pub(crate) struct Io {
     pub out: wgpu::Buffer,
     pub readback: wgpu::Buffer,
     pub taps: wgpu::Buffer,
+    // Read only by the blocking predict (native).
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
     pub taps_readback: wgpu::Buffer,
     pub scratch: Option<wgpu::Buffer>,
 }

@@ -9,6 +9,7 @@
 //! the validation errors of a lost device).
 
 use std::sync::{Arc, Mutex};
+#[cfg(not(target_arch = "wasm32"))]
 use std::time::Duration;
 
 use crate::error::{Error, Result};
@@ -45,6 +46,7 @@ pub struct Context {
 
 /// What a bounded wait found.
 #[derive(Debug)]
+#[cfg(not(target_arch = "wasm32"))]
 pub enum WaitError {
     /// The GPU had not finished when the time was up.
     Timeout(Duration),
@@ -52,6 +54,7 @@ pub enum WaitError {
     Failed(crate::error::Error),
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 fn instance(backends: Option<wgpu::Backends>) -> wgpu::Instance {
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
     if let Some(b) = backends {
@@ -60,7 +63,9 @@ fn instance(backends: Option<wgpu::Backends>) -> wgpu::Instance {
     wgpu::Instance::new(desc)
 }
 
-/// Every adapter wgpu finds for `backends` (`None`: `WGPU_BACKEND` or all).
+/// Every adapter wgpu finds for `backends` (`None`: `WGPU_BACKEND` or all). Native only: it
+/// blocks (the browser gives one adapter, awaited).
+#[cfg(not(target_arch = "wasm32"))]
 pub fn list_adapters(backends: Option<wgpu::Backends>) -> Vec<wgpu::AdapterInfo> {
     let inst = instance(backends);
     let b = backends.unwrap_or_else(|| wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all()));
@@ -72,7 +77,8 @@ pub fn list_adapters(backends: Option<wgpu::Backends>) -> Vec<wgpu::AdapterInfo>
 
 impl Context {
     /// Opens the chosen adapter with its own limits (so the largest workgroup memory it offers is
-    /// available to the planner), lowered by `caps`.
+    /// available to the planner), lowered by `caps`. Native only (it blocks).
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn new(choice: &AdapterChoice, caps: &DeviceCaps) -> Result<Context> {
         let inst = instance(choice.backends);
         let b = choice
@@ -222,6 +228,7 @@ impl Context {
     }
 
     /// Waits at most `timeout` for the submitted work (and its buffer-mapping callbacks).
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn wait(&self, timeout: Duration) -> std::result::Result<(), WaitError> {
         let r = self.device.poll(wgpu::PollType::Wait {
             submission_index: None,

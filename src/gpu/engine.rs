@@ -19,11 +19,16 @@ use super::params::Params;
 use super::path::{select, ExecPath};
 use super::pipeline::{storage_buffers, Entry, PipelineSpec, PARAMS_SIZE};
 use super::plan::Plan;
-use super::readback::{read_back, ReadAsync};
+#[cfg(not(target_arch = "wasm32"))]
+use super::readback::read_back;
+use super::readback::ReadAsync;
+#[cfg(not(target_arch = "wasm32"))]
 use super::tracked::{AircraftId, Failure, TrackedForecast};
 use crate::config::Config;
 use crate::error::{Error, Result};
-use crate::forecast::{validate_histories, validate_history, History, Predictions};
+#[cfg(not(target_arch = "wasm32"))]
+use crate::forecast::validate_history;
+use crate::forecast::{validate_histories, History, Predictions};
 use crate::weights::Weights;
 
 /// What the last [`Engine::predict`] or [`Engine::encode`] did.
@@ -70,13 +75,16 @@ pub struct Engine {
     n_stages: usize,
     stats: Stats,
     /// The `run_plan` pipeline of op tests, built on first use.
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
     pub(super) test_pipeline: std::sync::OnceLock<(wgpu::ComputePipeline, wgpu::BindGroupLayout)>,
 }
 
 impl Engine {
     /// Opens the adapter, plans the forward pass for its limits, uploads the weights and builds
     /// the pipeline. Fails with [`Error::Gpu`] (never a panic) when there is no adapter or the
-    /// device rejects something.
+    /// device rejects something. Native only (it blocks); in the browser open the device with
+    /// `await` and use [`Engine::from_device`].
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn new(weights: &Weights, opts: &EngineOptions) -> Result<Engine> {
         let ctx = Context::new(&opts.adapter, &caps(opts))?;
         Engine::build(ctx, weights, opts)
@@ -476,9 +484,31 @@ impl Engine {
         }
     }
 
+    /// [`Engine::predict`] without blocking, for the browser (`src/web.rs`) and async hosts: encode,
+    /// one submission, and an awaited readback. In the browser the mapping completes by itself; on
+    /// native something must poll the device meanwhile (a host's frame loop), which the blocking
+    /// `predict` does for you, with a time limit.
+    pub async fn predict_async(&mut self, histories: &[History]) -> Result<Predictions> {
+        if histories.is_empty() {
+            return Ok(Predictions::empty(&self.config));
+        }
+        let mut enc = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("ascent predict_async"),
+            });
+        let view = self.encode(&mut enc, histories)?;
+        self.encode_readback(&mut enc, &view);
+        let ctx = &self.ctx;
+        ctx.checked("the forward pass", || ctx.queue.submit([enc.finish()]))?;
+        self.read_output(&view).await
+    }
+
     /// Forecasts for every history (each `hist_len` finite points), in one submission. Fails
     /// for the whole batch if any history is invalid (see [`Engine::predict_tracked`] to
     /// forecast the others).
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn predict(&mut self, histories: &[History]) -> Result<Predictions> {
         validate_histories(&self.config, histories)?;
         let refs: Vec<&History> = histories.iter().collect();
@@ -489,6 +519,7 @@ impl Engine {
     /// invalid history (wrong length, a non-finite point) or a repeated id is listed in
     /// [`TrackedForecast::failures`] with the reason, and the other aircraft are still
     /// forecast. Fails as a whole only for what is no aircraft's fault (the GPU).
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn predict_tracked(&mut self, tracks: &[(AircraftId, History)]) -> Result<TrackedForecast> {
         let mut ids = Vec::with_capacity(tracks.len());
         let mut good = Vec::with_capacity(tracks.len());
@@ -519,6 +550,7 @@ impl Engine {
     }
 
     /// Records, submits and reads back the forward pass over valid `histories`.
+    #[cfg(not(target_arch = "wasm32"))]
     fn run(&mut self, histories: &[&History]) -> Result<Predictions> {
         let start = Instant::now();
         if histories.is_empty() {

@@ -10,6 +10,7 @@ mod buffers;
 mod compile;
 mod context;
 mod engine;
+#[cfg(not(target_arch = "wasm32"))]
 mod harness;
 mod options;
 mod output;
@@ -23,7 +24,9 @@ pub mod shaders;
 pub mod stage;
 mod tracked;
 
-pub use context::{list_adapters, AdapterChoice};
+#[cfg(not(target_arch = "wasm32"))]
+pub use context::list_adapters;
+pub use context::AdapterChoice;
 pub use engine::{Engine, Stats};
 pub use options::{
     default_workgroup_size, EngineOptions, DEFAULT_READBACK_TIMEOUT, DEFAULT_WORKGROUP_SIZE,

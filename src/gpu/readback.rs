@@ -8,10 +8,13 @@ use std::future::Future;
 use std::pin::Pin;
 use std::sync::{Arc, Mutex};
 use std::task::{Context as TaskContext, Poll, Waker};
+#[cfg(not(target_arch = "wasm32"))]
 use std::time::Duration;
 
+#[cfg(not(target_arch = "wasm32"))]
 use web_time::Instant;
 
+#[cfg(not(target_arch = "wasm32"))]
 use super::context::{Context, WaitError};
 use crate::error::{Error, Result};
 
@@ -49,6 +52,7 @@ impl MapFuture {
         MapFuture { state }
     }
 
+    #[cfg(not(target_arch = "wasm32"))]
     fn take(&self) -> Option<MapResult> {
         lock(&self.state).result.take()
     }
@@ -87,6 +91,7 @@ fn copy_out(buf: &wgpu::Buffer, words: usize, mapped: MapResult) -> Result<Vec<f
 }
 
 /// Maps `buf` and copies its first `words` out, waiting at most `timeout` for the GPU.
+#[cfg(not(target_arch = "wasm32"))]
 pub(crate) fn read_back(
     ctx: &Context,
     buf: &wgpu::Buffer,

@@ -3,8 +3,11 @@
 // own result (data-status), then checks that its forecast matches EXPECTED (`ascent predict
 // --backend cpu --format json` on the same scene) to 1e-4 km, and that the drawing is not blank.
 //
-//   node web.mjs --expected FILE [--query "?scene=...&frame=N"] [--screenshot OUT.png]
+//   node web.mjs --expected FILE [--frame-case N FILE] [--screenshot OUT.png]
 //                [--chromium PATH] [--timeout-s N]
+//
+// --frame-case N FILE also loads ?frame=N and compares with FILE (`ascent predict --frame N`).
+// The page's error contract is checked too: ?scene= a missing file must end in "error: ...".
 
 import { readFileSync } from "node:fs";
 import { join, normalize, dirname, resolve as resolvePath } from "node:path";
@@ -18,17 +21,17 @@ const PROBABILITY_TOL = 1e-5;
 const MIN_INK_PIXELS = 2000;
 
 function parseArgs(argv) {
-  const a = { expected: null, query: "", screenshot: null, chromium: process.env.CHROMIUM || "/usr/bin/chromium", timeoutS: 300 };
+  const a = { expected: null, frameCase: null, screenshot: null, chromium: process.env.CHROMIUM || "/usr/bin/chromium", timeoutS: 300 };
   for (let i = 0; i < argv.length; i++) {
     const k = argv[i];
     if (k === "--expected") a.expected = argv[++i];
-    else if (k === "--query") a.query = argv[++i];
+    else if (k === "--frame-case") a.frameCase = { frame: argv[++i], file: argv[++i] };
     else if (k === "--screenshot") a.screenshot = argv[++i];
     else if (k === "--chromium") a.chromium = argv[++i];
     else if (k === "--timeout-s") a.timeoutS = Number(argv[++i]);
     else throw new Error(`unexpected argument ${k}`);
   }
-  if (!a.expected) throw new Error("usage: node web.mjs --expected FILE [--query Q] [--screenshot OUT.png]");
+  if (!a.expected) throw new Error("usage: node web.mjs --expected FILE [--frame-case N FILE] [--screenshot OUT.png]");
   return a;
 }
 
@@ -64,27 +67,39 @@ function compare(got, want) {
   return { pos, prob };
 }
 
+// Loads the page with `query` and waits for its own result; returns [status, info text].
+async function load(page, port, left, query) {
+  await page.goto(`http://127.0.0.1:${port}/web/index.html${query}`, { timeout: 60000, waitUntil: "domcontentloaded" });
+  await page.waitForFunction(
+    () => { const s = document.body && document.body.dataset.status; return s === "done" || (s || "").startsWith("error"); },
+    { timeout: left(), polling: 250 },
+  );
+  const status = await page.evaluate(() => document.body.dataset.status);
+  const infoText = await page.evaluate(() => document.getElementById("info").textContent);
+  console.log(`page${query}: ${infoText}`);
+  return status;
+}
+
+// The page's forecast against `want`; true when within the tolerances.
+async function matches(page, want, what) {
+  const got = JSON.parse(await page.evaluate(() => document.getElementById("forecast").textContent));
+  const { pos, prob } = compare(got, want);
+  console.log(`${what}: ${got.aircraft.length} aircraft at frame ${got.frame}, max |Δposition| ${pos.toExponential(2)} km, max |Δprobability| ${prob.toExponential(2)}`);
+  return got.frame === want.frame && pos <= POSITION_TOL_KM && prob <= PROBABILITY_TOL;
+}
+
 async function main() {
   const args = parseArgs(process.argv.slice(2));
   const want = JSON.parse(readFileSync(args.expected, "utf8"));
   const opts = { chromium: args.chromium, timeoutS: args.timeoutS, resolve: underRoot };
   return withChromium(opts, async (page, port, left) => {
     await page.setViewport({ width: 960, height: 1100 });
-    await page.goto(`http://127.0.0.1:${port}/web/index.html${args.query}`, { timeout: 60000, waitUntil: "domcontentloaded" });
-    await page.waitForFunction(
-      () => { const s = document.body && document.body.dataset.status; return s === "done" || (s || "").startsWith("error"); },
-      { timeout: left(), polling: 250 },
-    );
-    const status = await page.evaluate(() => document.body.dataset.status);
-    const infoText = await page.evaluate(() => document.getElementById("info").textContent);
-    console.log(`page: ${infoText}`);
+    const status = await load(page, port, left, "");
     if (status !== "done") {
       console.log(`FAIL: the page says ${status}`);
       return 1;
     }
-    const got = JSON.parse(await page.evaluate(() => document.getElementById("forecast").textContent));
-    const { pos, prob } = compare(got, want);
-    console.log(`forecast vs the CLI's native CPU backend: ${got.aircraft.length} aircraft, max |Δposition| ${pos.toExponential(2)} km, max |Δprobability| ${prob.toExponential(2)}`);
+    let ok = await matches(page, want, "forecast vs the CLI's native CPU backend");
     const ink = await page.evaluate(() => {
       const c = document.getElementById("map");
       const d = c.getContext("2d").getImageData(0, 0, c.width, c.height).data;
@@ -93,12 +108,21 @@ async function main() {
       return n;
     });
     console.log(`drawing: ${ink} pixels differ from the white background`);
+    ok = ok && ink >= MIN_INK_PIXELS;
     if (args.screenshot) {
       await page.screenshot({ path: args.screenshot, fullPage: false });
       console.log(`screenshot: ${args.screenshot}`);
     }
-    const ok = pos <= POSITION_TOL_KM && prob <= PROBABILITY_TOL && ink >= MIN_INK_PIXELS;
-    console.log(ok ? "PASS" : `FAIL: positions within ${POSITION_TOL_KM} km, probabilities within ${PROBABILITY_TOL} and ${MIN_INK_PIXELS} drawn pixels are required`);
+    if (args.frameCase) {
+      const q = `?frame=${args.frameCase.frame}`;
+      const fw = JSON.parse(readFileSync(args.frameCase.file, "utf8"));
+      ok = (await load(page, port, left, q)) === "done" && (await matches(page, fw, `${q} vs the CLI`)) && ok;
+    }
+    const bad = await load(page, port, left, "?scene=/no/such/scene.txt");
+    const errorOk = bad.startsWith("error: ") && bad.includes("404");
+    console.log(errorOk ? `a missing scene ends in: ${bad}` : `FAIL: a missing scene ended in: ${bad}`);
+    ok = ok && errorOk;
+    console.log(ok ? "PASS" : `FAIL: positions within ${POSITION_TOL_KM} km, probabilities within ${PROBABILITY_TOL}, ${MIN_INK_PIXELS} drawn pixels and the error contract are required`);
     return ok ? 0 : 1;
   });
 }
