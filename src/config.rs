@@ -67,6 +67,43 @@ impl Default for Config {
     }
 }
 
+/// Upper bounds of a config's fields (docs/LIMITS.md): far above any ASCENT model (the default
+/// has D = 128, 2 layers, 695,101 parameters), low enough that nothing sized from them can exhaust
+/// memory or overflow.
+#[derive(Clone, Copy, Debug)]
+pub struct Limits {
+    pub d_model: usize,
+    pub n_layers: usize,
+    pub n_heads: usize,
+    pub ffn_dim: usize,
+    pub head_hidden: usize,
+    pub hist_len: usize,
+    pub fut_len: usize,
+    pub modes: usize,
+    /// Seconds between samples (history and forecast).
+    pub dt_s: f64,
+    pub speed_scale_km_s: f64,
+    pub ln_eps: f64,
+    /// The whole network: 100 M parameters, 400 MB as f32.
+    pub parameters: usize,
+}
+
+/// The limits every config is checked against.
+pub const LIMITS: Limits = Limits {
+    d_model: 4096,
+    n_layers: 64,
+    n_heads: 256,
+    ffn_dim: 16384,
+    head_hidden: 16384,
+    hist_len: 1024,
+    fut_len: 1024,
+    modes: 256,
+    dt_s: 3600.0,
+    speed_scale_km_s: 10.0,
+    ln_eps: 1.0,
+    parameters: 100_000_000,
+};
+
 impl Config {
     /// A small config for test fixtures and fast tests; its shapes differ from the default (and
     /// from each other) so that layout bugs show.
@@ -86,9 +123,53 @@ impl Config {
         self.d_model / self.n_heads
     }
 
-    /// Checks the constraints the forward pass relies on.
+    /// Checks the constraints the forward pass relies on, and the documented upper bounds
+    /// ([`LIMITS`], docs/LIMITS.md) before anything is sized from the config: a hostile weights
+    /// file cannot make the loader allocate or loop without bound.
     pub fn validate(&self) -> Result<()> {
         let bad = |m: String| Err(Error::Config(m));
+        for (name, v, max) in [
+            ("d_model", self.d_model, LIMITS.d_model),
+            ("n_layers", self.n_layers, LIMITS.n_layers),
+            ("n_heads", self.n_heads, LIMITS.n_heads),
+            ("ffn_dim", self.ffn_dim, LIMITS.ffn_dim),
+            ("head_hidden", self.head_hidden, LIMITS.head_hidden),
+            ("hist_len", self.hist_len, LIMITS.hist_len),
+            ("fut_len", self.fut_len, LIMITS.fut_len),
+            ("modes", self.modes, LIMITS.modes),
+        ] {
+            if v > max {
+                return bad(format!(
+                    "{name} is {v}, above the limit of {max} (docs/LIMITS.md)"
+                ));
+            }
+        }
+        for (name, v, max) in [
+            ("hist_dt_s", self.hist_dt_s, LIMITS.dt_s),
+            ("fut_dt_s", self.fut_dt_s, LIMITS.dt_s),
+            (
+                "speed_scale_km_s",
+                self.speed_scale_km_s,
+                LIMITS.speed_scale_km_s,
+            ),
+            ("ln_eps", self.ln_eps, LIMITS.ln_eps),
+        ] {
+            if v > max {
+                return bad(format!(
+                    "{name} is {v}, above the limit of {max} (docs/LIMITS.md)"
+                ));
+            }
+        }
+        let sc = &self.scene;
+        if !(sc.origin_lat_deg.abs() <= 90.0
+            && sc.origin_lon_deg.abs() <= 180.0
+            && sc.x_bearing_deg.is_finite())
+        {
+            return bad(format!(
+                "scene `{}`: origin ({}, {}) or bearing {} is not a place on Earth",
+                sc.name, sc.origin_lat_deg, sc.origin_lon_deg, sc.x_bearing_deg
+            ));
+        }
         if self.d_model == 0 || self.n_heads == 0 || !self.d_model.is_multiple_of(self.n_heads) {
             return bad(format!(
                 "d_model ({}) must be a positive multiple of n_heads ({})",
@@ -121,6 +202,14 @@ impl Config {
             if !(v.is_finite() && v > 0.0) {
                 return bad(format!("{name} must be positive and finite, got {v}"));
             }
+        }
+        // Each size is bounded above, so this product cannot overflow; the bound is the total.
+        let params = self.parameter_count();
+        if params > LIMITS.parameters {
+            return bad(format!(
+                "the config describes {params} parameters, above the limit of {} (docs/LIMITS.md)",
+                LIMITS.parameters
+            ));
         }
         Ok(())
     }

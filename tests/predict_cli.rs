@@ -267,3 +267,13 @@ fn gpu_and_reference_backends_agree_on_the_example_with_the_embedded_model() {
     let worst = max_point_diff(&g, &r);
     assert!(worst <= 1e-4, "GPU and reference differ by {worst} km");
 }
+
+/// `ascent bench --batch` beyond its limit is refused before anything is allocated or timed.
+#[test]
+fn bench_refuses_a_batch_beyond_its_limit() {
+    let o = ascent(&["bench", "--backend", "cpu", "--batch", "1,1000000000"]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("1000000000") && err.contains("65536"), "{err}");
+    assert!(o.stdout.is_empty(), "nothing was timed");
+}

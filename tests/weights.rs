@@ -187,3 +187,101 @@ fn embedded_default_weights_load_with_the_default_config() {
     let w = ascent::weights::embedded().expect("the shipped weights parse and validate");
     assert_eq!(w.config, Config::default());
 }
+
+/// A config beyond any documented limit (docs/LIMITS.md) is refused by name before anything is
+/// sized from it: no layout, no allocation, no panic (a hostile weights file says n_layers = 1e9).
+#[test]
+fn configs_beyond_the_limits_are_refused_before_anything_is_allocated() {
+    use ascent::config::LIMITS;
+    let base = Config::default();
+    let cases: Vec<(&str, Config)> = vec![
+        (
+            "n_layers",
+            Config {
+                n_layers: 1_000_000_000,
+                ..base.clone()
+            },
+        ),
+        (
+            "hist_len",
+            Config {
+                hist_len: 1_000_000_000_000,
+                ..base.clone()
+            },
+        ),
+        (
+            "hist_len",
+            Config {
+                hist_len: 1 << 62,
+                ..base.clone()
+            },
+        ),
+        (
+            "d_model",
+            Config {
+                d_model: LIMITS.d_model + 8,
+                n_heads: 8,
+                ..base.clone()
+            },
+        ),
+        (
+            "modes",
+            Config {
+                modes: LIMITS.modes + 1,
+                ..base.clone()
+            },
+        ),
+        (
+            "fut_len",
+            Config {
+                fut_len: usize::MAX,
+                ..base.clone()
+            },
+        ),
+        (
+            "speed_scale_km_s",
+            Config {
+                speed_scale_km_s: 1e40,
+                ..base.clone()
+            },
+        ),
+        (
+            "fut_dt_s",
+            Config {
+                fut_dt_s: 1e9,
+                ..base.clone()
+            },
+        ),
+        (
+            "parameters",
+            Config {
+                d_model: 4096,
+                ffn_dim: 16384,
+                head_hidden: 16384,
+                n_layers: 64,
+                ..base.clone()
+            },
+        ),
+        (
+            "not a place on Earth",
+            Config {
+                scene: ascent::Scene {
+                    origin_lat_deg: 123.0,
+                    ..ascent::Scene::kbtp()
+                },
+                ..base.clone()
+            },
+        ),
+    ];
+    for (what, c) in cases {
+        let e = c.validate().expect_err(what).to_string();
+        assert!(e.contains(what), "{what}: {e}");
+        let e = load_err(Some(&config_json(&c)), &[], Dtype::F32);
+        assert!(
+            e.contains("bad.safetensors") && e.contains(what),
+            "{what}: {e}"
+        );
+    }
+    base.validate()
+        .expect("the default config is within the limits");
+}

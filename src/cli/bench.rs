@@ -200,6 +200,9 @@ fn open(a: &Args, w: &Weights) -> anyhow::Result<(Predictor, Setup)> {
     Ok((p, setup))
 }
 
+/// The largest batch `ascent bench` times (its inputs and outputs take about 60 MB).
+const MAX_BATCH: usize = 65_536;
+
 /// Side of the square product that measures the GEMM ceiling.
 const CEILING_N: usize = 1024;
 
@@ -257,12 +260,17 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     } else {
         a.batch.clone()
     };
+    for &b in &batches {
+        anyhow::ensure!(
+            b > 0 && b <= MAX_BATCH,
+            "batch size {b}: it must be between 1 and {MAX_BATCH} (docs/LIMITS.md)"
+        );
+    }
     let (mut runner, setup) = open(&a, &weights)?;
     let pol = policy(&a);
     let flops = bench::flops_per_aircraft(&weights.config);
     let mut rows = Vec::new();
     for (i, &b) in batches.iter().enumerate() {
-        anyhow::ensure!(b > 0, "batch sizes must be positive");
         let hs = bench::random_tracks(&weights.config, b, a.seed);
         if i == 0 {
             if let Some(p) = &a.dump_io {
