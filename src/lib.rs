@@ -15,6 +15,7 @@ pub mod config;
 pub mod cpu;
 pub mod data;
 pub mod error;
+pub mod files;
 pub mod forecast;
 pub mod geo;
 pub mod gpu;

@@ -277,3 +277,29 @@ fn bench_refuses_a_batch_beyond_its_limit() {
     assert!(err.contains("1000000000") && err.contains("65536"), "{err}");
     assert!(o.stdout.is_empty(), "nothing was timed");
 }
+
+/// An input that never ends (`/dev/zero`) is refused at its size limit instead of read until
+/// memory runs out, for track files and weights alike; the cause is said once.
+#[test]
+fn endless_inputs_are_refused_at_their_size_limit() {
+    for (args, limit) in [
+        (
+            vec!["predict", "/dev/zero"],
+            "1024 MiB limit of a track file",
+        ),
+        (
+            vec!["predict", "--weights", "/dev/zero", SAMPLE],
+            "512 MiB limit of a weights file",
+        ),
+    ] {
+        let o = ascent(&args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("/dev/zero") && err.contains(limit), "{err}");
+        assert_eq!(
+            err.matches(limit).count(),
+            1,
+            "the cause is printed once: {err}"
+        );
+    }
+}

@@ -58,10 +58,8 @@ fn report(c: &Converted, path: &Path) {
 
 /// Reads `path` as a scene file, or converts it first when it is a geodetic CSV.
 pub fn read_track_file(path: &Path, scene: &Scene) -> anyhow::Result<SceneFile> {
-    let head = std::fs::read(path).map_err(|e| ascent::Error::Io {
-        path: path.into(),
-        source: e,
-    })?;
+    let head =
+        ascent::files::read_limited(path, ascent::files::MAX_TRACK_FILE_BYTES, "track file")?;
     let first = String::from_utf8_lossy(&head[..head.len().min(512)])
         .lines()
         .next()

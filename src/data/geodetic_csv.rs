@@ -50,7 +50,7 @@ pub fn is_csv(path: &Path, first_line: &str) -> bool {
 
 /// Reads and converts the CSV at `path` onto `scene`'s frame.
 pub fn read(path: &Path, scene: &Scene) -> Result<Converted> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = crate::files::read_limited(path, crate::files::MAX_TRACK_FILE_BYTES, "track file")?;
     let text = std::str::from_utf8(&bytes).map_err(|_| Error::parse(path, 1, "not UTF-8 text"))?;
     convert(text, path, scene)
 }

@@ -31,7 +31,8 @@ impl SceneFile {
     /// Reads and parses `path`.
     pub fn read(path: impl AsRef<Path>) -> Result<SceneFile> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        let bytes =
+            crate::files::read_limited(path, crate::files::MAX_TRACK_FILE_BYTES, "track file")?;
         SceneFile::parse(&bytes, path)
     }
 

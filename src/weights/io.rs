@@ -17,7 +17,8 @@ impl Weights {
     /// Loads and validates a weights file. Errors name the file and the offending tensor.
     pub fn load(path: impl AsRef<Path>) -> Result<Weights> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        let bytes =
+            crate::files::read_limited(path, crate::files::MAX_WEIGHTS_FILE_BYTES, "weights file")?;
         Weights::from_bytes(&bytes, &path.display().to_string())
     }
 
