@@ -104,8 +104,77 @@ impl Predictions {
         idx
     }
 
+    /// Aircraft whose forecast has a non-finite position or probability (an input far outside
+    /// the model's range can overflow f32). Every backend returns them as computed; callers that
+    /// print or act on forecasts drop them with a reason (`ascent predict` lists them as skipped).
+    pub fn non_finite(&self) -> Vec<usize> {
+        let per = self.modes * self.fut_len;
+        (0..self.len())
+            .filter(|&a| {
+                let pos = &self.positions[a * per..(a + 1) * per];
+                let prob = &self.probabilities[a * self.modes..(a + 1) * self.modes];
+                pos.iter().flatten().chain(prob).any(|v| !v.is_finite())
+            })
+            .collect()
+    }
+
+    /// These aircraft only, in this order.
+    pub fn select(&self, aircraft: &[usize]) -> Predictions {
+        let per = self.modes * self.fut_len;
+        Predictions {
+            positions: aircraft
+                .iter()
+                .flat_map(|&a| self.positions[a * per..(a + 1) * per].iter().copied())
+                .collect(),
+            probabilities: aircraft
+                .iter()
+                .flat_map(|&a| {
+                    self.probabilities[a * self.modes..(a + 1) * self.modes]
+                        .iter()
+                        .copied()
+                })
+                .collect(),
+            ..self.clone_shape()
+        }
+    }
+
+    fn clone_shape(&self) -> Predictions {
+        Predictions {
+            modes: self.modes,
+            fut_len: self.fut_len,
+            fut_dt_s: self.fut_dt_s,
+            positions: Vec::new(),
+            probabilities: Vec::new(),
+        }
+    }
+
     /// Time of step `j` in seconds after the last history point.
     pub fn time_s(&self, step: usize) -> f64 {
         (step + 1) as f64 * self.fut_dt_s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn non_finite_aircraft_are_found_and_the_others_selected() {
+        let c = Config::default();
+        let per = c.modes * c.fut_len;
+        let mut p = Predictions::empty(&c);
+        for a in 0..4 {
+            p.positions
+                .extend((0..per).map(|j| [a as f32, j as f32, 0.5]));
+            p.probabilities.extend(std::iter::repeat_n(0.2, c.modes));
+        }
+        assert!(p.non_finite().is_empty());
+        p.positions[per + 3][1] = f32::NAN;
+        p.probabilities[3 * c.modes + 1] = f32::INFINITY;
+        assert_eq!(p.non_finite(), vec![1, 3]);
+        let kept = p.select(&[0, 2]);
+        assert_eq!(kept.len(), 2);
+        assert_eq!(kept.trajectory(1, 0)[0], [2.0, 0.0, 0.5]);
+        assert!(kept.non_finite().is_empty());
     }
 }

@@ -7,7 +7,7 @@ use std::path::Path;
 use serde_json::{json, Value};
 
 use crate::config::Config;
-use crate::data::Selection;
+use crate::data::{Selection, Skipped};
 use crate::error::{Error, Result};
 use crate::forecast::Predictions;
 
@@ -57,6 +57,40 @@ pub fn to_json(
         "aircraft": aircraft,
         "skipped": selection.skipped,
     })
+}
+
+/// Moves every aircraft whose forecast overflowed to the skipped list, with the reason: no output
+/// coordinate or probability is ever NaN or infinite.
+pub fn without_non_finite(
+    mut selection: Selection,
+    predictions: Predictions,
+) -> (Selection, Predictions) {
+    let bad = predictions.non_finite();
+    if bad.is_empty() {
+        return (selection, predictions);
+    }
+    let keep: Vec<usize> = (0..selection.aircraft.len())
+        .filter(|a| !bad.contains(a))
+        .collect();
+    for &a in &bad {
+        let (id, h) = &selection.aircraft[a];
+        let at = h.points.last().copied().unwrap_or_default();
+        selection.skipped.push(Skipped {
+            id: id.clone(),
+            reason: format!(
+                "its forecast is not finite: the history (last point {at:?} km) is far outside the range the model works in"
+            ),
+        });
+    }
+    let kept = predictions.select(&keep);
+    let aircraft = std::mem::take(&mut selection.aircraft);
+    selection.aircraft = aircraft
+        .into_iter()
+        .enumerate()
+        .filter(|(a, _)| !bad.contains(a))
+        .map(|(_, x)| x)
+        .collect();
+    (selection, kept)
 }
 
 /// Pretty JSON with every array of plain numbers (a point, a position) kept on one line, so a

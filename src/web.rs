@@ -121,6 +121,7 @@ async fn run(scene: &str, frame: Option<f64>, label: Option<String>) -> Result<S
         .filter(|l| !l.trim().is_empty())
         .unwrap_or_else(|| adapter_name(&info));
     let backend = format!("gpu: {name} ({:?}), {path} path", info.backend);
+    let (selection, predictions) = output::without_non_finite(selection, predictions);
     let forecast = output::to_json(&weights.config, &selection, &predictions, &backend);
     let tracks: serde_json::Map<String, serde_json::Value> = selection
         .aircraft

@@ -303,3 +303,50 @@ fn endless_inputs_are_refused_at_their_size_limit() {
         );
     }
 }
+
+/// Histories far outside the model's range (x = 1e30 and 3e38 km) never reach the output as
+/// NaN or infinity (JSON `null`): an aircraft whose forecast overflows is listed as skipped with
+/// the reason, and every aircraft is accounted for, on every backend that runs here.
+#[test]
+fn forecasts_that_overflow_are_skipped_with_a_reason_not_printed_as_null() {
+    let mut rows = String::new();
+    for t in 0..11 {
+        rows += &format!("{t} 1 {:.4} 0.1 0.5\n", 0.05 * t as f64);
+        rows += &format!("{t} 2 {:e} 0 0.5\n", 1e30 + 1e29 * t as f64);
+        rows += &format!("{t} 3 3e38 {:.3} 0.5\n", 0.01 * t as f64);
+    }
+    let scene = tmp("far.txt");
+    std::fs::write(&scene, rows).unwrap();
+    for backend in ["cpu", "reference", "gpu"] {
+        let o = ascent(&["predict", "--backend", backend, scene.to_str().unwrap()]);
+        if backend == "gpu" && !o.status.success() {
+            let required = std::env::var("ASCENT_REQUIRE_GPU").is_ok_and(|v| v == "1");
+            assert!(
+                !required,
+                "GPU run failed: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+            eprintln!("SKIPPED gpu: no adapter");
+            continue;
+        }
+        assert!(
+            o.status.success(),
+            "{backend}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            !text.contains("null"),
+            "{backend}: a non-finite value reached the output"
+        );
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let n = v["aircraft"].as_array().unwrap().len() + v["skipped"].as_array().unwrap().len();
+        assert_eq!(n, 3, "{backend}: every aircraft is predicted or skipped");
+        for s in v["skipped"].as_array().unwrap() {
+            assert!(
+                s["reason"].as_str().unwrap().contains("not finite"),
+                "{backend}: {s}"
+            );
+        }
+    }
+}

@@ -50,6 +50,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     let mut runner = super::runner::open(&weights, a.backend, &opts)?;
     let predictions = runner.predict(&histories)?;
+    let (selection, predictions) = output::without_non_finite(selection, predictions);
     let ran = runner.describe();
     let text = match a.format {
         Format::Json => {

@@ -259,7 +259,7 @@ impl CpuEngine {
                 }
             }
         }
-        check_finite(out)
+        Ok(())
     }
 }
 
@@ -275,26 +275,3 @@ fn fan_out(n: usize, work: &(dyn Fn() + Sync)) {
 
 /// One chunk's histories and its slices of the output.
 type Job<'a> = ((&'a [History], &'a mut [[f32; 3]]), &'a mut [f32]);
-
-/// The last line of defence of "no output is ever NaN or infinite": finite inputs and weights
-/// can still overflow.
-fn check_finite(out: &Predictions) -> Result<()> {
-    let per = out.modes * out.fut_len;
-    for (a, chunk) in out.positions.chunks(per.max(1)).enumerate() {
-        if chunk.iter().flatten().any(|v| !v.is_finite()) {
-            return Err(Error::Input {
-                index: a,
-                msg: "the forecast overflowed (non-finite position); the history is far outside the model's range".into(),
-            });
-        }
-    }
-    for (a, p) in out.probabilities.chunks(out.modes.max(1)).enumerate() {
-        if p.iter().any(|v| !v.is_finite()) {
-            return Err(Error::Input {
-                index: a,
-                msg: "non-finite mode probability".into(),
-            });
-        }
-    }
-    Ok(())
-}
