@@ -1,14 +1,10 @@
 //! Forecast output: JSON (config, frame, per aircraft its modes by probability, skipped aircraft
 //! with reasons) and CSV (one row per aircraft, mode and step), written atomically.
 
-use std::io::Write;
-use std::path::Path;
-
 use serde_json::{json, Value};
 
 use crate::config::Config;
 use crate::data::{Selection, Skipped};
-use crate::error::{Error, Result};
 use crate::forecast::Predictions;
 
 /// An f32 as the f64 with the same shortest decimal form (JSON shows `0.58`, not
@@ -143,34 +139,6 @@ pub fn to_csv(selection: &Selection, predictions: &Predictions) -> String {
         }
     }
     s
-}
-
-/// Writes `bytes` to `path` through a temporary file in the same folder, so a failure never
-/// leaves a partial output file.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path.file_name().ok_or_else(|| {
-        Error::io(
-            path,
-            std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file path"),
-        )
-    })?;
-    let tmp = dir.join(format!(
-        ".{}.tmp{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = std::fs::File::create(&tmp)
-        .and_then(|mut f| f.write_all(bytes).and_then(|_| f.sync_all()))
-        .and_then(|_| std::fs::rename(&tmp, path));
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(Error::io(path, e));
-    }
-    Ok(())
 }
 
 #[cfg(test)]

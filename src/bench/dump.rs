@@ -49,7 +49,7 @@ pub fn write(
     ran: &str,
 ) -> Result<()> {
     let bytes = to_bytes(histories, predictions, ran)?;
-    std::fs::write(path, bytes).map_err(|e| Error::io(path, e))
+    crate::files::write_atomically(path, &bytes)
 }
 
 #[cfg(test)]

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use ascent::data::geodetic_csv::{self, Converted};
 use ascent::data::scene_writer::push_row;
 use ascent::data::SceneFile;
-use ascent::{output, Scene};
+use ascent::Scene;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -94,7 +94,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         );
     }
     match &a.out {
-        Some(p) => output::write_atomically(p, text.as_bytes())?,
+        Some(p) => ascent::files::write_atomically(p, text.as_bytes())?,
         None => print!("{text}"),
     }
     Ok(())

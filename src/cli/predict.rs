@@ -69,7 +69,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         selection.skipped.len()
     );
     match &a.out {
-        Some(path) => output::write_atomically(path, text.as_bytes())?,
+        Some(path) => ascent::files::write_atomically(path, text.as_bytes())?,
         None => print!("{text}"),
     }
     Ok(())

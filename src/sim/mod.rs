@@ -274,8 +274,7 @@ pub fn write_dataset(out: &Path, opts: &SimOptions) -> Result<Report> {
                         let mut ids: Vec<u64> = samples.iter().map(|s| s.id).collect();
                         ids.sort_unstable();
                         ids.dedup();
-                        std::fs::write(path, scene_text(&samples))
-                            .map_err(|e| Error::io(path, e))?;
+                        crate::files::write_atomically(path, scene_text(&samples).as_bytes())?;
                         r.files += 1;
                         r.rows += samples.len();
                         r.aircraft += ids.len();

@@ -115,7 +115,7 @@ impl Weights {
     pub fn save(&self, path: impl AsRef<Path>, extra: &BTreeMap<String, String>) -> Result<()> {
         let path = path.as_ref();
         let bytes = self.to_bytes(extra)?;
-        std::fs::write(path, bytes).map_err(|e| Error::io(path, e))
+        crate::files::write_atomically(path, &bytes)
     }
 }
 
