@@ -69,6 +69,12 @@ fn bad_csv_names_the_file_and_line() {
             "a.csv:2:",
             "out of range",
         ),
+        // 1e16 s: the resampler's one-second step would not move the clock (it ran forever).
+        (
+            "time_s,id,lat,lon,alt_ft\n1e16,H,40.77,-79.96,2000\n",
+            "a.csv:2:",
+            "outside ±1e9 s",
+        ),
     ];
     for (text, at, what) in cases {
         let err = convert(text, Path::new("a.csv"), &Scene::kbtp())

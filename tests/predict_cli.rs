@@ -350,3 +350,21 @@ fn forecasts_that_overflow_are_skipped_with_a_reason_not_printed_as_null() {
         }
     }
 }
+
+/// `ascent eval`'s window and batch flags are bounded: a value that wrapped or aborted before is
+/// a clear error naming the flag and the limit.
+#[test]
+fn eval_refuses_window_flags_beyond_their_limits() {
+    for (flag, value, what) in [
+        ("--fut-step", "18446744073709551615", "fut_step"),
+        ("--fut-len", "1000000000000", "fut_len"),
+        ("--hist-len", "5000", "hist_len"),
+        ("--stride", "100000000000", "stride"),
+        ("--batch", "100000000", "--batch"),
+    ] {
+        let o = ascent(&["eval", "--baseline", "cv", flag, value, SAMPLE]);
+        assert_eq!(o.status.code(), Some(1), "{flag} {value}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(what) && err.contains("LIMITS.md"), "{flag}: {err}");
+    }
+}

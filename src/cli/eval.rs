@@ -58,6 +58,9 @@ pub struct Args {
     dir: PathBuf,
 }
 
+/// The most aircraft `eval` sends through one forward pass.
+const MAX_BATCH: usize = 65_536;
+
 fn frames(seconds: f64, name: &str) -> anyhow::Result<usize> {
     let f = seconds.round();
     anyhow::ensure!(
@@ -81,6 +84,11 @@ fn spec(a: &Args, config: &Config, model: bool) -> anyhow::Result<WindowSpec> {
         stride: a.stride,
     };
     s.validate()?;
+    anyhow::ensure!(
+        (1..=MAX_BATCH).contains(&a.batch),
+        "--batch {}: it must be between 1 and {MAX_BATCH} (docs/LIMITS.md)",
+        a.batch
+    );
     if model {
         let want = (
             config.hist_len,

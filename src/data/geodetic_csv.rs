@@ -40,6 +40,9 @@ pub struct Converted {
     pub samples: usize,
 }
 
+/// The largest |time_s| a geodetic CSV may hold: 1e9 s (31 years) from its epoch.
+pub const MAX_TIME_S: f64 = 1e9;
+
 /// True when `path` looks like a geodetic CSV: a `.csv` extension, or a first line that names a
 /// `time_s` column.
 pub fn is_csv(path: &Path, first_line: &str) -> bool {
@@ -116,6 +119,14 @@ pub fn convert(text: &str, path: &Path, scene: &Scene) -> Result<Converted> {
             }
         };
         let t = num(cols[0], "time_s")?;
+        if t.abs() > MAX_TIME_S {
+            // Resampling steps one second at a time; past 2^53 a step no longer moves the clock.
+            return Err(Error::parse(
+                path,
+                line,
+                format!("time_s {t} is outside ±{MAX_TIME_S:e} s (docs/LIMITS.md)"),
+            ));
+        }
         let id = get(cols[1], "id")?;
         if id.is_empty() || id.contains(char::is_whitespace) {
             return Err(Error::parse(

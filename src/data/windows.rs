@@ -42,6 +42,8 @@ impl WindowSpec {
     }
 
     /// Checks that every length and step is usable.
+    /// Checks the shape, with the upper bounds of docs/LIMITS.md (so no window arithmetic can
+    /// overflow and no window is sized from an absurd flag).
     pub fn validate(&self) -> Result<()> {
         if self.hist_len < 2 || self.hist_step == 0 || self.fut_len == 0 || self.fut_step == 0 {
             return Err(Error::Config(format!(
@@ -51,9 +53,28 @@ impl WindowSpec {
         if self.stride == 0 {
             return Err(Error::Config("stride must be at least 1".into()));
         }
+        let lim = &crate::config::LIMITS;
+        for (name, v, max) in [
+            ("hist_len", self.hist_len, lim.hist_len),
+            ("fut_len", self.fut_len, lim.fut_len),
+            ("hist_step", self.hist_step, MAX_STEP_FRAMES),
+            ("fut_step", self.fut_step, MAX_STEP_FRAMES),
+            ("stride", self.stride, MAX_STRIDE),
+        ] {
+            if v > max {
+                return Err(Error::Config(format!(
+                    "window {name} is {v}, above the limit of {max} (docs/LIMITS.md)"
+                )));
+            }
+        }
         Ok(())
     }
 }
+
+/// The most frames between two samples of a window (an hour at 1 Hz).
+pub const MAX_STEP_FRAMES: usize = 3600;
+/// The largest stride between window start frames.
+pub const MAX_STRIDE: usize = 1_000_000;
 
 /// One aircraft of one window.
 #[derive(Clone, Debug, PartialEq)]
