@@ -365,6 +365,9 @@ fn eval_refuses_window_flags_beyond_their_limits() {
         let o = ascent(&["eval", "--baseline", "cv", flag, value, SAMPLE]);
         assert_eq!(o.status.code(), Some(1), "{flag} {value}");
         let err = String::from_utf8_lossy(&o.stderr);
-        assert!(err.contains(what) && err.contains("LIMITS.md"), "{flag}: {err}");
+        assert!(
+            err.contains(what) && err.contains("LIMITS.md"),
+            "{flag}: {err}"
+        );
     }
 }
