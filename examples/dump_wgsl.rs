@@ -4,20 +4,24 @@
 //! constants, bind group layout and the workgroup memory it declares. `tests/browser/` compiles
 //! them all with Chromium's WebGPU (`scripts/check-wgsl-chromium.sh`).
 //!
-//! Every pipeline means: for each kernel family, each config below and each workgroup-memory budget in
+//! Every pipeline means: for each variant ([`Variant::ALL`]: kernel family, weight format,
+//! reductions), each config below and each workgroup-memory budget in
 //! [`BUDGETS_BYTES`], the path and plan `Engine::new` chooses (`gpu::path::select`, auto and
 //! forced staged), at each workgroup size in [`WORKGROUP_SIZES`]; plus the op-test pipeline,
 //! sized to the whole budget as `Engine::run_plan` sizes it. The WGSL text does not depend on
-//! the config (shapes are plan arguments), only the override values do.
+//! the config (shapes are plan arguments), only the override values do. The text is written for
+//! a browser ([`Compiler::Browser`]: subgroup modules start with `enable subgroups;`), and each
+//! pipeline lists the WebGPU features its device needs.
 
 use std::collections::BTreeSet;
 use std::path::PathBuf;
 
-use ascent::gpu::kernels::Kernels;
-use ascent::gpu::packed::{PackedWeights, WeightFormat, VARIANTS};
+use ascent::gpu::kernels::{BlockRows, Kernels};
+use ascent::gpu::packed::PackedWeights;
 use ascent::gpu::path::{select, PathChoice};
 use ascent::gpu::pipeline::{bindings, storage_buffers, BindingKind, Entry, PipelineSpec};
 use ascent::gpu::shaders::Module;
+use ascent::gpu::variant::{Compiler, Reductions, Variant};
 use ascent::{Config, Weights};
 use serde_json::{json, Value};
 
@@ -51,29 +55,23 @@ fn every_pipeline() -> ascent::Result<BTreeSet<PipelineSpec>> {
     let mut specs = BTreeSet::new();
     for config in configs() {
         let weights = Weights::random(&config, 0)?;
-        for (kernels, format) in VARIANTS {
-            let packed = PackedWeights::build(&weights, kernels, format)?;
+        for variant in Variant::ALL {
+            let packed = PackedWeights::build(&weights, variant.kernels, variant.weights)?;
             for budget in BUDGETS_BYTES {
                 let words = (budget / 4) as usize;
                 for wg in WORKGROUP_SIZES {
                     for choice in [PathChoice::Auto, PathChoice::Staged] {
                         let (path, plan) = select(&config, &packed, choice, None, words)?;
                         let entry = Entry::forward(path);
-                        specs.insert(PipelineSpec::new(
-                            entry,
-                            kernels,
-                            format,
-                            wg,
-                            plan.act_words,
-                        ));
+                        let spec = PipelineSpec::new(entry, variant, wg, plan.act_words);
+                        // The 4-row register blocks, an override value only: checked for the
+                        // GPU family's default variant at its default workgroup size.
+                        if variant == Variant::family(Kernels::Gpu) && wg == 256 {
+                            specs.insert(spec.with_block_rows(BlockRows::Four));
+                        }
+                        specs.insert(spec);
                     }
-                    specs.insert(PipelineSpec::new(
-                        Entry::RunPlan,
-                        kernels,
-                        format,
-                        wg,
-                        words,
-                    ));
+                    specs.insert(PipelineSpec::new(Entry::RunPlan, variant, wg, words));
                 }
             }
         }
@@ -103,6 +101,14 @@ fn binding_json(module: Module) -> Value {
     Value::Array(entries)
 }
 
+/// The WebGPU names of the features a variant's device needs.
+fn features_json(v: Variant) -> Value {
+    match v.reductions {
+        Reductions::Workgroup => json!([]),
+        Reductions::Subgroup => json!(["subgroups"]),
+    }
+}
+
 fn pipeline_json(s: &PipelineSpec) -> Value {
     let constants: serde_json::Map<String, Value> = s
         .constants()
@@ -112,12 +118,17 @@ fn pipeline_json(s: &PipelineSpec) -> Value {
     let smem = s
         .smem_vec4s
         .map_or(String::new(), |n| format!(" SMEM_VEC4S={n}"));
+    let smem = match s.block_rows {
+        Some(4) => format!("{smem} BLOCK_ROWS=4"),
+        _ => smem,
+    };
     json!({
         "name": format!("{}/{} WG={}{smem}", s.module_label(), s.entry.name(), s.workgroup_size),
         "module": s.module_label(),
         "entryPoint": s.entry.name(),
         "constants": constants,
         "bindings": binding_json(s.module()),
+        "features": features_json(s.variant),
         "needs": {
             "maxComputeWorkgroupStorageSize": s.workgroup_storage_bytes(),
             "maxComputeInvocationsPerWorkgroup": s.workgroup_size,
@@ -134,16 +145,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .into();
     std::fs::create_dir_all(&dir)?;
     let specs = every_pipeline()?;
-    // One module per (module, family) that some pipeline uses, named as the pipelines name it.
-    let modules: BTreeSet<(String, Module, Kernels, WeightFormat)> = specs
+    // One module per (module, variant) that some pipeline uses, named as the pipelines name it.
+    let modules: BTreeSet<(String, Module, Variant)> = specs
         .iter()
-        .map(|s| (s.module_label(), s.module(), s.kernels, s.weights))
+        .map(|s| (s.module_label(), s.module(), s.variant))
         .collect();
-    for (label, m, k, f) in &modules {
-        std::fs::write(dir.join(format!("{label}.wgsl")), m.source(*k, *f))?;
+    for (label, m, v) in &modules {
+        std::fs::write(
+            dir.join(format!("{label}.wgsl")),
+            m.source(*v, Compiler::Browser),
+        )?;
     }
     let doc = json!({
-        "modules": modules.iter().map(|(label, _, _, _)| json!({
+        "modules": modules.iter().map(|(label, _, _)| json!({
             "name": label,
             "file": format!("{label}.wgsl"),
         })).collect::<Vec<_>>(),

@@ -118,7 +118,9 @@ pub fn tracks(config: &Config, n: usize, seed: u64) -> Vec<History> {
 }
 
 /// The host's device: its own instance and adapter, opened with the adapter's limits so the
-/// engine can plan for all of the adapter's workgroup memory.
+/// engine can plan for all of the adapter's workgroup memory, and with those of the engine's
+/// optional features the adapter offers (`ascent::gpu::OPTIONAL_FEATURES`: subgroups), so that
+/// the engine may use them.
 pub fn host_device() -> Result<(wgpu::Device, wgpu::Queue), HostError> {
     let instance =
         wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
@@ -131,7 +133,7 @@ pub fn host_device() -> Result<(wgpu::Device, wgpu::Queue), HostError> {
     .map_err(|e| HostError::NoGpu(e.to_string()))?;
     pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
         label: Some("host app"),
-        required_features: wgpu::Features::empty(),
+        required_features: adapter.features() & ascent::gpu::OPTIONAL_FEATURES,
         required_limits: adapter.limits(),
         experimental_features: wgpu::ExperimentalFeatures::default(),
         memory_hints: wgpu::MemoryHints::Performance,

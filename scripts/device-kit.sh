@@ -14,7 +14,7 @@ cargo build --release --quiet
 CARGO_PROFILE_TEST_DEBUG=false CARGO_PROFILE_TEST_STRIP=true \
   cargo test --no-run --quiet --message-format=json \
   --test gpu_forward --test gpu_ops --test gpu_split --test gpu_device --test gpu_host --test gpu_f16 \
-  --test golden \
+  --test gpu_subgroup --test golden \
   | python3 -c '
 import json, shutil, sys
 for line in sys.stdin:

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The project's whole test suite: lint, every Rust test (the GPU tests on lavapipe through
 # Vulkan), the GPU tests again on llvmpipe through GL, the GPU tests in the GPU kernel family
-# on both, every shader module and pipeline compiled
+# on both and with subgroup reductions on lavapipe, every shader module and pipeline compiled
 # by Chromium's WebGPU (a second WGSL compiler; needs chromium, node and npm), the web page's
 # forecast in Chromium against the native CPU backend (builds for wasm32), and the Python
 # trainer's quick tests when present. ASCENT_REQUIRE_GPU=1 turns a missing GPU adapter into a test failure (CI sets it);
@@ -22,10 +22,16 @@ for f in tests/gpu*.rs tests/golden.rs; do
 done
 WGPU_BACKEND=gl cargo test "${gpu_tests[@]}"
 # The GPU-shaped kernel family (src/gpu/kernels.rs) forced onto the CPU adapters: the same
-# parity matrix against the f64 reference, on both drivers.
-echo "== GPU tests with ASCENT_KERNELS=gpu on WGPU_BACKEND=vulkan (lavapipe) and gl (llvmpipe)"
-ASCENT_KERNELS=gpu WGPU_BACKEND=vulkan cargo test "${gpu_tests[@]}"
+# parity matrix against the f64 reference, on both drivers; on lavapipe with the 8-row register
+# blocks GPUs get (CPU adapters default to 4-row ones, which the llvmpipe run takes).
+echo "== GPU tests with ASCENT_KERNELS=gpu on WGPU_BACKEND=vulkan (lavapipe, ASCENT_BLOCK_ROWS=8) and gl (llvmpipe)"
+ASCENT_KERNELS=gpu ASCENT_BLOCK_ROWS=8 WGPU_BACKEND=vulkan cargo test "${gpu_tests[@]}"
 ASCENT_KERNELS=gpu WGPU_BACKEND=gl cargo test "${gpu_tests[@]}"
+# Subgroup reductions (src/gpu/variant.rs) in both families, on lavapipe: llvmpipe's GL has no
+# subgroups (tests/gpu_subgroup.rs checks the refusal there).
+echo "== GPU tests with ASCENT_REDUCTIONS=subgroup, both kernel families, on WGPU_BACKEND=vulkan (lavapipe)"
+ASCENT_REDUCTIONS=subgroup WGPU_BACKEND=vulkan cargo test "${gpu_tests[@]}"
+ASCENT_REDUCTIONS=subgroup ASCENT_KERNELS=gpu WGPU_BACKEND=vulkan cargo test "${gpu_tests[@]}"
 echo "== every WGSL module and pipeline on Chromium's WebGPU (Dawn/Tint)"
 bash scripts/check-wgsl-chromium.sh
 echo "== the web page (WebAssembly + the browser's WebGPU) against the native CPU backend"

@@ -3,7 +3,9 @@
 // probabilities per aircraft.
 
 @compute @workgroup_size(WG)
-fn forward(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
+fn forward(@builtin(workgroup_id) wid: vec3<u32>, lanes: Lanes) {
+    let lid = lanes.index;
+    lanes_begin(lanes);
     let wg = workgroup_index(wid);
     if (wg >= params.n_wg) {
         return;
@@ -17,7 +19,9 @@ fn forward(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_inde
 // Op tests: activation memory starts as `history[0 .. act_words]`, the plan runs, and the whole
 // memory is copied to `taps`. One workgroup; lets a single op be checked against its CPU twin.
 @compute @workgroup_size(WG)
-fn run_plan(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
+fn run_plan(@builtin(workgroup_id) wid: vec3<u32>, lanes: Lanes) {
+    let lid = lanes.index;
+    lanes_begin(lanes);
     let wg = workgroup_index(wid);
     act_begin(wg);
     for (var j = lid; j < params.act_words; j += WG) {

@@ -3,7 +3,9 @@
 // submission.
 
 @compute @workgroup_size(WG)
-fn forward_stage(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
+fn forward_stage(@builtin(workgroup_id) wid: vec3<u32>, lanes: Lanes) {
+    let lid = lanes.index;
+    lanes_begin(lanes);
     let wg = workgroup_index(wid);
     if (wg >= params.n_wg) {
         return;

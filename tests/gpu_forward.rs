@@ -309,3 +309,33 @@ fn forcing_the_fused_path_on_a_config_that_cannot_fit_is_a_clear_error() {
         "{err}"
     );
 }
+
+#[test]
+fn both_register_block_heights_of_the_gpu_family_match_the_reference() {
+    use ascent::gpu::kernels::BlockRows;
+    use ascent::gpu::{KernelChoice, Kernels};
+    // A tile of 2 (what 32 KiB holds) at T = 11 is 22 token rows: three 8-row blocks, the last
+    // two rows clamped; the heads' 10 rows one 8-row block and a 4-row remainder. B = 7 leaves
+    // a ragged last tile. Each height alone, taps on.
+    for rows in [BlockRows::Four, BlockRows::Eight] {
+        let o = EngineOptions {
+            kernels: KernelChoice::Force(Kernels::Gpu),
+            block_rows: Some(rows),
+            tile: Some(2),
+            taps: true,
+            ..opts()
+        };
+        let name = format!("{}-row blocks B=7", rows.rows());
+        if let Some(e) = run_case(&name, &Config::default(), 7, o, Some(ExecPath::Fused)) {
+            assert_eq!(e.stats().block_rows, Some(rows), "{name}");
+        }
+    }
+    // The CPU family has no block height to report.
+    let o = EngineOptions {
+        kernels: KernelChoice::Force(Kernels::Cpu),
+        ..opts()
+    };
+    if let Some(e) = run_case("cpu family B=2", &Config::small(), 2, o, None) {
+        assert_eq!(e.stats().block_rows, None);
+    }
+}

@@ -214,6 +214,7 @@ fn small_device(binding: u64, buffer: u64) -> Option<(wgpu::Device, wgpu::Queue)
     let d = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
         label: Some("small buffers"),
         required_limits: limits,
+        required_features: adapter.features() & ascent::gpu::OPTIONAL_FEATURES,
         ..Default::default()
     }));
     Some(d.expect("a device with lower limits than the adapter's"))

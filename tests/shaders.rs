@@ -2,7 +2,7 @@
 //! WGSL structs have the same layout, and the plan fits the budgets it was built for.
 
 use ascent::gpu::kernels::{Kernels, GPU_MAX_TILE};
-use ascent::gpu::packed::{PackedWeights, WeightFormat, VARIANTS};
+use ascent::gpu::packed::{PackedWeights, WeightFormat};
 use ascent::gpu::params::Params;
 use ascent::gpu::plan::Plan;
 use ascent::gpu::shaders::{Module, Shader};
@@ -10,32 +10,42 @@ use ascent::gpu::stage::{
     AttentionArgs, FieldType, IntegrateArgs, LayerNormArgs, LinearArgs, MaxPoolArgs, ModesArgs,
     NormalizeArgs, OpArgs, SoftmaxArgs, Stage, ARG_WORDS,
 };
+use ascent::gpu::variant::{Compiler, Reductions, Variant};
 use ascent::{Config, Weights};
 
 const FAMILIES: [Kernels; 2] = [Kernels::Cpu, Kernels::Gpu];
 
 fn parse(module: Module, kernels: Kernels) -> naga::Module {
-    parse_with(module, kernels, WeightFormat::F32)
+    parse_with(module, Variant::family(kernels))
 }
 
-fn parse_with(module: Module, kernels: Kernels, weights: WeightFormat) -> naga::Module {
-    let src = module.source(kernels, weights);
+fn parse_with(module: Module, variant: Variant) -> naga::Module {
+    let src = module.source(variant, Compiler::Naga);
     let m = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| {
         panic!(
-            "{module:?} ({kernels}) does not parse:\n{}",
+            "{module:?} ({}) does not parse:\n{}",
+            variant.label(),
             e.emit_to_string(&src)
         )
     });
-    // The f32 modules need no capability; the f16 one needs unpack2x16float's (the engine
-    // checks the adapter's SHADER_F16_IN_F32 flag before it builds it).
-    let caps = match weights {
-        WeightFormat::F32 => naga::valid::Capabilities::empty(),
-        WeightFormat::F16 => naga::valid::Capabilities::SHADER_FLOAT16_IN_FLOAT32,
-    };
+    // The default modules need no capability; the f16 one needs unpack2x16float's (the engine
+    // checks the adapter's SHADER_F16_IN_F32 flag before it builds it), the subgroup ones the
+    // subgroup capability (the engine checks the device's `subgroups` feature).
+    let mut caps = naga::valid::Capabilities::empty();
+    if variant.weights == WeightFormat::F16 {
+        caps |= naga::valid::Capabilities::SHADER_FLOAT16_IN_FLOAT32;
+    }
+    if variant.reductions == Reductions::Subgroup {
+        caps |= naga::valid::Capabilities::SUBGROUP;
+    }
     let mut v = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps);
+    // What wgpu allows with Features::SUBGROUP on Vulkan: compute stages, all operations.
+    v.subgroup_stages(naga::valid::ShaderStages::COMPUTE);
+    v.subgroup_operations(naga::valid::SubgroupOperationSet::all());
     v.validate(&m).unwrap_or_else(|e| {
         panic!(
-            "{module:?} ({kernels}) does not validate:\n{}",
+            "{module:?} ({}) does not validate:\n{}",
+            variant.label(),
             e.emit_to_string(&src)
         )
     });
@@ -44,36 +54,63 @@ fn parse_with(module: Module, kernels: Kernels, weights: WeightFormat) -> naga::
 
 #[test]
 fn both_modules_validate_and_have_their_entry_points_in_both_families() {
-    for (k, f) in VARIANTS {
-        let fused = parse_with(Module::Fused, k, f);
+    for v in Variant::ALL {
+        let fused = parse_with(Module::Fused, v);
         let names: Vec<&str> = fused.entry_points.iter().map(|e| e.name.as_str()).collect();
         assert_eq!(names, ["forward", "run_plan"]);
-        let staged = parse_with(Module::Staged, k, f);
+        let staged = parse_with(Module::Staged, v);
         assert_eq!(staged.entry_points[0].name, "forward_stage");
     }
-    // The f32 modules need no capability at all: the f16 built-in is only in the f16 module.
+    // The default modules need no capability at all: the f16 built-in is only in the f16
+    // modules, the subgroup built-ins only in the subgroup ones.
     for k in FAMILIES {
         for m in [Module::Fused, Module::Staged] {
-            assert!(!m.source(k, WeightFormat::F32).contains("unpack2x16float"));
+            let src = m.source(Variant::family(k), Compiler::Naga);
+            assert!(
+                !src.contains("unpack2x16float(")
+                    && !src.contains("subgroupAdd(")
+                    && !src.contains("@builtin(subgroup")
+            );
         }
     }
-    // The families differ in their linear core only.
-    let files = |k, f| Module::Fused.files(k, f);
+    // The families differ in their linear core only, the reductions in the lanes and
+    // LayerNorm's sums only.
+    let files = |k, f, r| Module::Fused.files(Variant::new(k, f, r));
     let (cpu, gpu) = (
-        files(Kernels::Cpu, WeightFormat::F32),
-        files(Kernels::Gpu, WeightFormat::F32),
+        files(Kernels::Cpu, WeightFormat::F32, Reductions::Workgroup),
+        files(Kernels::Gpu, WeightFormat::F32, Reductions::Workgroup),
     );
     assert!(cpu.contains(&Shader::LinearCpu) && !cpu.contains(&Shader::LinearGpu));
     assert!(gpu.contains(&Shader::LinearGpu) && !gpu.contains(&Shader::LinearCpu));
-    let f16 = files(Kernels::Gpu, WeightFormat::F16);
+    let f16 = files(Kernels::Gpu, WeightFormat::F16, Reductions::Workgroup);
     assert!(f16.contains(&Shader::LinearGpuF16) && !f16.contains(&Shader::LinearGpuF32));
+    let sub = files(Kernels::Gpu, WeightFormat::F32, Reductions::Subgroup);
+    let differ: Vec<Shader> = sub.iter().filter(|s| !gpu.contains(s)).copied().collect();
+    assert_eq!(differ, [Shader::LanesSubgroup, Shader::LayerNormSubgroup]);
+}
+
+#[test]
+fn only_the_browser_text_of_a_subgroup_module_enables_subgroups() {
+    // Tint requires the directive, naga 30 rejects it: the text differs in that line only.
+    for v in Variant::ALL {
+        for m in [Module::Fused, Module::Staged] {
+            let (naga, browser) = (m.source(v, Compiler::Naga), m.source(v, Compiler::Browser));
+            match v.reductions {
+                Reductions::Workgroup => assert_eq!(naga, browser),
+                Reductions::Subgroup => {
+                    assert_eq!(browser, format!("enable subgroups;\n{naga}"));
+                    assert!(naga::front::wgsl::parse_str(&browser).is_err());
+                }
+            }
+        }
+    }
 }
 
 #[test]
 fn every_shader_file_is_in_a_module() {
-    let all: Vec<Shader> = VARIANTS
+    let all: Vec<Shader> = Variant::ALL
         .iter()
-        .flat_map(|&(k, f)| [Module::Fused.files(k, f), Module::Staged.files(k, f)].concat())
+        .flat_map(|&v| [Module::Fused.files(v), Module::Staged.files(v)].concat())
         .collect();
     for entry in std::fs::read_dir("shaders").unwrap() {
         let name = entry.unwrap().file_name().to_string_lossy().to_string();
@@ -228,12 +265,12 @@ fn params_and_stage_layouts_match_the_rust_mirrors() {
 
 #[test]
 fn every_op_args_struct_matches_its_wgsl_mirror() {
-    for (module, (k, f)) in [Module::Fused, Module::Staged]
+    for (module, v) in [Module::Fused, Module::Staged]
         .into_iter()
-        .flat_map(|m| VARIANTS.map(|v| (m, v)))
+        .flat_map(|m| Variant::ALL.map(|v| (m, v)))
     {
-        let m = parse_with(module, k, f);
-        let src = module.source(k, f);
+        let m = parse_with(module, v);
+        let src = module.source(v, Compiler::Naga);
         check_args::<NormalizeArgs>(&m, &src);
         check_args::<LayerNormArgs>(&m, &src);
         check_args::<AttentionArgs>(&m, &src);

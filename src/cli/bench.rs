@@ -169,9 +169,11 @@ fn open(a: &Args, w: &Weights) -> anyhow::Result<(Predictor, Setup)> {
                 adapter: st.adapter.clone(),
                 backend: st.backend.clone(),
                 detail: format!(
-                    "{} kernels, {} weights, {}, tile {}, workgroup size {}, {} plan entries ({} heads per attention group, {} aircraft per attention pass, FFN chunk {}, {} activation words){stages}",
+                    "{} kernels{}, {} weights, {} reductions, {}, tile {}, workgroup size {}, {} plan entries ({} heads per attention group, {} aircraft per attention pass, FFN chunk {}, {} activation words){stages}",
                     st.kernels,
+                    st.block_rows.map_or(String::new(), |b| format!(" ({}-row blocks)", b.rows())),
                     st.weights,
+                    st.reductions,
                     st.path,
                     st.tile,
                     e.workgroup_size(),

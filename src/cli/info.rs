@@ -39,12 +39,26 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             Ok(e) => {
                 let p = e.plan();
                 println!(
-                    "  engine: {} kernels (ASCENT_KERNELS=cpu|gpu forces), {} weights, {} path, tile {}, {} plan entries, {} KiB activations per workgroup, {} heads per attention group, FFN chunk {}, at most {} aircraft per dispatch (larger batches run in parts)",
+                    "  engine: {} kernels (ASCENT_KERNELS=cpu|gpu forces), {} weights, {} reductions, {} path, tile {}, {} plan entries, {} KiB activations per workgroup, {} heads per attention group, FFN chunk {}, at most {} aircraft per dispatch (larger batches run in parts)",
                     e.kernels(),
                     e.weight_format(),
+                    e.reductions(),
                     match e.path() { ascent::gpu::ExecPath::Fused => "fused", ascent::gpu::ExecPath::Staged => "staged" },
                     p.tile, p.stages.len(), p.act_words * 4 / 1024, p.heads_per_group, p.ffn_chunk,
                     e.max_batch_per_dispatch()
+                );
+                let sub = e.device_features().contains(wgpu::Features::SUBGROUP);
+                println!(
+                    "  optional features: subgroups {} (ASCENT_REDUCTIONS=subgroup uses them)",
+                    if sub {
+                        let i = e.adapter_info();
+                        format!(
+                            "yes, {} to {} lanes",
+                            i.subgroup_min_size, i.subgroup_max_size
+                        )
+                    } else {
+                        "no".to_string()
+                    }
                 );
                 let l = e.limits();
                 println!(

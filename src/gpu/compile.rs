@@ -5,6 +5,7 @@
 use std::borrow::Cow;
 
 use super::pipeline::{bindings, Binding, BindingKind, PipelineSpec};
+use super::variant::Compiler;
 
 fn layout_entry(b: &Binding) -> wgpu::BindGroupLayoutEntry {
     let ty = match b.kind {
@@ -51,7 +52,7 @@ pub(crate) fn build_pipeline(
     let label = spec.module_label();
     let desc = wgpu::ShaderModuleDescriptor {
         label: Some(&label),
-        source: wgpu::ShaderSource::Wgsl(Cow::Owned(spec.source())),
+        source: wgpu::ShaderSource::Wgsl(Cow::Owned(spec.source(Compiler::HOST))),
     };
     let shader = dev.create_shader_module(desc);
     let constants = spec.constants();

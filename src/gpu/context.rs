@@ -30,6 +30,10 @@ pub struct DeviceCaps {
     pub max_storage_buffers_per_shader_stage: Option<u32>,
 }
 
+/// The device features the engine can use where the adapter offers them (subgroup reductions:
+/// [`Reductions`](super::variant::Reductions)); none is required.
+pub const OPTIONAL_FEATURES: wgpu::Features = wgpu::Features::SUBGROUP;
+
 /// An open device with its queue and what we know of the adapter.
 pub struct Context {
     pub device: wgpu::Device,
@@ -112,7 +116,9 @@ impl Context {
         }
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("ascent"),
-            required_features: wgpu::Features::empty(),
+            // The optional features the engine can use, when offered: asking costs nothing,
+            // and the engine options then decide whether a path uses them.
+            required_features: adapter.features() & OPTIONAL_FEATURES,
             required_limits: limits.clone(),
             experimental_features: wgpu::ExperimentalFeatures::default(),
             memory_hints: wgpu::MemoryHints::Performance,

@@ -14,7 +14,7 @@ use super::buffers::{init_buffer, plan_bytes, Grown, Io};
 use super::capacity::{Capacity, DeviceBounds, DispatchShape};
 use super::compile::build_pipeline;
 use super::context::{Context, DeviceCaps};
-use super::kernels::Kernels;
+use super::kernels::{BlockRows, Kernels, BLOCK_ROWS_ENV};
 use super::options::{default_workgroup_size, EngineOptions};
 use super::output::{OutputLayout, OutputView};
 use super::packed::{PackedWeights, WeightFormat, WEIGHTS_ENV};
@@ -28,6 +28,7 @@ use super::record::PendingRead;
 use super::split::assemble;
 #[cfg(not(target_arch = "wasm32"))]
 use super::tracked::{AircraftId, Failure, TrackedForecast};
+use super::variant::{Reductions, Variant, REDUCTIONS_ENV};
 use crate::config::Config;
 use crate::error::{Error, Result};
 #[cfg(not(target_arch = "wasm32"))]
@@ -54,6 +55,10 @@ pub struct Stats {
     pub kernels: Kernels,
     /// The format of the linear weights.
     pub weights: WeightFormat,
+    /// How LayerNorm's sums ran.
+    pub reductions: Reductions,
+    /// The GPU family's register block height (`None`: the CPU family, which has none).
+    pub block_rows: Option<BlockRows>,
     pub tile: usize,
     pub adapter: String,
     pub backend: String,
@@ -168,6 +173,19 @@ impl Engine {
                 ctx.info.name
             )));
         }
+        let env = std::env::var(BLOCK_ROWS_ENV).ok();
+        let block_rows = BlockRows::resolve(opts.block_rows, env.as_deref(), &ctx.info)?;
+        let env = std::env::var(REDUCTIONS_ENV).ok();
+        let reductions = Reductions::resolve(opts.reductions, env.as_deref())?;
+        let variant = Variant::new(kernels, format, reductions);
+        let missing = variant.features() - ctx.device.features();
+        if !missing.is_empty() {
+            return Err(Error::Gpu(format!(
+                "{reductions} reductions need the device feature {missing:?}, which the {} `{}` lacks (Vulkan adapters such as lavapipe have it, GL ones do not); use workgroup reductions",
+                if ctx.hosted() { "host's device on" } else { "adapter" },
+                ctx.info.name
+            )));
+        }
         let wg_bytes = opts
             .workgroup_memory_limit
             .map_or(lim.max_compute_workgroup_storage_size, |l| {
@@ -194,7 +212,8 @@ impl Engine {
         }
         let dev = &ctx.device;
         let (pipeline, layout) = ctx.checked("building the compute pipeline", || {
-            let spec = PipelineSpec::new(entry, kernels, packed.format(), wg, plan.act_words);
+            let spec =
+                PipelineSpec::new(entry, variant, wg, plan.act_words).with_block_rows(block_rows);
             build_pipeline(dev, &spec)
         })?;
         let plan_init = plan_bytes(&plan.stages)?;
@@ -241,6 +260,8 @@ impl Engine {
             path,
             kernels,
             weights: format,
+            reductions,
+            block_rows: (kernels == Kernels::Gpu).then_some(block_rows),
             tile: plan.tile,
             adapter: ctx.info.name.clone(),
             backend: format!("{:?}", ctx.info.backend),
@@ -306,6 +327,20 @@ impl Engine {
         self.stats.weights
     }
 
+    /// How LayerNorm's sums run (see [`variant`](super::variant)).
+    pub fn reductions(&self) -> Reductions {
+        self.stats.reductions
+    }
+
+    /// The shader variant built: family, weight format, reductions.
+    pub fn variant(&self) -> Variant {
+        Variant::new(
+            self.stats.kernels,
+            self.stats.weights,
+            self.stats.reductions,
+        )
+    }
+
     /// The plan (stages, memory layout, taps).
     pub fn plan(&self) -> &Plan {
         &self.plan
@@ -319,6 +354,12 @@ impl Engine {
     /// The adapter in use.
     pub fn adapter_info(&self) -> &wgpu::AdapterInfo {
         &self.ctx.info
+    }
+
+    /// The features of the device the engine runs on (those of [`OPTIONAL_FEATURES`](super::OPTIONAL_FEATURES)
+    /// the adapter offers, on a device the engine opened).
+    pub fn device_features(&self) -> wgpu::Features {
+        self.ctx.device.features()
     }
 
     /// The device limits the engine planned for (the adapter's own, lowered by the caps).

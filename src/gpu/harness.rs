@@ -46,13 +46,8 @@ impl Engine {
             let built = ctx.checked("building the op-test pipeline", || {
                 build_pipeline(
                     dev,
-                    &PipelineSpec::new(
-                        Entry::RunPlan,
-                        self.kernels(),
-                        self.weight_format(),
-                        self.wg,
-                        max_words,
-                    ),
+                    &PipelineSpec::new(Entry::RunPlan, self.variant(), self.wg, max_words)
+                        .with_block_rows(self.stats().block_rows.unwrap_or_default()),
                 )
             })?;
             let _ = self.test_pipeline.set(built);

@@ -8,7 +8,7 @@
 //!   One aircraft per workgroup.
 //! - [`Kernels::Gpu`]: weights transposed at load (in × out), so the invocations of a
 //!   workgroup read neighbouring words of one weight row (coalesced); each invocation owns a
-//!   register block of 4 rows × 4 columns; as many aircraft per workgroup as the adapter's
+//!   register block of 8 rows × 4 columns (a remainder of up to 4 rows as 4 × 4); as many aircraft per workgroup as the adapter's
 //!   workgroup memory holds (up to [`GPU_MAX_TILE`]), their token rows going through each
 //!   linear together, so one weight read serves all of them; attention projects the tile's
 //!   aircraft together too.
@@ -25,9 +25,60 @@ pub const KERNELS_ENV: &str = "ASCENT_KERNELS";
 pub const GPU_MAX_TILE: usize = 8;
 
 /// Invocations per workgroup of the GPU family unless told otherwise (capped by the adapter):
-/// a linear over a tile of 3 aircraft at D = 128 is 9 row blocks × 32 column blocks = 288
-/// register blocks, about one per invocation.
+/// a linear over a tile of 3 aircraft at D = 128 is 5 row blocks (33 rows: four of 8, one of 4)
+/// × 32 column blocks = 160 register blocks, all in one pass of the invocations.
 pub const GPU_WORKGROUP_SIZE: u32 = 256;
+
+/// Rows of the GPU family's register blocks in its linear (`BLOCK_ROWS`, a pipeline override of
+/// `shaders/linear_gpu.wgsl`). Eight on GPUs: each weight read serves 8 rows, which halves the
+/// weight traffic through L1 that bounds 4-row blocks there (docs/GPU.md; a bound, not yet a
+/// measurement: the device check measures both). Four on CPU adapters, where the 32
+/// accumulators cost more than the loads they save (measured on lavapipe: BENCHMARKS.md).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum BlockRows {
+    Four,
+    #[default]
+    Eight,
+}
+
+/// The environment variable that picks [`BlockRows`] when the engine option does not: `4` or `8`.
+pub const BLOCK_ROWS_ENV: &str = "ASCENT_BLOCK_ROWS";
+
+impl BlockRows {
+    /// 4 or 8.
+    pub fn rows(self) -> u32 {
+        match self {
+            BlockRows::Four => 4,
+            BlockRows::Eight => 8,
+        }
+    }
+
+    /// The height an adapter gets unless told: four on CPU adapters, eight elsewhere.
+    pub fn for_adapter(info: &wgpu::AdapterInfo) -> BlockRows {
+        match info.device_type {
+            wgpu::DeviceType::Cpu => BlockRows::Four,
+            _ => BlockRows::Eight,
+        }
+    }
+
+    /// The option if given, else [`BLOCK_ROWS_ENV`] (`env`, if set), else the adapter's
+    /// ([`for_adapter`](Self::for_adapter)).
+    pub fn resolve(
+        option: Option<BlockRows>,
+        env: Option<&str>,
+        info: &wgpu::AdapterInfo,
+    ) -> Result<BlockRows> {
+        match (option, env.map(str::trim)) {
+            (Some(b), _) => Ok(b),
+            (None, Some("4")) => Ok(BlockRows::Four),
+            (None, Some("8")) => Ok(BlockRows::Eight),
+            (None, Some("") | None) => Ok(BlockRows::for_adapter(info)),
+            (None, Some(v)) => Err(Error::Gpu(format!(
+                "{BLOCK_ROWS_ENV}={v}: unknown register block height, expected 4 or 8"
+            ))),
+        }
+    }
+}
 
 /// A kernel family.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -108,6 +159,42 @@ mod tests {
 
     fn info(device_type: wgpu::DeviceType) -> wgpu::AdapterInfo {
         wgpu::AdapterInfo::new(device_type, wgpu::Backend::Vulkan)
+    }
+
+    #[test]
+    fn block_rows_resolve_from_option_then_environment_then_adapter() {
+        let (cpu, gpu) = (
+            info(wgpu::DeviceType::Cpu),
+            info(wgpu::DeviceType::DiscreteGpu),
+        );
+        assert_eq!(
+            BlockRows::resolve(None, None, &gpu).unwrap(),
+            BlockRows::Eight
+        );
+        assert_eq!(
+            BlockRows::resolve(None, None, &cpu).unwrap(),
+            BlockRows::Four
+        );
+        assert_eq!(
+            BlockRows::resolve(None, Some(""), &cpu).unwrap(),
+            BlockRows::Four
+        );
+        assert_eq!(
+            BlockRows::resolve(None, Some(" 4 "), &gpu).unwrap(),
+            BlockRows::Four
+        );
+        assert_eq!(
+            BlockRows::resolve(None, Some("8"), &cpu).unwrap(),
+            BlockRows::Eight
+        );
+        assert_eq!(
+            BlockRows::resolve(Some(BlockRows::Eight), Some("4"), &cpu).unwrap(),
+            BlockRows::Eight
+        );
+        let err = BlockRows::resolve(None, Some("16"), &gpu)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("ASCENT_BLOCK_ROWS=16"), "{err}");
     }
 
     #[test]

@@ -28,11 +28,12 @@ pub mod shaders;
 mod split;
 pub mod stage;
 mod tracked;
+pub mod variant;
 
 pub use capacity::MAX_BATCH;
 #[cfg(not(target_arch = "wasm32"))]
 pub use context::list_adapters;
-pub use context::AdapterChoice;
+pub use context::{AdapterChoice, OPTIONAL_FEATURES};
 pub use engine::{Engine, Stats};
 pub use kernels::{KernelChoice, Kernels, KERNELS_ENV};
 pub use options::{
@@ -43,3 +44,4 @@ pub use packed::{WeightFormat, WEIGHTS_ENV};
 pub use path::{ExecPath, PathChoice, DEFAULT_TILE};
 pub use pipeline::MAX_STAGES;
 pub use tracked::{AircraftId, Failure, TrackedForecast};
+pub use variant::{Compiler, Reductions, Variant, REDUCTIONS_ENV};

@@ -18,6 +18,14 @@ pub struct EngineOptions {
     /// How the linear weights are stored (`None`: `ASCENT_WEIGHTS=f32|f16` when set, else f32).
     /// f16 needs the GPU kernel family; see [`WeightFormat`](super::packed::WeightFormat).
     pub weights: Option<super::packed::WeightFormat>,
+    /// How LayerNorm's sums run (`None`: `ASCENT_REDUCTIONS=workgroup|subgroup` when set, else
+    /// workgroup). Subgroup reductions need the device feature `subgroups`; see
+    /// [`Reductions`](super::variant::Reductions).
+    pub reductions: Option<super::variant::Reductions>,
+    /// Register block height of the GPU family's linear (`None`: `ASCENT_BLOCK_ROWS=4|8` when
+    /// set, else by adapter: 4 on CPU adapters, 8 on GPUs); see
+    /// [`BlockRows`](super::kernels::BlockRows). The CPU family ignores it.
+    pub block_rows: Option<super::kernels::BlockRows>,
     /// Aircraft per workgroup on the fused path (`None`: in the CPU family
     /// [`DEFAULT_TILE`](super::DEFAULT_TILE), in the GPU family the most that fit the
     /// workgroup memory, up to [`GPU_MAX_TILE`](super::kernels::GPU_MAX_TILE)).
@@ -86,6 +94,8 @@ impl Default for EngineOptions {
             path: PathChoice::Auto,
             kernels: KernelChoice::Auto,
             weights: None,
+            reductions: None,
+            block_rows: None,
             tile: None,
             workgroup_size: None,
             taps: false,

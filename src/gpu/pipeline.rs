@@ -4,12 +4,12 @@
 //! specs out for a second WGSL compiler (`tests/browser/`, Chromium's WebGPU), so what is checked
 //! there is what runs here.
 
-use super::kernels::Kernels;
-use super::packed::WeightFormat;
+use super::kernels::{BlockRows, Kernels};
 use super::params::Params;
 use super::path::ExecPath;
 use super::shaders::Module;
 use super::stage::Stage;
+use super::variant::{Compiler, Variant};
 
 /// Plan entries the uniform plan buffer holds (WGSL `MAX_STAGES`).
 pub const MAX_STAGES: usize = 256;
@@ -140,56 +140,61 @@ pub fn storage_buffers(module: Module) -> u32 {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct PipelineSpec {
     pub entry: Entry,
-    /// The kernel family the module is built in.
-    pub kernels: Kernels,
-    /// The format of the linear weights (f16: GPU family only, its own module).
-    pub weights: WeightFormat,
+    /// The kernel family, weight format and reductions the module is built in.
+    pub variant: Variant,
     /// `WG`: invocations per workgroup.
     pub workgroup_size: u32,
     /// `SMEM_VEC4S`: the workgroup memory in vec4s, on the fused module only (the staged module
     /// keeps activations in a storage buffer and has no such override).
     pub smem_vec4s: Option<u32>,
+    /// `BLOCK_ROWS`: the register block height of the GPU family's linear (its modules only).
+    pub block_rows: Option<u32>,
 }
 
 impl PipelineSpec {
-    /// The pipeline of `entry` in family `kernels`, reading the linear weights in `weights`
-    /// (the format they were packed in: a mismatch reads garbage), for `act_words` words of
-    /// activation memory per workgroup.
+    /// The pipeline of `entry` in `variant` (whose family and weight format must be those the
+    /// weights were packed in: a mismatch reads garbage), for `act_words` words of activation
+    /// memory per workgroup.
     pub fn new(
         entry: Entry,
-        kernels: Kernels,
-        weights: WeightFormat,
+        variant: Variant,
         workgroup_size: u32,
         act_words: usize,
     ) -> PipelineSpec {
         let smem_vec4s = (entry.module() == Module::Fused)
             .then(|| u32::try_from(act_words.div_ceil(4).max(1)).unwrap_or(u32::MAX));
+        let block_rows = (variant.kernels == Kernels::Gpu).then(|| BlockRows::default().rows());
         PipelineSpec {
             entry,
-            kernels,
-            weights,
+            variant,
             workgroup_size,
             smem_vec4s,
+            block_rows,
         }
+    }
+
+    /// The same pipeline with register blocks of `rows` rows (GPU family; the CPU family has
+    /// no such override and ignores it).
+    pub fn with_block_rows(mut self, rows: BlockRows) -> PipelineSpec {
+        if self.block_rows.is_some() {
+            self.block_rows = Some(rows.rows());
+        }
+        self
     }
 
     pub fn module(&self) -> Module {
         self.entry.module()
     }
 
-    /// The WGSL text of its module, in its family and weight format.
-    pub fn source(&self) -> String {
-        self.module().source(self.kernels, self.weights)
+    /// The WGSL text of its module in its variant, for `compiler`.
+    pub fn source(&self, compiler: Compiler) -> String {
+        self.module().source(self.variant, compiler)
     }
 
-    /// The module's name with its family and, for f16, the weight format (`fused-cpu`,
-    /// `staged-gpu`, `fused-gpu-f16`, ...), for labels and the files `examples/dump_wgsl.rs`
-    /// writes.
+    /// The module's name with its variant (`fused-cpu`, `staged-gpu`, `fused-gpu-f16`,
+    /// `fused-gpu-subgroup`, ...), for labels and the files `examples/dump_wgsl.rs` writes.
     pub fn module_label(&self) -> String {
-        match self.weights {
-            WeightFormat::F32 => format!("{}-{}", self.module().label(), self.kernels),
-            WeightFormat::F16 => format!("{}-{}-f16", self.module().label(), self.kernels),
-        }
+        format!("{}-{}", self.module().label(), self.variant.label())
     }
 
     /// The pipeline-overridable constants, as WebGPU and wgpu take them.
@@ -197,6 +202,9 @@ impl PipelineSpec {
         let mut c = vec![("WG", self.workgroup_size as f64)];
         if let Some(n) = self.smem_vec4s {
             c.push(("SMEM_VEC4S", n as f64));
+        }
+        if let Some(n) = self.block_rows {
+            c.push(("BLOCK_ROWS", n as f64));
         }
         c
     }

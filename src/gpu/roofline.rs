@@ -176,10 +176,19 @@ fn linear(k: Kernels, wb: f64, rows: usize, inp: usize, out: usize, bias: bool, 
             )
         }
         Kernels::Gpu => {
-            // 4 × 4 register blocks: per block 4 weight vec4s and 4 x vec4s per 4 inputs.
-            let rb = rows.div_ceil(4) as f64;
+            // 8 × 4 register blocks (a remainder of up to 4 rows: one 4 × 4 block): per block
+            // the 4 columns' weights are read once for all its rows, and each row's x once per
+            // column group.
+            let quads = rows.div_ceil(4);
+            let blocks = quads.div_ceil(2) as f64;
             let cols = (out.div_ceil(4) * 4) as f64;
-            (rb * 4.0, rb, cols * i * wb, rb * (cols / 4.0) * 4.0 * i * F)
+            let q = quads as f64;
+            (
+                q * 4.0,
+                blocks,
+                cols * i * wb,
+                q * (cols / 4.0) * 4.0 * i * F,
+            )
         }
     };
     let cols = match k {
@@ -441,7 +450,8 @@ mod tests {
             // Executed FLOPs include the padding rows, so they are at least the model's count
             // (bench::flops leaves out the elementwise ops, which add a little). The CPU
             // family runs the heads' 5 rows as a block of 12 (the clamped rows are computed
-            // and dropped): 64 % more; the GPU family's 4-row blocks over a tile waste little.
+            // and dropped): 64 % more; the GPU family's blocks over a tile (rows rounded up to 4)
+            // waste little.
             let model = crate::bench::flops::flops_per_aircraft(&c) as f64 * 4096.0;
             let ratio = total.flops / model;
             let range = match k {
@@ -488,6 +498,23 @@ mod tests {
         let (t_cpu, _) = cpu.bound_s(&H100, 4096);
         let (t_gpu, _) = gpu.bound_s(&H100, 4096usize.div_ceil(pg.tile));
         assert!(t_gpu < t_cpu);
+    }
+
+    #[test]
+    fn gpu_register_blocks_are_8_rows_with_a_4_row_remainder() {
+        // 33 rows (a tile of 3 at T = 11): four 8-row blocks and one 4-row block, 36 rows
+        // computed; each block reads the whole 128 × 128 weight matrix once.
+        let w = 128.0 * 128.0 * 4.0;
+        for (rows, blocks, exec) in [
+            (33, 5.0, 36.0),
+            (32, 4.0, 32.0),
+            (37, 5.0, 40.0),
+            (11, 2.0, 12.0),
+        ] {
+            let c = linear(Kernels::Gpu, 4.0, rows, 128, 128, false, false);
+            assert_eq!(c.global_bytes, blocks * w, "{rows} rows");
+            assert_eq!(c.flops, 2.0 * exec * 128.0 * 128.0, "{rows} rows");
+        }
     }
 
     #[test]

@@ -3,6 +3,7 @@
 
 use super::kernels::Kernels;
 use super::packed::WeightFormat;
+use super::variant::{Compiler, Reductions, Variant};
 
 /// A WGSL source file of `shaders/`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -16,6 +17,10 @@ pub enum Shader {
     LinearGpuF32,
     LinearGpuF16,
     LayerNorm,
+    LayerNormWorkgroup,
+    LayerNormSubgroup,
+    Lanes,
+    LanesSubgroup,
     Attention,
     Normalize,
     MaxPool,
@@ -40,6 +45,10 @@ impl Shader {
             Shader::LinearGpuF32 => include_str!("../../shaders/linear_gpu_f32.wgsl"),
             Shader::LinearGpuF16 => include_str!("../../shaders/linear_gpu_f16.wgsl"),
             Shader::LayerNorm => include_str!("../../shaders/layer_norm.wgsl"),
+            Shader::LayerNormWorkgroup => include_str!("../../shaders/layer_norm_workgroup.wgsl"),
+            Shader::LayerNormSubgroup => include_str!("../../shaders/layer_norm_subgroup.wgsl"),
+            Shader::Lanes => include_str!("../../shaders/lanes.wgsl"),
+            Shader::LanesSubgroup => include_str!("../../shaders/lanes_subgroup.wgsl"),
             Shader::Attention => include_str!("../../shaders/attention.wgsl"),
             Shader::Normalize => include_str!("../../shaders/normalize.wgsl"),
             Shader::MaxPool => include_str!("../../shaders/max_pool.wgsl"),
@@ -64,6 +73,10 @@ impl Shader {
             Shader::LinearGpuF32 => "linear_gpu_f32.wgsl",
             Shader::LinearGpuF16 => "linear_gpu_f16.wgsl",
             Shader::LayerNorm => "layer_norm.wgsl",
+            Shader::LayerNormWorkgroup => "layer_norm_workgroup.wgsl",
+            Shader::LayerNormSubgroup => "layer_norm_subgroup.wgsl",
+            Shader::Lanes => "lanes.wgsl",
+            Shader::LanesSubgroup => "lanes_subgroup.wgsl",
             Shader::Attention => "attention.wgsl",
             Shader::Normalize => "normalize.wgsl",
             Shader::MaxPool => "max_pool.wgsl",
@@ -78,7 +91,7 @@ impl Shader {
 }
 
 /// The op files, in the order both modules concatenate them, after the kernel family's own
-/// files ([`family_files`]).
+/// files ([`family_files`]) and the reductions' ([`reduction_files`]).
 pub const OPS: [Shader; 9] = [
     Shader::Linear,
     Shader::LayerNorm,
@@ -102,6 +115,15 @@ pub fn family_files(kernels: Kernels, weights: WeightFormat) -> Vec<Shader> {
     }
 }
 
+/// The files that differ between the reductions: what the entry points know of their lanes,
+/// and LayerNorm's sums (after the op files: they use LayerNorm's arguments).
+pub fn reduction_files(reductions: Reductions) -> (Shader, Shader) {
+    match reductions {
+        Reductions::Workgroup => (Shader::Lanes, Shader::LayerNormWorkgroup),
+        Reductions::Subgroup => (Shader::LanesSubgroup, Shader::LayerNormSubgroup),
+    }
+}
+
 /// The two shader modules of the engine (each in either kernel family).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Module {
@@ -113,15 +135,17 @@ pub enum Module {
 }
 
 impl Module {
-    /// The files of the module in kernel family `kernels` with weights in `weights`, in order.
-    pub fn files(self, kernels: Kernels, weights: WeightFormat) -> Vec<Shader> {
+    /// The files of the module in `variant`, in order.
+    pub fn files(self, variant: Variant) -> Vec<Shader> {
         let (act, entry) = match self {
             Module::Fused => (Shader::ActWorkgroup, Shader::Forward),
             Module::Staged => (Shader::ActStorage, Shader::Staged),
         };
-        let mut v = vec![Shader::Common, act];
-        v.extend(family_files(kernels, weights));
+        let (lanes, layer_norm) = reduction_files(variant.reductions);
+        let mut v = vec![Shader::Common, act, lanes];
+        v.extend(family_files(variant.kernels, variant.weights));
         v.extend(OPS);
+        v.push(layer_norm);
         v.push(entry);
         v
     }
@@ -134,11 +158,17 @@ impl Module {
         }
     }
 
-    /// The module's WGSL text in kernel family `kernels` with weights in `weights`.
-    pub fn source(self, kernels: Kernels, weights: WeightFormat) -> String {
-        self.files(kernels, weights)
+    /// The module's WGSL text in `variant`, for `compiler`.
+    pub fn source(self, variant: Variant, compiler: Compiler) -> String {
+        let enable = match (variant.reductions, compiler) {
+            (Reductions::Subgroup, Compiler::Browser) => "enable subgroups;\n",
+            _ => "",
+        };
+        let files: String = self
+            .files(variant)
             .iter()
             .map(|s| format!("// ---- {} ----\n{}\n", s.file(), s.source()))
-            .collect()
+            .collect();
+        format!("{enable}{files}")
     }
 }

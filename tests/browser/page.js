@@ -67,7 +67,17 @@ async function openDevice(pipelines) {
     }
   }
   log(`device limits requested: ${JSON.stringify(requiredLimits)}`);
-  const device = await adapter.requestDevice({ requiredLimits });
+  // The features any pipeline needs (subgroup reductions need "subgroups"); one the adapter
+  // lacks fails here, by name.
+  const requiredFeatures = [...new Set(pipelines.flatMap((p) => p.features || []))];
+  for (const f of requiredFeatures) {
+    if (!adapter.features.has(f)) problem(`the adapter lacks the feature ${f}, which a pipeline needs`);
+  }
+  log(`device features requested: ${JSON.stringify(requiredFeatures)}`);
+  const device = await adapter.requestDevice({
+    requiredLimits,
+    requiredFeatures: requiredFeatures.filter((f) => adapter.features.has(f)),
+  });
   device.lost.then((l) => {
     if (report.status === "running") problem(`device lost: ${l.reason} ${l.message}`);
   });
