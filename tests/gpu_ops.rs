@@ -321,9 +321,53 @@ fn max_pool_and_modes_match_their_twins() {
             x_off: 0,
             q: b.at("decoder.mode_queries"),
             y_off: d as u32,
+            relu: 0,
         });
         let want = cpu::modes::modes(&f64s(&a), &b.w.get("decoder.mode_queries").data);
         b.run(&format!("modes D={d}"), st, &mem, d, &want, 4);
+
+        // As the plan runs it: the heads' first layer with the queries folded in, x = W₁·A
+        // (any row here), q = W₁·Q_m + b₁ as packed, then ReLU. The per-mode rows are
+        // recomputed here from the weights as the device holds them, which checks the packing.
+        let g = cfg.head_hidden;
+        let x = b.random(g, 1.0);
+        let mem: Vec<f32> = x
+            .iter()
+            .copied()
+            .chain(std::iter::repeat_n(3.0, k * g))
+            .collect();
+        for head in ascent::weights::HEADS {
+            let w1 = format!("decoder.{head}.linear1.weight");
+            let q = &b.w.get("decoder.mode_queries").data;
+            let b1 = &b.w.get(&format!("decoder.{head}.linear1.bias")).data;
+            let bias: Vec<f32> = (0..k * g)
+                .map(|j| {
+                    let (m, o) = (j / g, j % g);
+                    let dot: f64 = (0..d)
+                        .map(|i| b.packed.value(&w1, o, i) as f64 * q[m * d + i] as f64)
+                        .sum();
+                    (dot + b1[o] as f64) as f32
+                })
+                .collect();
+            let st = Stage::new(ModesArgs {
+                d: g as u32,
+                k: k as u32,
+                x_off: 0,
+                q: b.at(&format!("decoder.{head}.mode_bias")),
+                y_off: g as u32,
+                relu: 1,
+            });
+            let want = cpu::modes::modes_relu(&f64s(&x), &bias);
+            assert!(want.contains(&0.0) && want.iter().any(|&v| v > 0.0));
+            b.run(
+                &format!("folded {head} head input D={d}"),
+                st,
+                &mem,
+                g,
+                &want,
+                4,
+            );
+        }
     }
 }
 

@@ -48,9 +48,28 @@ pub fn flops_per_aircraft(c: &Config) -> u64 {
     tokens + c.n_layers as u64 * block + pose + heads
 }
 
+/// FLOPs of one aircraft's forward pass as the native backend and the WGSL plan run it: the
+/// heads' first layer once per aircraft instead of once per mode (`W₁·(A + Q_m) + b₁ =
+/// W₁·A + (W₁·Q_m + b₁)`, the second term computed at load). 8,976,640 for the default config,
+/// 10.5 % below [`flops_per_aircraft`].
+pub fn flops_per_aircraft_folded(c: &Config) -> u64 {
+    let saved = (c.modes.saturating_sub(1) * HEADS_N) as u64 * linear(1, c.d_model, c.head_hidden);
+    flops_per_aircraft(c) - saved
+}
+
+const HEADS_N: usize = crate::weights::HEADS.len();
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn folding_the_mode_queries_saves_a_tenth() {
+        let c = Config::default();
+        assert_eq!(flops_per_aircraft_folded(&c), 8_976_640);
+        let saved = 1.0 - flops_per_aircraft_folded(&c) as f64 / flops_per_aircraft(&c) as f64;
+        assert!((saved - 0.105).abs() < 0.001, "{saved}");
+    }
 
     #[test]
     fn default_config_matches_the_hand_count() {

@@ -173,12 +173,51 @@ impl PackedWeights {
             );
             data.resize(align4(data.len()), 0.0);
         }
-        Ok(PackedWeights {
+        let mut packed = PackedWeights {
             data,
             entries,
             kernels,
             format,
-        })
+        };
+        packed.add_mode_biases(w);
+        Ok(packed)
+    }
+
+    /// Appends, for every decoder head, `decoder.<head>.mode_bias`: `W₁·Q_m + b₁` for each mode m
+    /// (K rows of G, rows padded to 4), accumulated in f64 from W₁ as stored (rounded to f16 in
+    /// that format), so the plan can run the heads' first layer once per aircraft: the heads
+    /// see `E_m = A + Q_m`, and `W₁·E_m + b₁ = W₁·A + (W₁·Q_m + b₁)` (exact algebra; the native
+    /// backend folds the same way).
+    fn add_mode_biases(&mut self, w: &Weights) {
+        let q = &w.get("decoder.mode_queries").data;
+        for h in crate::weights::HEADS {
+            let name = format!("decoder.{h}.linear1.weight");
+            let wt = w.get(&name);
+            let (g, d) = (wt.shape[0], wt.shape[1]);
+            let k = q.len() / d.max(1);
+            let b = &w.get(&format!("decoder.{h}.linear1.bias")).data;
+            let offset = self.data.len() as u32;
+            let stride = align4(g);
+            for m in 0..k {
+                for (o, &bias) in b.iter().enumerate().take(g) {
+                    let dot: f64 = (0..d)
+                        .map(|i| self.value(&name, o, i) as f64 * q[m * d + i] as f64)
+                        .sum();
+                    self.data.push((dot + bias as f64) as f32);
+                }
+                self.data.resize(self.data.len() + stride - g, 0.0);
+            }
+            self.entries.insert(
+                format!("decoder.{h}.mode_bias"),
+                Entry {
+                    offset,
+                    stride: stride as u32,
+                    transposed: false,
+                    half: false,
+                },
+            );
+            self.data.resize(align4(self.data.len()), 0.0);
+        }
     }
 
     /// The format of the linear weights.

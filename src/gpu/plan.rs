@@ -7,8 +7,14 @@
 //! - encoder phase: `aux` (A·16), `x` residual stream (A·T·D), `y` normalized tokens (A·T·D),
 //!   `s` scratch (attention groups, FFN chunks, layer-norm sums);
 //! - decoder phase, reusing the space from `x` on once the final norm has been pooled: `m` (A·D),
-//!   `p1` pose hidden (A·D), `e` mode embeddings (A·K·D), `h1`, `h2` head hiddens (A·K·G), and
-//!   the four head outputs.
+//!   `p1` pose hidden (A·D), `e` a head's first layer per aircraft (A·G), `h1`, `h2` head
+//!   hiddens (A·K·G), and the four head outputs.
+//!
+//! The heads' first layer runs once per aircraft, not once per mode: the plan has no mode
+//! embedding stage. `W₁·E_m + b₁ = W₁·A + (W₁·Q_m + b₁)`, so a linear computes `W₁·A` into `e`
+//! and the modes op adds the packed per-mode bias (`decoder.<head>.mode_bias`,
+//! [`PackedWeights`]) with the ReLU into `h1`: K times fewer rows through that layer (10.5 %
+//! of the default model's multiply-adds, as in the native backend).
 
 use super::kernels::Kernels;
 use super::packed::{align4, PackedWeights};
@@ -133,7 +139,7 @@ impl Plan {
         let m = x;
         let p1 = m + a * d;
         let e = p1 + a * d;
-        let h1 = e + a * k * d;
+        let h1 = e + align4(a * g);
         let h2 = h1 + a * k * g;
         let mut heads = [0; 4];
         let mut at = h2 + a * k * g;
@@ -381,28 +387,30 @@ impl<'a> Builder<'a> {
             LINEAR_ACCUMULATE,
             Some(("pooled_plus_pose", r.m, d)),
         );
-        let modes = ModesArgs {
-            d: u(d),
-            k: u(k),
-            x_off: u(r.m),
-            q: u(self.wt("decoder.mode_queries")),
-            y_off: u(r.e),
-        };
-        self.push(Stage::new(modes), Some(("modes", r.e, k * d)));
         for (i, h) in HEADS.iter().enumerate() {
             let p = format!("decoder.{h}");
             let out = head_out(c, h);
+            // W₁·A, once per aircraft (the bias is in the per-mode rows).
             self.linear(
                 &format!("{p}.linear1"),
-                a * k,
-                (r.e, d),
-                (r.h1, g),
+                a,
+                (r.m, d),
+                (r.e, g),
                 (0, d),
                 (0, g),
-                true,
-                LINEAR_RELU,
+                false,
+                0,
                 None,
             );
+            let modes = ModesArgs {
+                d: u(g),
+                k: u(k),
+                x_off: u(r.e),
+                q: u(self.wt(&format!("{p}.mode_bias"))),
+                y_off: u(r.h1),
+                relu: 1,
+            };
+            self.push(Stage::new(modes), None);
             self.linear(
                 &format!("{p}.linear2"),
                 a * k,

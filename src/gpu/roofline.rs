@@ -451,8 +451,8 @@ mod tests {
             // (bench::flops leaves out the elementwise ops, which add a little). The CPU
             // family runs the heads' 5 rows as a block of 12 (the clamped rows are computed
             // and dropped): 64 % more; the GPU family's blocks over a tile (rows rounded up to 4)
-            // waste little.
-            let model = crate::bench::flops::flops_per_aircraft(&c) as f64 * 4096.0;
+            // waste little. Both run the heads' first layer once per aircraft (the folded count).
+            let model = crate::bench::flops::flops_per_aircraft_folded(&c) as f64 * 4096.0;
             let ratio = total.flops / model;
             let range = match k {
                 Kernels::Cpu => 1.5..1.8,

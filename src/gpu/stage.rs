@@ -246,14 +246,20 @@ op_args! {
 }
 
 op_args! {
-    /// `shaders/modes.wgsl`: spec step 7, the mode embeddings `E_m = A + Q_m`.
+    /// `shaders/modes.wgsl`: for each mode m of each aircraft of the tile, `x + q_m` over d
+    /// channels, ReLU'd if `relu` is 1. Spec step 7's mode embeddings `E_m = A + Q_m` (q: the
+    /// mode queries), or, as the plan uses it, the heads' first layer with the queries folded
+    /// in: x = `W₁·A` (one row per aircraft), q = `W₁·Q_m + b₁` (`decoder.<head>.mode_bias`,
+    /// src/gpu/packed.rs), ReLU.
     ModesArgs for Modes, "modes_args" {
         d: u32,
         k: u32,
         x_off: u32,
-        /// The mode queries in the weights (k × d).
+        /// The per-mode rows in the weights (k × d).
         q: u32,
         y_off: u32,
+        /// 1: ReLU.
+        relu: u32,
     }
 }
 

@@ -5,7 +5,8 @@
 //! The fold is exact algebra: the heads' first layer sees `E_m = A + Q_m`, so
 //! `W₁·E_m + b₁ = W₁·A + (W₁·Q_m + b₁)`. `W₁·A` is computed once per aircraft instead of K times,
 //! and `W₁·Q_m + b₁` (accumulated in f64 here) is a per-mode bias. That removes (K−1)/K of the
-//! heads' first-layer work: 16 % of the default model's multiply-adds.
+//! heads' first-layer work: 10.5 % of the default model's multiply-adds
+//! (`bench::flops::flops_per_aircraft_folded`).
 
 use super::matmul::Linear;
 use crate::config::Config;
