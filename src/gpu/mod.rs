@@ -35,7 +35,7 @@ pub use capacity::MAX_BATCH;
 pub use context::list_adapters;
 pub use context::{AdapterChoice, OPTIONAL_FEATURES};
 pub use engine::{Engine, Stats};
-pub use kernels::{KernelChoice, Kernels, KERNELS_ENV};
+pub use kernels::{BlockRows, KernelChoice, Kernels, BLOCK_ROWS_ENV, KERNELS_ENV};
 pub use options::{
     default_workgroup_size, EngineOptions, DEFAULT_READBACK_TIMEOUT, DEFAULT_WORKGROUP_SIZE,
 };
