@@ -13,6 +13,7 @@
 //!   linear together, so one weight read serves all of them; attention projects the tile's
 //!   aircraft together too.
 
+use super::env_choice::EnvChoice;
 use crate::error::{Error, Result};
 
 /// The environment variable that forces a family when the engine option is
@@ -68,15 +69,12 @@ impl BlockRows {
         env: Option<&str>,
         info: &wgpu::AdapterInfo,
     ) -> Result<BlockRows> {
-        match (option, env.map(str::trim)) {
-            (Some(b), _) => Ok(b),
-            (None, Some("4")) => Ok(BlockRows::Four),
-            (None, Some("8")) => Ok(BlockRows::Eight),
-            (None, Some("") | None) => Ok(BlockRows::for_adapter(info)),
-            (None, Some(v)) => Err(Error::Gpu(format!(
-                "{BLOCK_ROWS_ENV}={v}: unknown register block height, expected 4 or 8"
-            ))),
+        EnvChoice {
+            var: BLOCK_ROWS_ENV,
+            what: "register block height",
+            choices: &[("4", BlockRows::Four), ("8", BlockRows::Eight)],
         }
+        .resolve(option, env, BlockRows::for_adapter(info))
     }
 }
 

@@ -11,6 +11,7 @@ pub mod capacity;
 mod compile;
 mod context;
 mod engine;
+mod env_choice;
 #[cfg(not(target_arch = "wasm32"))]
 mod harness;
 pub mod kernels;

@@ -11,6 +11,7 @@
 
 use std::collections::HashMap;
 
+use super::env_choice::EnvChoice;
 use super::kernels::Kernels;
 use crate::error::{Error, Result};
 use crate::weights::Weights;
@@ -50,15 +51,12 @@ impl WeightFormat {
 
     /// The option if given, else [`WEIGHTS_ENV`] (`env`, if set), else f32.
     pub fn resolve(option: Option<WeightFormat>, env: Option<&str>) -> Result<WeightFormat> {
-        match (option, env.map(|v| v.trim().to_ascii_lowercase())) {
-            (Some(f), _) => Ok(f),
-            (None, Some(v)) if v == "f16" => Ok(WeightFormat::F16),
-            (None, Some(v)) if v == "f32" || v.is_empty() => Ok(WeightFormat::F32),
-            (None, Some(v)) => Err(Error::Gpu(format!(
-                "{WEIGHTS_ENV}={v}: unknown weight format, expected f32 or f16"
-            ))),
-            (None, None) => Ok(WeightFormat::F32),
+        EnvChoice {
+            var: WEIGHTS_ENV,
+            what: "weight format",
+            choices: &[("f32", WeightFormat::F32), ("f16", WeightFormat::F16)],
         }
+        .resolve(option, env, WeightFormat::F32)
     }
 }
 
@@ -90,6 +88,14 @@ struct Entry {
     transposed: bool,
     /// Stored as halves: `offset` and `stride` count halves.
     half: bool,
+}
+
+impl Entry {
+    /// Offset of element (`o`, `i`) in this tensor's layout.
+    fn element(self, o: usize, i: usize) -> usize {
+        let (major, minor) = if self.transposed { (i, o) } else { (o, i) };
+        self.offset as usize + major * self.stride as usize + minor
+    }
 }
 
 /// The packed weights and where each tensor starts.
@@ -196,12 +202,13 @@ impl PackedWeights {
             let (g, d) = (wt.shape[0], wt.shape[1]);
             let k = q.len() / d.max(1);
             let b = &w.get(&format!("decoder.{h}.linear1.bias")).data;
+            let w1 = self.entry(&name);
             let offset = self.data.len() as u32;
             let stride = align4(g);
             for m in 0..k {
                 for (o, &bias) in b.iter().enumerate().take(g) {
                     let dot: f64 = (0..d)
-                        .map(|i| self.value(&name, o, i) as f64 * q[m * d + i] as f64)
+                        .map(|i| self.value_in(w1, o, i) as f64 * q[m * d + i] as f64)
                         .sum();
                     self.data.push((dot + bias as f64) as f32);
                 }
@@ -232,8 +239,13 @@ impl PackedWeights {
 
     /// The value of element (`o`, `i`) of matrix `name` as stored (an f16 one rounded).
     pub fn value(&self, name: &str, o: usize, i: usize) -> f32 {
-        let at = self.element(name, o, i);
-        if self.is_half(name) {
+        self.value_in(self.entry(name), o, i)
+    }
+
+    /// [`value`](Self::value) of a tensor already looked up (the load-time loops).
+    fn value_in(&self, e: Entry, o: usize, i: usize) -> f32 {
+        let at = e.element(o, i);
+        if e.half {
             let bits = self.data[at / 2].to_bits();
             half::f16::from_bits((bits >> (16 * (at % 2) as u32)) as u16).to_f32()
         } else {
@@ -264,9 +276,7 @@ impl PackedWeights {
     /// Offset of element (`o`, `i`) (output row, input column) of matrix `name`, in whichever
     /// layout it is stored (in halves for an f16 tensor).
     pub fn element(&self, name: &str, o: usize, i: usize) -> usize {
-        let e = self.entry(name);
-        let (major, minor) = if e.transposed { (i, o) } else { (o, i) };
-        e.offset as usize + major * e.stride as usize + minor
+        self.entry(name).element(o, i)
     }
 
     /// The tensor that word `word` of the packed data belongs to.

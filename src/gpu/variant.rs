@@ -9,9 +9,10 @@
 //! and the attention scores) and max-pool reduce within one invocation, over at most a few
 //! dozen values, so there is nothing there for a subgroup to share. Off by default.
 
+use super::env_choice::EnvChoice;
 use super::kernels::Kernels;
 use super::packed::WeightFormat;
-use crate::error::{Error, Result};
+use crate::error::Result;
 
 /// How the reductions across invocations (LayerNorm's sums) run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -40,15 +41,15 @@ impl Reductions {
 
     /// The option if given, else [`REDUCTIONS_ENV`] (`env`, if set), else workgroup.
     pub fn resolve(option: Option<Reductions>, env: Option<&str>) -> Result<Reductions> {
-        match (option, env.map(|v| v.trim().to_ascii_lowercase())) {
-            (Some(r), _) => Ok(r),
-            (None, Some(v)) if v == "subgroup" => Ok(Reductions::Subgroup),
-            (None, Some(v)) if v == "workgroup" || v.is_empty() => Ok(Reductions::Workgroup),
-            (None, Some(v)) => Err(Error::Gpu(format!(
-                "{REDUCTIONS_ENV}={v}: unknown reductions, expected workgroup or subgroup"
-            ))),
-            (None, None) => Ok(Reductions::Workgroup),
+        EnvChoice {
+            var: REDUCTIONS_ENV,
+            what: "reductions",
+            choices: &[
+                ("workgroup", Reductions::Workgroup),
+                ("subgroup", Reductions::Subgroup),
+            ],
         }
+        .resolve(option, env, Reductions::Workgroup)
     }
 
     /// The device features the reductions need.
