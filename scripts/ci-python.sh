@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the trainer's pinned requirements and runs its quick test suite (< 60 s after install).
-# Usage: scripts/ci-python.sh   (from anywhere; CI runs it as root on a clean machine)
+# Usage: scripts/ci-python.sh [--install-only]   (from anywhere; CI runs it as root on a clean
+# machine; scripts/test.sh runs --install-only in the background while Rust compiles, then this)
 # Env: PYTHON (default python3); ASCENT_BIN, the Rust binary for the CLI comparison (default
 # target/release/ascent when built; without one that test skips); PIP_INDEX_URL / PIP_EXTRA_INDEX_URL
 # as usual for pip.
@@ -32,9 +33,12 @@ pip_install() {
 }
 pip_install --upgrade pip
 pip_install -r training/requirements.txt
+if [ "${1:-}" = "--install-only" ]; then
+  exit 0
+fi
 if [ -z "${ASCENT_BIN:-}" ] && [ -x target/release/ascent ]; then
   export ASCENT_BIN="$PWD/target/release/ascent"
 fi
 echo "ASCENT_BIN=${ASCENT_BIN:-<unset: the Rust CLI comparison will skip>}"
 cd training
-exec ../$VENV/bin/python -m pytest -q tests
+exec ../$VENV/bin/python -m pytest -q --durations=8 tests

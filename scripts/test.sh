@@ -1,42 +1,132 @@
 #!/usr/bin/env bash
-# The project's whole test suite: lint, every Rust test (the GPU tests on lavapipe through
-# Vulkan), the GPU tests again on llvmpipe through GL, the GPU tests in the GPU kernel family
-# on both and with subgroup reductions on lavapipe, every shader module and pipeline compiled
-# by Chromium's WebGPU (a second WGSL compiler; needs chromium, node and npm), the web page's
-# forecast in Chromium against the native CPU backend (builds for wasm32), and the Python
-# trainer's quick tests when present. ASCENT_REQUIRE_GPU=1 turns a missing GPU adapter into a test failure (CI sets it);
-# without it, GPU tests print SKIPPED and pass. ASCENT_REQUIRE_DUMP1090=1 does the same for the
-# live-feed test's decoder (`apt-get install dump1090-mutability`).
+# The project's whole test suite, stage by stage, each stage's wall time in a table at the end
+# (printed on failure too). Every test is built once (one profile, `cargo test --no-run`) and
+# each piece of coverage is paid for once:
+#
+# - lint, then every Rust test, the GPU tests on lavapipe through Vulkan in the default variant
+#   (the CPU kernel family on a CPU adapter, f32 weights, workgroup reductions): the full parity
+#   matrix, stage by stage;
+# - every other variant that runs here (driver: llvmpipe through GL; kernel family: the GPU one,
+#   8-row blocks on lavapipe, 4-row on llvmpipe; reductions: subgroups in both families on
+#   lavapipe) on what differs: every op against its CPU twin (tests/gpu_ops.rs) and one forward
+#   per shape class, stage by stage (tests/gpu_forward.rs, `shape_class_*`); on GL also the f16
+#   weights, the subgroup refusal and the golden fixtures;
+# - every shader module, and per module the pipelines whose code differs, compiled by Chromium's
+#   WebGPU (a second WGSL compiler; needs chromium, node and npm);
+# - the web page's forecast in Chromium against the native CPU backend (builds for wasm32);
+# - the Python trainer's quick tests when present (its packages download while Rust compiles).
+#
+# ASCENT_REQUIRE_GPU=1 turns a missing GPU adapter into a test failure (CI sets it); without it,
+# GPU tests print SKIPPED and pass. ASCENT_REQUIRE_DUMP1090=1 does the same for the live-feed
+# test's decoder (`apt-get install dump1090-mutability`).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-/tmp}"  # Mesa's EGL warns on every adapter probe without it
 
-cargo fmt --check
-cargo clippy --all-targets -- -D warnings
-echo "== all tests, GPU tests on WGPU_BACKEND=vulkan (lavapipe)"
-WGPU_BACKEND=vulkan cargo test
-echo "== GPU tests on WGPU_BACKEND=gl (llvmpipe)"
-gpu_tests=()
-for f in tests/gpu*.rs tests/golden.rs; do
-  [ -f "$f" ] && gpu_tests+=(--test "$(basename "$f" .rs)")
-done
-WGPU_BACKEND=gl cargo test "${gpu_tests[@]}"
-# The GPU-shaped kernel family (src/gpu/kernels.rs) forced onto the CPU adapters: the same
-# parity matrix against the f64 reference, on both drivers; on lavapipe with the 8-row register
-# blocks GPUs get (CPU adapters default to 4-row ones, which the llvmpipe run takes).
-echo "== GPU tests with ASCENT_KERNELS=gpu on WGPU_BACKEND=vulkan (lavapipe, ASCENT_BLOCK_ROWS=8) and gl (llvmpipe)"
-ASCENT_KERNELS=gpu ASCENT_BLOCK_ROWS=8 WGPU_BACKEND=vulkan cargo test "${gpu_tests[@]}"
-ASCENT_KERNELS=gpu WGPU_BACKEND=gl cargo test "${gpu_tests[@]}"
-# Subgroup reductions (src/gpu/variant.rs) in both families, on lavapipe: llvmpipe's GL has no
-# subgroups (tests/gpu_subgroup.rs checks the refusal there).
-echo "== GPU tests with ASCENT_REDUCTIONS=subgroup, both kernel families, on WGPU_BACKEND=vulkan (lavapipe)"
-ASCENT_REDUCTIONS=subgroup WGPU_BACKEND=vulkan cargo test "${gpu_tests[@]}"
-ASCENT_REDUCTIONS=subgroup ASCENT_KERNELS=gpu WGPU_BACKEND=vulkan cargo test "${gpu_tests[@]}"
-echo "== every WGSL module and pipeline on Chromium's WebGPU (Dawn/Tint)"
-bash scripts/check-wgsl-chromium.sh
-echo "== the web page (WebAssembly + the browser's WebGPU) against the native CPU backend"
-bash scripts/check-web.sh
+# The stage table: one "seconds|status|name" row per stage, printed however the script ends.
+rows=()
+start=$SECONDS
+setup_s=0
+if [ -n "${ASCENT_SETUP_S:-}" ]; then  # .ci/run's installs, before this script
+  setup_s=$ASCENT_SETUP_S
+  rows+=("$setup_s|ok|install (.ci/run: apt-get update, Mesa, Chromium, dump1090)")
+fi
+print_table() {
+  local rc=$? row secs status name
+  echo
+  echo "== stage wall times (scripts/test.sh; $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'))"
+  printf '%8s  %-6s  %s\n' seconds status stage
+  for row in "${rows[@]}"; do
+    IFS='|' read -r secs status name <<<"$row"
+    printf '%8s  %-6s  %s\n' "$secs" "$status" "$name"
+  done
+  printf '%8s  %-6s  %s\n' "$((SECONDS - start + setup_s))" "$([ "$rc" = 0 ] && echo ok || echo FAILED)" "total"
+}
+trap print_table EXIT
+
+# stage NAME COMMAND...: runs COMMAND as one stage; a failure ends the suite (after the table).
+stage() {
+  local name=$1 t0=$SECONDS rc=0
+  shift
+  echo "== $name"
+  "$@" || rc=$?
+  rows+=("$((SECONDS - t0))|$([ "$rc" = 0 ] && echo ok || echo FAILED)|$name")
+  return "$rc"
+}
+
+# The trainer's pinned packages (a few GB with torch's CUDA libraries) download in the
+# background while Rust compiles: the network and the CPUs are not the bottleneck of each other.
+python_log="$(mktemp "${TMPDIR:-/tmp}/ascent-pip.XXXXXX")"
+python_install=""
 if [ -x scripts/ci-python.sh ]; then
-  echo "== the trainer's quick tests (Python), compared with this build's CLI"
+  bash scripts/ci-python.sh --install-only >"$python_log" 2>&1 &
+  python_install=$!
+fi
+
+# with VAR=VALUE... COMMAND...: COMMAND (a function too) with those variables, in a subshell.
+with() {
+  local vars=()
+  while [[ "$1" == *=* ]]; do
+    vars+=("$1")
+    shift
+  done
+  (export "${vars[@]}" && "$@")
+}
+
+# Variant runs: every op against its CPU twin, and one forward per shape class stage by stage.
+# (Stages run under `||`, where `set -e` is off: every step is chained with `&&`.)
+variant_tests() {
+  cargo test --test gpu_ops && cargo test --test gpu_forward shape_class
+}
+
+# On GL, what else depends on the driver: the f16 weights' forward, the refusal of subgroups
+# (llvmpipe's GL has none) and the golden fixtures of the real weights.
+gl_tests() {
+  variant_tests && cargo test --test gpu_f16 --test gpu_subgroup --test golden
+}
+
+# Builds everything the stages run, once: the tests, the examples and the binaries (the scripts
+# later run `cargo run --example`, `cargo build --bin`, target/debug/ascent). A plain build right
+# after must compile nothing: if a dev-dependency turned on a feature the normal build lacks, it
+# would build wgpu and naga a second time (Cargo.toml pins those features).
+build_all() {
+  cargo test --no-run || return
+  local out
+  out="$(cargo build --bins 2>&1)" || { echo "$out" >&2; return 1; }
+  if grep -q "Compiling" <<<"$out"; then
+    echo "$out" >&2
+    echo "cargo build recompiled crates after cargo test --no-run: the normal and the test build resolve different features (compare cargo tree -e no-dev -f '{p} {f}' with cargo tree -f '{p} {f}')" >&2
+    return 1
+  fi
+}
+
+python_tests() {
+  local rc=0
+  wait "$python_install" || rc=$?
+  if [ "$rc" != 0 ]; then
+    cat "$python_log" >&2
+    echo "the trainer's packages did not install (exit $rc)" >&2
+    return "$rc"
+  fi
   ASCENT_BIN="$PWD/target/debug/ascent" bash scripts/ci-python.sh
+}
+
+stage "format (cargo fmt --check)" cargo fmt --check
+stage "lint (cargo clippy --all-targets)" cargo clippy --all-targets -- -D warnings
+stage "build every test, example and binary (one profile)" build_all
+stage "all tests, GPU tests on lavapipe (Vulkan): the default variant, full matrix" \
+  with WGPU_BACKEND=vulkan cargo test
+stage "variant: llvmpipe (GL), cpu kernels" with WGPU_BACKEND=gl gl_tests
+stage "variant: lavapipe, gpu kernels, 8-row blocks" \
+  with ASCENT_KERNELS=gpu ASCENT_BLOCK_ROWS=8 WGPU_BACKEND=vulkan variant_tests
+stage "variant: llvmpipe (GL), gpu kernels, 4-row blocks" \
+  with ASCENT_KERNELS=gpu WGPU_BACKEND=gl variant_tests
+stage "variant: lavapipe, cpu kernels, subgroup reductions" \
+  with ASCENT_REDUCTIONS=subgroup WGPU_BACKEND=vulkan variant_tests
+stage "variant: lavapipe, gpu kernels, subgroup reductions" \
+  with ASCENT_REDUCTIONS=subgroup ASCENT_KERNELS=gpu WGPU_BACKEND=vulkan variant_tests
+stage "every WGSL module on Chromium's WebGPU (Dawn/Tint)" bash scripts/check-wgsl-chromium.sh
+stage "the web page (WebAssembly + WebGPU) against the native CPU backend" bash scripts/check-web.sh
+if [ -n "$python_install" ]; then
+  stage "the trainer's quick tests (Python), against this build's CLI" python_tests
 fi

@@ -4,6 +4,11 @@
 //!
 //! Tolerances: final positions within 1e-4 km, probabilities within 1e-5, every stage within a
 //! relative 1e-4 (absolute floor 1e-5) of the reference.
+//!
+//! The tests named `shape_class_*` run one forward, taps on, for each shape the planner treats
+//! differently (fused default, T = 4, D = 64, the 16 KiB split layout, staged T = 40 and K = 20,
+//! staged forced). `scripts/test.sh` runs them, with `gpu_ops`, for every variant beyond the
+//! first (driver, kernel family, block height, reductions); the whole file runs once.
 
 mod common;
 
@@ -131,7 +136,7 @@ fn fused_default_config_for_batches_of_1_7_64_1000() {
 }
 
 #[test]
-fn fused_taps_match_every_stage() {
+fn shape_class_fused_default_taps_match_every_stage() {
     let o = EngineOptions {
         taps: true,
         ..opts()
@@ -146,7 +151,7 @@ fn fused_taps_match_every_stage() {
 }
 
 #[test]
-fn sixteen_kib_layout_splits_heads_and_ffn() {
+fn shape_class_sixteen_kib_layout_splits_heads_and_ffn() {
     // On a 16 KiB device the planner takes one attention head at a time and FFN chunks.
     let o = EngineOptions {
         taps: true,
@@ -172,7 +177,7 @@ fn sixteen_kib_layout_splits_heads_and_ffn() {
 }
 
 #[test]
-fn other_configs_short_history_and_narrow_model() {
+fn shape_class_short_history_and_narrow_model() {
     let t4 = common::short_history_config();
     run_case(
         "T=4 B=7",
@@ -197,33 +202,58 @@ fn other_configs_short_history_and_narrow_model() {
     );
 }
 
-#[test]
-fn long_history_and_many_modes_run_the_staged_path_when_they_do_not_fit() {
-    let o = EngineOptions {
+fn sixteen_kib_taps() -> EngineOptions {
+    EngineOptions {
         taps: true,
         workgroup_memory_limit: Some(16384),
         ..opts()
-    };
+    }
+}
+
+#[test]
+fn shape_class_long_history_and_many_modes_run_the_staged_path_when_they_do_not_fit() {
     let t40 = Config {
         hist_len: 40,
         ..Config::default()
     };
-    run_case("T=40 B=7", &t40, 7, o.clone(), Some(ExecPath::Staged));
+    run_case(
+        "T=40 B=7",
+        &t40,
+        7,
+        sixteen_kib_taps(),
+        Some(ExecPath::Staged),
+    );
     let k20 = Config {
         hist_len: 40,
         modes: 20,
         ..Config::default()
     };
-    run_case("T=40 K=20 B=7", &k20, 7, o.clone(), Some(ExecPath::Staged));
+    run_case(
+        "T=40 K=20 B=7",
+        &k20,
+        7,
+        sixteen_kib_taps(),
+        Some(ExecPath::Staged),
+    );
+}
+
+#[test]
+fn many_modes_on_the_staged_path_for_a_batch_of_64() {
     let k20 = Config {
         modes: 20,
         ..Config::default()
     };
-    run_case("K=20 B=64", &k20, 64, o, Some(ExecPath::Staged));
+    run_case(
+        "K=20 B=64",
+        &k20,
+        64,
+        sixteen_kib_taps(),
+        Some(ExecPath::Staged),
+    );
 }
 
 #[test]
-fn staged_path_can_be_forced_and_agrees() {
+fn shape_class_staged_path_can_be_forced_and_agrees() {
     let o = EngineOptions {
         path: PathChoice::Staged,
         taps: true,

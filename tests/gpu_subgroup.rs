@@ -5,13 +5,16 @@
 //! 1e-5; f16 against its rounded weights), outputs poisoned, and the engine reports the
 //! reductions it ran. Where it does not (llvmpipe's GL): forcing them is an error that names the
 //! feature. A Vulkan adapter without the feature fails the test under ASCENT_REQUIRE_GPU=1, so
-//! CI cannot silently stop testing this path. `scripts/test.sh` also runs every GPU test with
-//! `ASCENT_REDUCTIONS=subgroup` on lavapipe (the full matrix, stage by stage).
+//! CI cannot silently stop testing this path. The parity matrix under subgroups is paid for once,
+//! by `scripts/test.sh`: it runs every op against its CPU twin (`gpu_ops`) and one forward per
+//! shape class stage by stage (`gpu_forward`'s `shape_class_*`) with `ASCENT_REDUCTIONS=subgroup`
+//! in both kernel families on lavapipe. Here: one multi-tile batch per family and f16 weights,
+//! which those runs do not reach, and the refusal.
 
 mod common;
 
 use ascent::gpu::{
-    Engine, EngineOptions, ExecPath, KernelChoice, Kernels, PathChoice, Reductions, WeightFormat,
+    Engine, EngineOptions, ExecPath, KernelChoice, Kernels, Reductions, WeightFormat,
 };
 use ascent::{Config, Weights};
 use common::{gpu_engine, linear_weights_rounded_to_f16, random_tracks, seed};
@@ -73,43 +76,12 @@ fn subgroup_reductions_match_the_reference_where_the_device_has_subgroups() {
     };
     let cfg = Config::default();
     for kernels in [Kernels::Cpu, Kernels::Gpu] {
-        for b in [1, 7, 64] {
-            run_case(
-                &format!("{kernels} default B={b}"),
-                &cfg,
-                b,
-                opts(kernels, WeightFormat::F32),
-                Some(ExecPath::Fused),
-            );
-        }
         run_case(
-            &format!("{kernels} D=64 B=7"),
-            &common::narrow_config(),
-            7,
+            &format!("{kernels} default B=64"),
+            &cfg,
+            64,
             opts(kernels, WeightFormat::F32),
-            None,
-        );
-        run_case(
-            &format!("{kernels} T=4 B=7"),
-            &common::short_history_config(),
-            7,
-            opts(kernels, WeightFormat::F32),
-            None,
-        );
-        let t40 = Config {
-            hist_len: 40,
-            modes: 20,
-            ..Config::default()
-        };
-        run_case(
-            &format!("{kernels} T=40 K=20 staged B=7"),
-            &t40,
-            7,
-            EngineOptions {
-                path: PathChoice::Staged,
-                ..opts(kernels, WeightFormat::F32)
-            },
-            Some(ExecPath::Staged),
+            Some(ExecPath::Fused),
         );
     }
     run_case(
