@@ -12,8 +12,15 @@
 //! the config (shapes are plan arguments), only the override values do. The text is written for
 //! a browser ([`Compiler::Browser`]: subgroup modules start with `enable subgroups;`), and each
 //! pipeline lists the WebGPU features its device needs.
+//!
+//! `WG` and `SMEM_VEC4S` only size loops and the workgroup array: pipelines that differ in
+//! nothing else compile the same code, and only the limits they meet differ. So `pipelines.json`
+//! lists, per module, entry point and `BLOCK_ROWS` (which picks code), the smallest and the
+//! largest of them (by workgroup size, then workgroup memory: the first to meet an override
+//! expression's lower bounds, the first to meet WebGPU's limits); `coveredBy` names the
+//! compiled pipeline each other one shares its code with. `--all` lists every pipeline instead.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 
 use ascent::gpu::kernels::{BlockRows, Kernels};
@@ -79,6 +86,62 @@ fn every_pipeline() -> ascent::Result<BTreeSet<PipelineSpec>> {
     Ok(specs)
 }
 
+/// The pipelines that share code: same module, entry point and block height.
+type CodeKey = (String, &'static str, Option<u32>);
+
+fn code_key(s: &PipelineSpec) -> CodeKey {
+    (s.module_label(), s.entry.name(), s.block_rows)
+}
+
+/// Per [`CodeKey`], the smallest and the largest pipeline by (workgroup size, workgroup memory),
+/// and for every other pipeline the one of the two it shares its code with (the larger).
+type Covering = (BTreeSet<PipelineSpec>, Vec<(PipelineSpec, PipelineSpec)>);
+
+fn covering(all: &BTreeSet<PipelineSpec>) -> Covering {
+    let size = |s: &PipelineSpec| (s.workgroup_size, s.smem_vec4s);
+    let mut groups: BTreeMap<CodeKey, Vec<PipelineSpec>> = BTreeMap::new();
+    for s in all {
+        groups.entry(code_key(s)).or_default().push(*s);
+    }
+    let mut kept = BTreeSet::new();
+    let mut covered = Vec::new();
+    for specs in groups.values() {
+        let lo = *specs
+            .iter()
+            .min_by_key(|s| size(s))
+            .expect("a group is never empty");
+        let hi = *specs
+            .iter()
+            .max_by_key(|s| size(s))
+            .expect("a group is never empty");
+        kept.insert(lo);
+        kept.insert(hi);
+        covered.extend(
+            specs
+                .iter()
+                .filter(|s| **s != lo && **s != hi)
+                .map(|s| (*s, hi)),
+        );
+    }
+    (kept, covered)
+}
+
+fn pipeline_name(s: &PipelineSpec) -> String {
+    let smem = s
+        .smem_vec4s
+        .map_or(String::new(), |n| format!(" SMEM_VEC4S={n}"));
+    let smem = match s.block_rows {
+        Some(4) => format!("{smem} BLOCK_ROWS=4"),
+        _ => smem,
+    };
+    format!(
+        "{}/{} WG={}{smem}",
+        s.module_label(),
+        s.entry.name(),
+        s.workgroup_size
+    )
+}
+
 fn binding_json(module: Module) -> Value {
     let entries: Vec<Value> = bindings(module)
         .iter()
@@ -115,15 +178,8 @@ fn pipeline_json(s: &PipelineSpec) -> Value {
         .into_iter()
         .map(|(k, v)| (k.to_string(), json!(v)))
         .collect();
-    let smem = s
-        .smem_vec4s
-        .map_or(String::new(), |n| format!(" SMEM_VEC4S={n}"));
-    let smem = match s.block_rows {
-        Some(4) => format!("{smem} BLOCK_ROWS=4"),
-        _ => smem,
-    };
     json!({
-        "name": format!("{}/{} WG={}{smem}", s.module_label(), s.entry.name(), s.workgroup_size),
+        "name": pipeline_name(s),
         "module": s.module_label(),
         "entryPoint": s.entry.name(),
         "constants": constants,
@@ -139,12 +195,24 @@ fn pipeline_json(s: &PipelineSpec) -> Value {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let dir: PathBuf = std::env::args_os()
-        .nth(1)
-        .ok_or("usage: cargo run --example dump_wgsl -- DIR")?
-        .into();
+    let usage = "usage: cargo run --example dump_wgsl -- DIR [--all]";
+    let mut dir: Option<PathBuf> = None;
+    let mut all = false;
+    for a in std::env::args_os().skip(1) {
+        match a.to_str() {
+            Some("--all") => all = true,
+            _ if dir.is_none() => dir = Some(a.into()),
+            _ => return Err(format!("unexpected argument {a:?}; {usage}").into()),
+        }
+    }
+    let dir = dir.ok_or(usage)?;
     std::fs::create_dir_all(&dir)?;
-    let specs = every_pipeline()?;
+    let every = every_pipeline()?;
+    let (specs, covered) = if all {
+        (every.clone(), Vec::new())
+    } else {
+        covering(&every)
+    };
     // One module per (module, variant) that some pipeline uses, named as the pipelines name it.
     let modules: BTreeSet<(String, Module, Variant)> = specs
         .iter()
@@ -162,13 +230,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "file": format!("{label}.wgsl"),
         })).collect::<Vec<_>>(),
         "pipelines": specs.iter().map(pipeline_json).collect::<Vec<_>>(),
+        "coveredBy": covered.iter().map(|(s, by)| json!({
+            "name": pipeline_name(s),
+            "sharesCodeWith": pipeline_name(by),
+        })).collect::<Vec<_>>(),
     });
     let path = dir.join("pipelines.json");
     std::fs::write(&path, serde_json::to_string_pretty(&doc)?)?;
     println!(
-        "wrote {} modules and {} pipelines to {}",
+        "wrote {} modules and {} of the {} pipelines the engine can build to {} (the others \
+         differ from a listed one only in loop and array sizes; --all lists them too)",
         modules.len(),
         specs.len(),
+        every.len(),
         dir.display()
     );
     Ok(())

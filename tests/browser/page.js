@@ -124,33 +124,68 @@ function bindGroupLayout(device, bindings) {
   });
 }
 
+// The layout's errors are raised in error scopes, pushed and popped in one synchronous step (so
+// pipelines compiling side by side never share a scope); the pipeline's own errors (override
+// values, workgroup limits, compilation) reject its promise with a GPUPipelineError.
 async function createPipeline(device, module, p) {
   const t0 = performance.now();
-  const { errors } = await scoped(device, async () => {
+  const filters = ["validation", "internal", "out-of-memory"];
+  filters.forEach((f) => device.pushErrorScope(f));
+  const errors = [];
+  let pending = null;
+  try {
     const layout = device.createPipelineLayout({ bindGroupLayouts: [bindGroupLayout(device, p.bindings)] });
-    return device.createComputePipelineAsync({
+    pending = device.createComputePipelineAsync({
       label: p.name,
       layout,
       compute: { module, entryPoint: p.entryPoint, constants: p.constants },
     });
-  });
+  } catch (e) {
+    errors.push(e.message || String(e));
+  }
+  const scopes = filters.map(() => device.popErrorScope());
+  if (pending) {
+    try {
+      await pending;
+    } catch (e) {
+      errors.push(e.message || String(e));
+    }
+  }
+  for (const e of await Promise.all(scopes)) if (e) errors.push(e.message);
   report.pipelinesChecked++;
   const ms = Math.round(performance.now() - t0);
   if (errors.length) errors.forEach((e) => problem(`pipeline ${p.name}: ${e}`));
   else log(`ok   pipeline ${p.name} (${ms} ms)`);
 }
 
+// Runs `tasks` (functions returning promises), at most `width` at a time.
+async function inParallel(tasks, width) {
+  let next = 0;
+  const worker = async () => {
+    while (next < tasks.length) await tasks[next++]();
+  };
+  await Promise.all(Array.from({ length: Math.min(width, tasks.length) }, worker));
+}
+
 async function run() {
   const dump = JSON.parse(await text("/dump/pipelines.json"));
   report.pipelinesTotal = dump.pipelines.length;
   if (dump.modules.length === 0 || dump.pipelines.length === 0) throw new Error("the dump holds no modules or no pipelines");
+  const covered = dump.coveredBy || [];
+  if (covered.length) {
+    log(`${covered.length} more pipelines differ from a checked one only in loop and array sizes (WG, SMEM_VEC4S): not compiled again`);
+  }
   const device = await openDevice(dump.pipelines);
   const modules = {};
   for (const m of dump.modules) modules[m.name] = await compileModule(device, m);
-  for (const p of dump.pipelines) {
+  // Dawn creates async pipelines on worker threads: as many at once as the machine has cores.
+  const width = Math.max(1, Math.min(navigator.hardwareConcurrency || 1, 8));
+  log(`creating up to ${width} pipelines at a time`);
+  const tasks = dump.pipelines.map((p) => async () => {
     if (modules[p.module]) await createPipeline(device, modules[p.module], p);
     else log(`skip pipeline ${p.name}: its module did not compile`);
-  }
+  });
+  await inParallel(tasks, width);
 }
 
 run()
