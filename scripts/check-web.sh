@@ -5,7 +5,9 @@
 # (tests/browser/web.mjs). SCREENSHOT=PATH also saves a screenshot. Needs chromium, node and npm.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/build-web.sh
+# The dev profile: the page's numbers do not depend on it, and its build shares the proc macros
+# the native build compiled (so does clippy's check below).
+WEB_PROFILE=dev bash scripts/build-web.sh
 cargo clippy --quiet --lib --target wasm32-unknown-unknown -- -D warnings
 cargo build --quiet --bin ascent
 out="$(mktemp -d "${TMPDIR:-/tmp}/ascent-web.XXXXXX")"
