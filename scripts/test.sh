@@ -33,6 +33,8 @@ if [ -n "${ASCENT_SETUP_S:-}" ]; then  # .ci/run's installs, before this script
 fi
 print_table() {
   local rc=$? row secs status name
+  # A download still running after a failure is not left behind.
+  if [ -n "${python_install:-}" ]; then kill "$python_install" 2>/dev/null || true; fi
   echo
   echo "== stage wall times (scripts/test.sh; $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'))"
   printf '%8s  %-6s  %s\n' seconds status stage
