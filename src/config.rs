@@ -28,16 +28,19 @@ impl Scene {
 
     /// Checks that the origin is a place on Earth and the bearing finite.
     pub fn validate(&self) -> Result<()> {
-        if self.origin_lat_deg.abs() <= 90.0
-            && self.origin_lon_deg.abs() <= 180.0
-            && self.x_bearing_deg.is_finite()
-        {
-            return Ok(());
+        if !(self.origin_lat_deg.abs() <= 90.0 && self.origin_lon_deg.abs() <= 180.0) {
+            return Err(Error::Config(format!(
+                "scene `{}`: origin ({}, {}) is not a place on Earth",
+                self.name, self.origin_lat_deg, self.origin_lon_deg
+            )));
         }
-        Err(Error::Config(format!(
-            "scene `{}`: origin ({}, {}) or bearing {} is not a place on Earth",
-            self.name, self.origin_lat_deg, self.origin_lon_deg, self.x_bearing_deg
-        )))
+        if !(0.0..360.0).contains(&self.x_bearing_deg) {
+            return Err(Error::Config(format!(
+                "scene `{}`: x_bearing_deg {} is not a bearing (0 to below 360, clockwise from true north)",
+                self.name, self.x_bearing_deg
+            )));
+        }
+        Ok(())
     }
 }
 

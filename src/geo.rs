@@ -48,6 +48,22 @@ fn ecef(lat_deg: f64, lon_deg: f64) -> [f64; 3] {
     [n * cl * co, n * cl * so, n * (1.0 - E2) * sl]
 }
 
+/// The mean Earth radius (IUGG), km: the sphere [`great_circle_km`] measures on.
+const MEAN_RADIUS_KM: f64 = 6371.0088;
+
+/// Great-circle distance, km, between two (latitude, longitude) points in degrees, on the mean
+/// sphere (within 0.5 % of the ellipsoid's geodesic): the haversine, which unlike a distance in
+/// a tangent plane never folds back (two antipodal points are 20,015 km apart, not 0).
+pub fn great_circle_km(a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (la, lb) = (a[0].to_radians(), b[0].to_radians());
+    let dlat = lb - la;
+    let dlon = (b[1] - a[1]).to_radians();
+    let h = (dlat / 2.0).sin().powi(2) + la.cos() * lb.cos() * (dlon / 2.0).sin().powi(2);
+    // atan2 rather than asin: better conditioned where h nears 1 (near the antipode).
+    let h = h.clamp(0.0, 1.0);
+    2.0 * MEAN_RADIUS_KM * h.sqrt().atan2((1.0 - h).sqrt())
+}
+
 impl Projection {
     /// The projection onto `scene`'s frame.
     pub fn new(scene: &Scene) -> Self {
@@ -129,6 +145,19 @@ impl Projection {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn great_circle_distances_of_known_pairs_and_the_antipode() {
+        // One degree of latitude, a quarter of a meridian, the antipode; a runway at KBTP.
+        let deg = MEAN_RADIUS_KM.to_radians();
+        assert!((great_circle_km([0.0, 0.0], [1.0, 0.0]) - deg).abs() < 1e-9);
+        assert!((great_circle_km([0.0, 0.0], [90.0, 0.0]) - 90.0 * deg).abs() < 1e-6);
+        assert!((great_circle_km([0.0, 0.0], [0.0, 179.997]) - 179.997 * deg).abs() < 1e-6);
+        // Exactly antipodal: within 10 m (the rounding of the trigonometry, magnified there).
+        assert!((great_circle_km([10.0, 20.0], [-10.0, -160.0]) - 180.0 * deg).abs() < 0.01);
+        let d = great_circle_km([40.774548, -79.959237], [40.778, -79.946]);
+        assert!((d - 1.18).abs() < 0.02, "{d}");
+    }
 
     #[test]
     fn to_geodetic_inverts_to_scene() {

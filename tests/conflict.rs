@@ -147,6 +147,80 @@ fn the_probability_sums_the_mode_pairs_that_conflict() {
 }
 
 #[test]
+fn a_probability_never_passes_one_and_a_threshold_of_one_never_alerts() {
+    // Five modes of 0.2 each, as the model's f32 softmax gives them: 0.2f32 is 0.2000000030,
+    // so the 25 mode pairs' products summed in f64 came to 1.0000000298 before the probe
+    // renormalized them. Every mode pair here is head-on.
+    let head_on = |x: f64, v: f64| vec![(0.2f32, [x, 0.0, 1.0], [v, 0.0, 0.0]); 5];
+    let (now, p) = forecasts(&[head_on(-5.0, 0.05), head_on(5.0, -0.05)]);
+    let alerts = probe(&now, &p, &opts(0.5)).unwrap();
+    assert_eq!(alerts.len(), 1);
+    let a = &alerts[0];
+    assert!(a.probability <= 1.0, "{}", a.probability);
+    assert!((a.probability - 1.0).abs() < 1e-12, "{}", a.probability);
+    assert!(
+        a.per_step.iter().all(|&v| (0.0..=1.0).contains(&v)),
+        "{a:?}"
+    );
+    assert!(
+        probe(&now, &p, &opts(1.0)).unwrap().is_empty(),
+        "a threshold of 1 alerts on nothing: no probability exceeds it"
+    );
+}
+
+/// Spoofed traffic packed into 2 km × 0.5 km: every pair's boxes overlap and every pair
+/// conflicts. The bounded probe keeps the closest pairs and the most probable alerts, counts
+/// the rest, and its memory follows its bounds, not the n² pairs.
+#[test]
+fn a_dense_spoofed_cluster_is_probed_within_the_bounds_and_the_rest_counted() {
+    use ascent::conflict::{probe_bounded, ProbeLimits};
+    let mut rng = ascent::rng::Rng::new(5);
+    let n = 400;
+    let aircraft: Vec<Modes> = (0..n)
+        .map(|_| {
+            let start = [rng.range(-1.0, 1.0), rng.range(-0.25, 0.25), 1.0];
+            vec![(
+                1.0,
+                start,
+                [rng.range(-0.001, 0.001), rng.range(-0.001, 0.001), 0.0],
+            )]
+        })
+        .collect();
+    let (now, p) = forecasts(&aircraft);
+    // A 2.5 km minimum: every pair of the cluster is within it, all the time.
+    let wide = ConflictOptions {
+        horizontal_km: 2.5,
+        ..opts(0.5)
+    };
+    let limits = ProbeLimits {
+        max_pairs: 5_000,
+        max_alerts: 50,
+    };
+    let r = probe_bounded(&now, &p, &wide, limits).unwrap();
+    let all = n * (n - 1) / 2;
+    assert_eq!(r.candidate_pairs, all);
+    assert_eq!(r.pairs_not_probed, all - 5_000);
+    assert_eq!(r.alerts.len(), 50);
+    assert!(r.alerts_not_listed > 0, "{r:?}");
+    assert!(r
+        .alerts
+        .windows(2)
+        .all(|w| w[0].probability >= w[1].probability));
+    // The defaults bound an update the same way; unbounded, the probe finds every pair.
+    let d = probe_bounded(&now, &p, &wide, ProbeLimits::default()).unwrap();
+    assert_eq!(d.alerts.len(), ProbeLimits::default().max_alerts);
+    assert_eq!(
+        d.pairs_not_probed,
+        all.saturating_sub(ProbeLimits::default().max_pairs)
+    );
+    assert_eq!(
+        d.alerts.len() + d.alerts_not_listed,
+        ProbeLimits::default().max_pairs
+    );
+    assert_eq!(probe(&now, &p, &wide).unwrap().len(), all);
+}
+
+#[test]
 fn bad_options_and_mismatched_inputs_are_refused() {
     let (now, p) = forecasts(&[vec![(1.0, [0.0, 0.0, 1.0], [0.0; 3])]]);
     for bad in [
@@ -237,6 +311,7 @@ fn on_simulated_traffic_the_probe_agrees_with_dense_sampling() {
                 .map(|q| q.map(f64::from))
                 .collect()
         };
+        let sum = |a: usize| -> f64 { (0..p.modes).map(|k| f64::from(p.probability(a, k))).sum() };
         for a in 0..histories.len() {
             for b in a + 1..histories.len() {
                 let mut sampled = 0.0;
@@ -249,8 +324,11 @@ fn on_simulated_traffic_the_probe_agrees_with_dense_sampling() {
                             opts.vertical_km,
                             100,
                         ) {
-                            sampled +=
-                                f64::from(p.probability(a, k)) * f64::from(p.probability(b, l));
+                            // As the probe weighs them: each aircraft's f32 probabilities
+                            // renormalized to sum to 1.
+                            sampled += f64::from(p.probability(a, k)) / sum(a)
+                                * f64::from(p.probability(b, l))
+                                / sum(b);
                         }
                     }
                 }

@@ -185,6 +185,103 @@ fn simulate_with_the_kbtp_scene_writes_what_simulate_writes() {
     std::fs::remove_dir_all(root).unwrap();
 }
 
+/// Thresholds far apart are measured along the Earth, not in the tangent plane where they fold
+/// back: antipodal ones were taken for a 334 m runway, a quarter of the globe for 6,378 km.
+#[test]
+fn scene_measures_far_thresholds_along_the_earth_and_refuses_them() {
+    for (b, words) in [
+        ("0,179.997", "20015 km apart"),
+        ("0,90", "10008 km apart"),
+        ("0.07,0", "7784 m apart"),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_ascent"))
+            .args([
+                "scene",
+                "--runway",
+                "0,0",
+                b,
+                "--name",
+                "X",
+                "--elevation-ft",
+                "100",
+            ])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{b}: {err}");
+        assert!(err.contains(words), "{b}: {err}");
+    }
+}
+
+/// One change to a scene definition.
+type Edit = fn(&mut serde_json::Value);
+
+/// A scene file's runway, origin and bearing must agree, and its bearing be one: thresholds in
+/// Sydney with the origin at KBTP, a length the thresholds do not have, x_bearing_deg 1e308.
+#[test]
+fn simulate_refuses_a_scene_whose_parts_disagree() {
+    let root = std::env::temp_dir().join(format!("ascent-sim-disagree-{}", std::process::id()));
+    std::fs::create_dir_all(&root).unwrap();
+    let lfbo: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/lfbo.json")).unwrap(),
+    )
+    .unwrap();
+    let edits: [(&str, Edit, &str); 5] = [
+        (
+            "sydney",
+            |d| d["runway"]["thresholds"] = serde_json::json!([[-33.96, 151.18], [-33.94, 151.17]]),
+            "from the first runway threshold",
+        ),
+        (
+            "length",
+            |d| d["runway"]["length_m"] = serde_json::json!(9.0),
+            "length_m 9",
+        ),
+        (
+            "bearing",
+            |d| d["x_bearing_deg"] = serde_json::json!(1e308),
+            "not a bearing",
+        ),
+        (
+            "negative",
+            |d| d["x_bearing_deg"] = serde_json::json!(-5.0),
+            "not a bearing",
+        ),
+        (
+            "turned",
+            |d| {
+                let b = d["x_bearing_deg"].as_f64().unwrap();
+                d["x_bearing_deg"] = serde_json::json!((b + 90.0) % 360.0);
+            },
+            "lies at",
+        ),
+    ];
+    for (name, edit, words) in edits {
+        let mut def = lfbo.clone();
+        edit(&mut def);
+        let path = root.join(format!("{name}.json"));
+        std::fs::write(&path, def.to_string()).unwrap();
+        let out = simulate(&[
+            "--out",
+            root.join("o").to_str().unwrap(),
+            "--scene",
+            path.to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{name}: accepted");
+        assert!(
+            err.contains(&format!("{name}.json")) && err.contains(words),
+            "{name}: {err}"
+        );
+        assert!(!root.join("o").exists(), "{name}: nothing written");
+    }
+    // The shipped scene itself agrees.
+    let path = root.join("lfbo.json");
+    std::fs::write(&path, lfbo.to_string()).unwrap();
+    assert!(ascent::data::scene_json::read_def(&path).is_ok());
+    std::fs::remove_dir_all(root).unwrap();
+}
+
 #[test]
 fn simulate_refuses_a_scene_without_what_the_simulator_needs() {
     let root = std::env::temp_dir().join(format!("ascent-sim-bad-{}", std::process::id()));

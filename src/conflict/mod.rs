@@ -13,4 +13,4 @@
 pub mod probe;
 pub mod segment;
 
-pub use probe::{probe, Alert, ConflictOptions, ModePair};
+pub use probe::{probe, probe_bounded, Alert, ConflictOptions, ModePair, Probe, ProbeLimits};

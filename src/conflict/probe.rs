@@ -83,14 +83,68 @@ pub struct Alert {
     pub likely: ModePair,
 }
 
+/// How much work one probe may do: what bounds an update whatever the feed holds (1,000
+/// spoofed addresses packed into 2 km × 0.5 km are 500,000 pairs, every one in conflict).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct ProbeLimits {
+    /// Aircraft pairs probed mode pair by mode pair; beyond it, the pairs closest now are kept.
+    pub max_pairs: usize,
+    /// Alerts listed, the most probable first; the rest are counted.
+    pub max_alerts: usize,
+}
+
+impl Default for ProbeLimits {
+    /// 20,000 pairs (about 60 ms here; 200 aircraft all within each other's boxes) and 200
+    /// alerts per update (docs/LIMITS.md).
+    fn default() -> Self {
+        ProbeLimits {
+            max_pairs: 20_000,
+            max_alerts: 200,
+        }
+    }
+}
+
+impl ProbeLimits {
+    /// No bound: every candidate pair probed, every alert listed.
+    pub const UNBOUNDED: ProbeLimits = ProbeLimits {
+        max_pairs: usize::MAX,
+        max_alerts: usize::MAX,
+    };
+}
+
+/// A bounded probe's alerts and what its bounds left out, counted.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Probe {
+    /// The most probable alerts, at most [`ProbeLimits::max_alerts`].
+    #[serde(skip)]
+    pub alerts: Vec<Alert>,
+    /// Aircraft pairs whose boxes overlap (the candidates).
+    pub candidate_pairs: usize,
+    /// Candidates not probed, past [`ProbeLimits::max_pairs`] (the farthest apart now).
+    pub pairs_not_probed: usize,
+    /// Alerts found but not listed, past [`ProbeLimits::max_alerts`].
+    pub alerts_not_listed: usize,
+}
+
 /// Alerts for every pair of aircraft whose probability of losing separation exceeds
 /// `opts.threshold`, most probable first. `current` holds each aircraft's position now (the last
-/// history point), in the order of `predictions`.
+/// history point), in the order of `predictions`. Unbounded: see [`probe_bounded`].
 pub fn probe(
     current: &[[f32; 3]],
     predictions: &Predictions,
     opts: &ConflictOptions,
 ) -> Result<Vec<Alert>> {
+    Ok(probe_bounded(current, predictions, opts, ProbeLimits::UNBOUNDED)?.alerts)
+}
+
+/// [`probe`] within `limits`: at most `max_pairs` aircraft pairs probed (those closest now) and
+/// `max_alerts` alerts listed (the most probable), what was left out counted.
+pub fn probe_bounded(
+    current: &[[f32; 3]],
+    predictions: &Predictions,
+    opts: &ConflictOptions,
+    limits: ProbeLimits,
+) -> Result<Probe> {
     opts.validate()?;
     if current.len() != predictions.len() {
         return Err(Error::Config(format!(
@@ -100,7 +154,8 @@ pub fn probe(
         )));
     }
     let paths = Paths::new(current, predictions);
-    let mut alerts: Vec<Alert> = candidate_pairs(&paths, opts)
+    let (pairs, candidates) = candidate_pairs(&paths, opts, current, limits.max_pairs);
+    let mut alerts: Vec<Alert> = pairs
         .into_iter()
         .filter_map(|(a, b)| pair(&paths, a, b, opts))
         .filter(|al| al.probability > opts.threshold)
@@ -111,7 +166,14 @@ pub fn probe(
             .then(x.earliest.first_loss_s.total_cmp(&y.earliest.first_loss_s))
             .then((x.a, x.b).cmp(&(y.a, y.b)))
     });
-    Ok(alerts)
+    let alerts_not_listed = alerts.len().saturating_sub(limits.max_alerts);
+    alerts.truncate(limits.max_alerts);
+    Ok(Probe {
+        alerts,
+        candidate_pairs: candidates,
+        pairs_not_probed: candidates.saturating_sub(limits.max_pairs),
+        alerts_not_listed,
+    })
 }
 
 /// Every aircraft's paths in f64: point 0 is now, point j + 1 forecast step j.
@@ -153,7 +215,7 @@ impl Paths {
             points,
             dt_s: p.fut_dt_s,
             xyz,
-            prob: p.probabilities.iter().map(|&v| f64::from(v)).collect(),
+            prob: mode_probabilities(&p.probabilities, modes),
             boxes,
         }
     }
@@ -165,13 +227,31 @@ impl Paths {
 }
 
 /// Pairs whose boxes, widened by the minima, overlap: sort by the boxes' low x and sweep, so the
-/// cost follows the pairs that are near each other, not n².
-fn candidate_pairs(paths: &Paths, opts: &ConflictOptions) -> Vec<(usize, usize)> {
+/// cost follows the pairs that are near each other, not n². At most `max` of them are kept, the
+/// closest now (a bounded max-heap on the current distance, so memory stays at `max` whatever
+/// the count); returns them in order and the count of all candidates.
+fn candidate_pairs(
+    paths: &Paths,
+    opts: &ConflictOptions,
+    current: &[[f32; 3]],
+    max: usize,
+) -> (Vec<(usize, usize)>, usize) {
+    use std::collections::BinaryHeap;
     let (h, v) = (opts.horizontal_km, opts.vertical_km);
     let b = &paths.boxes;
     let mut order: Vec<usize> = (0..b.len()).collect();
     order.sort_by(|&i, &j| b[i].0[0].total_cmp(&b[j].0[0]));
-    let mut out = Vec::new();
+    // Distance now, scaled by the minima: a pair one minimum apart horizontally ranks as one a
+    // vertical minimum apart. Ties go to the lower indices, so the kept set is deterministic.
+    let apart = |i: usize, j: usize| {
+        let (p, q) = (current[i], current[j]);
+        let dx = f64::from(p[0] - q[0]) / h;
+        let dy = f64::from(p[1] - q[1]) / h;
+        let dz = f64::from(p[2] - q[2]) / v;
+        dx * dx + dy * dy + dz * dz
+    };
+    let mut kept: BinaryHeap<(OrdF64, usize, usize)> = BinaryHeap::new();
+    let mut count = 0usize;
     for (n, &i) in order.iter().enumerate() {
         for &j in &order[n + 1..] {
             if b[j].0[0] >= b[i].1[0] + h {
@@ -181,12 +261,59 @@ fn candidate_pairs(paths: &Paths, opts: &ConflictOptions) -> Vec<(usize, usize)>
                 && b[i].0[1] < b[j].1[1] + h
                 && b[j].0[2] < b[i].1[2] + v
                 && b[i].0[2] < b[j].1[2] + v;
-            if near {
-                out.push((i.min(j), i.max(j)));
+            if !near {
+                continue;
+            }
+            count += 1;
+            if max == 0 {
+                continue;
+            }
+            let key = (OrdF64(apart(i, j)), i.min(j), i.max(j));
+            if kept.len() < max {
+                kept.push(key);
+            } else if kept.peek().is_some_and(|top| key < *top) {
+                kept.pop();
+                kept.push(key);
             }
         }
     }
+    let mut out: Vec<(usize, usize)> = kept.into_iter().map(|(_, i, j)| (i, j)).collect();
     out.sort_unstable();
+    (out, count)
+}
+
+/// An f64 ordered by `total_cmp`, for the heap above.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct OrdF64(f64);
+
+impl Eq for OrdF64 {}
+
+impl PartialOrd for OrdF64 {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for OrdF64 {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0)
+    }
+}
+
+/// Each aircraft's mode probabilities in f64, renormalized to sum to 1: the model's f32 softmax
+/// can sum to 1 ± a few ulps, and a pair's probability (a sum of products) must never pass 1. An
+/// aircraft whose probabilities are all zero (never from the model) gets equal ones.
+fn mode_probabilities(f32s: &[f32], modes: usize) -> Vec<f64> {
+    let mut out = Vec::with_capacity(f32s.len());
+    for row in f32s.chunks(modes.max(1)) {
+        let clean = |v: f32| f64::from(v).clamp(0.0, 1.0);
+        let sum: f64 = row.iter().map(|&v| clean(v)).sum();
+        if sum > 0.0 && sum.is_finite() {
+            out.extend(row.iter().map(|&v| clean(v) / sum));
+        } else {
+            out.extend(row.iter().map(|_| 1.0 / row.len() as f64));
+        }
+    }
     out
 }
 
@@ -235,10 +362,14 @@ fn pair(paths: &Paths, a: usize, b: usize, opts: &ConflictOptions) -> Option<Ale
             }
         }
     }
+    // Sums of products of probabilities that sum to 1 stay within [0, 1] but for rounding.
+    for v in &mut per_step {
+        *v = v.clamp(0.0, 1.0);
+    }
     Some(Alert {
         a,
         b,
-        probability,
+        probability: probability.clamp(0.0, 1.0),
         per_step,
         earliest: earliest?,
         likely: likely?,
@@ -303,8 +434,11 @@ mod tests {
                 ..Default::default()
             };
             let paths = Paths::new(&current, &p);
-            let pruned: Vec<Alert> = candidate_pairs(&paths, &opts)
-                .into_iter()
+            let (kept, count) = candidate_pairs(&paths, &opts, &current, usize::MAX);
+            assert_eq!(kept.len(), count);
+            let pruned: Vec<Alert> = kept
+                .iter()
+                .copied()
                 .filter_map(|(a, b)| pair(&paths, a, b, &opts))
                 .collect();
             let full: Vec<Alert> = all_pairs(n)
@@ -314,7 +448,24 @@ mod tests {
             assert_eq!(pruned, full, "n = {n}");
             if n == 60 {
                 assert!(!full.is_empty(), "the random traffic has conflicts to find");
-                assert!(candidate_pairs(&paths, &opts).len() < all_pairs(n).len());
+                assert!(count < all_pairs(n).len());
+                // Capped, the pairs kept are the closest now, and a subset of the candidates.
+                let (few, same) = candidate_pairs(&paths, &opts, &current, 5);
+                assert_eq!((few.len(), same), (5, count));
+                assert!(few.iter().all(|p| kept.contains(p)));
+                let dist = |&(a, b): &(usize, usize)| {
+                    let (p, q) = (current[a], current[b]);
+                    let d = [0, 1, 2].map(|c| f64::from(p[c] - q[c]));
+                    let (h, v) = (opts.horizontal_km, opts.vertical_km);
+                    (d[0] / h).powi(2) + (d[1] / h).powi(2) + (d[2] / v).powi(2)
+                };
+                let worst_kept = few.iter().map(dist).fold(0.0, f64::max);
+                let best_left = kept
+                    .iter()
+                    .filter(|p| !few.contains(p))
+                    .map(dist)
+                    .fold(f64::INFINITY, f64::min);
+                assert!(worst_kept <= best_left, "{worst_kept} > {best_left}");
             }
         }
     }

@@ -183,16 +183,25 @@ pub fn from_runway(
     if let Some(e) = elevation_ft {
         check_elevation(e)?;
     }
+    // The length along the Earth first: in the tangent plane below, far thresholds fold back
+    // (antipodal ones would be 0 m apart, a quarter of the globe 6,378 km).
+    let apart_m = crate::geo::great_circle_km(a, b) * 1000.0;
+    if !(RUNWAY_M.0..=RUNWAY_M.1).contains(&apart_m) {
+        return Err(Error::Config(format!(
+            "the thresholds are {} apart; a runway is {} to {} m long",
+            distance_text(apart_m),
+            RUNWAY_M.0,
+            RUNWAY_M.1
+        )));
+    }
     // With bearing 0, x is north and y west of the origin: b's bearing is atan2(east, north).
     let p = crate::geo::Projection::new(&frame).to_scene(b[0], b[1], 0.0);
     let length_m = p[0].hypot(p[1]) * 1000.0;
-    if !(RUNWAY_M.0..=RUNWAY_M.1).contains(&length_m) {
-        return Err(Error::Config(format!(
-            "the thresholds are {length_m:.0} m apart; a runway is {} to {} m long",
-            RUNWAY_M.0, RUNWAY_M.1
-        )));
-    }
-    let bearing = (-p[1]).atan2(p[0]).to_degrees().rem_euclid(360.0);
+    // In [0, 360): rem_euclid of a tiny negative angle rounds to 360, and -0 prints as such.
+    let bearing = match (-p[1]).atan2(p[0]).to_degrees().rem_euclid(360.0) {
+        b if b >= 360.0 => 0.0,
+        b => b + 0.0,
+    };
     Ok(SceneDef {
         frame: Scene {
             x_bearing_deg: bearing,
@@ -206,6 +215,63 @@ pub fn from_runway(
         pattern: None,
         operations_per_hour: None,
     })
+}
+
+/// A distance for a message: metres below 10 km, km above.
+fn distance_text(m: f64) -> String {
+    if m < 10_000.0 {
+        format!("{m:.0} m")
+    } else {
+        format!("{:.0} km", m / 1000.0)
+    }
+}
+
+/// How far a scene file's runway may disagree with its frame: the origin from the first
+/// threshold, the length from the thresholds' distance, the bearing from the direction of one
+/// threshold to the other (what `ascent scene` writes agrees to rounding).
+const RUNWAY_ORIGIN_TOLERANCE_M: f64 = 1.0;
+const RUNWAY_LENGTH_TOLERANCE_M: f64 = 5.0;
+const RUNWAY_BEARING_TOLERANCE_DEG: f64 = 0.1;
+
+/// Checks that a scene definition's parts agree: a runway's thresholds in range and a runway's
+/// length apart, the first at the origin, the second along x at the stated length.
+pub fn check_def(def: &SceneDef) -> Result<()> {
+    def.frame.validate()?;
+    if let Some(e) = def.field_elevation_ft {
+        check_elevation(e)?;
+    }
+    let Some(r) = &def.runway else {
+        return Ok(());
+    };
+    let [a, b] = r.thresholds;
+    let want = from_runway(&def.frame.name, a, b, None)
+        .map_err(|e| Error::Config(format!("scene `{}`: its runway: {e}", def.frame.name)))?;
+    let origin_off_m =
+        crate::geo::great_circle_km(a, [def.frame.origin_lat_deg, def.frame.origin_lon_deg])
+            * 1000.0;
+    let w = want.runway.as_ref().expect("from_runway gives a runway");
+    let bearing_off =
+        (want.frame.x_bearing_deg - def.frame.x_bearing_deg + 180.0).rem_euclid(360.0) - 180.0;
+    let name = &def.frame.name;
+    if origin_off_m > RUNWAY_ORIGIN_TOLERANCE_M {
+        return Err(Error::Config(format!(
+            "scene `{name}`: the origin is {} from the first runway threshold; they must be the same point",
+            distance_text(origin_off_m)
+        )));
+    }
+    if (w.length_m - r.length_m).abs() > RUNWAY_LENGTH_TOLERANCE_M {
+        return Err(Error::Config(format!(
+            "scene `{name}`: length_m {} but the thresholds are {:.0} m apart",
+            r.length_m, w.length_m
+        )));
+    }
+    if bearing_off.abs() > RUNWAY_BEARING_TOLERANCE_DEG {
+        return Err(Error::Config(format!(
+            "scene `{name}`: x_bearing_deg {} but the second threshold lies at {:.3} degrees from the first",
+            def.frame.x_bearing_deg, want.frame.x_bearing_deg
+        )));
+    }
+    Ok(())
 }
 
 /// Reads and checks the scene at `path`.
@@ -227,7 +293,7 @@ pub fn read_def(path: &Path) -> Result<SceneDef> {
     let bytes = crate::files::read_limited(path, MAX_BYTES, "scene file")?;
     let def: SceneDef = serde_json::from_slice(&bytes)
         .map_err(|e| Error::parse(path, e.line(), format!("not a scene definition: {e}")))?;
-    def.frame.validate()?;
+    check_def(&def).map_err(|e| Error::Config(format!("{}: {e}", path.display())))?;
     Ok(def)
 }
 

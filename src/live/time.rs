@@ -39,6 +39,16 @@ pub fn format(t_s: f64) -> (String, String) {
     )
 }
 
+/// Days in month `m` (1 to 12) of year `y`, Gregorian.
+fn days_in_month(y: i64, m: i64) -> i64 {
+    match m {
+        4 | 6 | 9 | 11 => 30,
+        2 if (y % 4 == 0 && y % 100 != 0) || y % 400 == 0 => 29,
+        2 => 28,
+        _ => 31,
+    }
+}
+
 /// Seconds since the epoch of `date` (`YYYY/MM/DD`, also `-` separated) and `time`
 /// (`HH:MM:SS[.fff]`) in a zone `offset_s` ahead of UTC; `None` when either is malformed or out
 /// of range (years 1970 to 2200).
@@ -53,7 +63,9 @@ pub fn parse(date: &str, time: &str, offset_s: f64) -> Option<f64> {
             .ok()
             .filter(|v| (lo..=hi).contains(v) && !s.is_empty() && s.len() <= 4)
     };
-    let (y, mo, da) = (num(y, 1970, 2200)?, num(mo, 1, 12)?, num(da, 1, 31)?);
+    let (y, mo) = (num(y, 1970, 2200)?, num(mo, 1, 12)?);
+    // The day within its month: 2026/02/31 is no date (it used to read as 3 March).
+    let da = num(da, 1, days_in_month(y, mo))?;
     let mut t = time.split(':');
     let (h, mi, s) = (t.next()?, t.next()?, t.next()?);
     if t.next().is_some() {
@@ -102,6 +114,19 @@ mod tests {
             parse("2024-02-29", "12:00:00", 3600.0),
             Some(1_709_204_400.0)
         );
+        // Leap days of a leap year and of a year divisible by 400; the last day of each month.
+        assert!(parse("2000/02/29", "00:00:00", 0.0).is_some());
+        for (m, last) in [
+            (1, 31),
+            (2, 28),
+            (4, 30),
+            (6, 30),
+            (9, 30),
+            (11, 30),
+            (12, 31),
+        ] {
+            assert!(parse(&format!("2026/{m:02}/{last}"), "00:00:00", 0.0).is_some());
+        }
         for (d, t) in [
             ("2026/13/01", "00:00:00"),
             ("2026/12/15", "24:00:00"),
@@ -111,6 +136,11 @@ mod tests {
             ("2026/12/15", "10:00:-1"),
             ("9999/01/01", "00:00:00"),
             ("2026/12/15", "10:00:1e3"),
+            ("2026/02/31", "00:00:00"),
+            ("2026/02/29", "00:00:00"),
+            ("2100/02/29", "00:00:00"),
+            ("2026/04/31", "00:00:00"),
+            ("2026/00/10", "00:00:00"),
         ] {
             assert_eq!(parse(d, t, 0.0), None, "{d} {t}");
         }

@@ -4,7 +4,7 @@
 
 use web_time::Instant;
 
-use crate::conflict::{self, Alert, ConflictOptions};
+use crate::conflict::{self, Alert, ConflictOptions, Probe, ProbeLimits};
 use crate::data::Envelope;
 use crate::error::Result;
 use crate::forecast::Predictions;
@@ -27,7 +27,10 @@ pub struct Update {
     pub aircraft: Vec<Tracked>,
     pub predictions: Predictions,
     pub skipped: Vec<NotPredicted>,
+    /// The most probable alerts, within the probe's bounds ([`ProbeLimits::default`]).
     pub alerts: Vec<Alert>,
+    /// What the probe's bounds left out, counted (its `alerts` are moved to `alerts`).
+    pub probe: Probe,
     pub timings: Timings,
     /// Why the forward pass moved from the GPU to the CPU backend at this update, if it did.
     pub fell_back: Option<String>,
@@ -93,7 +96,9 @@ pub fn run(
         .iter()
         .map(|t| t.history.points.last().copied().unwrap_or_default())
         .collect();
-    let alerts = conflict::probe(&now, &predictions, conflict_opts)?;
+    let mut probe =
+        conflict::probe_bounded(&now, &predictions, conflict_opts, ProbeLimits::default())?;
+    let alerts = std::mem::take(&mut probe.alerts);
     let t3 = Instant::now();
     let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
     Ok(Update {
@@ -102,6 +107,7 @@ pub fn run(
         predictions,
         skipped,
         alerts,
+        probe,
         fell_back,
         timings: Timings {
             histories_ms: ms(t0, t1),
