@@ -13,24 +13,154 @@ pub const MAX_TRACK_FILE_BYTES: u64 = 1 << 30;
 /// The largest weights file read (the parameter limit as f32, plus the header).
 pub const MAX_WEIGHTS_FILE_BYTES: u64 = 512 << 20;
 
-/// The whole of `path`, or an error naming it if it holds more than `limit` bytes.
+/// Opens a file the user named for reading, the one way every input is opened: a regular file
+/// or a pipe (FIFO) is opened, anything else (a device such as `/dev/zero`, a directory, a
+/// socket) is refused by name. A FIFO is opened without blocking, so one that has no writer
+/// reads as empty instead of hanging in `open`; once open, reads block as usual.
+pub fn open_input(path: &Path) -> Result<std::fs::File> {
+    let refuse = |kind: &str| {
+        Error::io(
+            path,
+            std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                format!("is {kind}, not a file: inputs are regular files or pipes"),
+            ),
+        )
+    };
+    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    if let Some(kind) = not_a_file(&meta) {
+        return Err(refuse(kind));
+    }
+    let file = open_nonblocking(path).map_err(|e| Error::io(path, e))?;
+    // The path could have been replaced between the two looks: the open file decides.
+    let meta = file.metadata().map_err(|e| Error::io(path, e))?;
+    if let Some(kind) = not_a_file(&meta) {
+        return Err(refuse(kind));
+    }
+    Ok(file)
+}
+
+/// What `meta` is when it is neither a regular file nor a FIFO.
+fn not_a_file(meta: &std::fs::Metadata) -> Option<&'static str> {
+    let t = meta.file_type();
+    if t.is_file() {
+        return None;
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return None;
+        }
+        if t.is_char_device() || t.is_block_device() {
+            return Some("a device");
+        }
+        if t.is_socket() {
+            return Some("a socket");
+        }
+    }
+    Some(if t.is_dir() {
+        "a folder"
+    } else {
+        "not a regular file"
+    })
+}
+
+#[cfg(unix)]
+fn open_nonblocking(path: &Path) -> std::io::Result<std::fs::File> {
+    use std::os::unix::fs::OpenOptionsExt;
+    use std::os::unix::io::AsRawFd;
+    let file = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(libc::O_NONBLOCK)
+        .open(path)?;
+    // Back to blocking reads: only the open must not wait for a writer.
+    // SAFETY: fcntl on a descriptor this function owns, with flags it read from it.
+    let fd = file.as_raw_fd();
+    let flags = unsafe { libc::fcntl(fd, libc::F_GETFL) };
+    if flags < 0 || unsafe { libc::fcntl(fd, libc::F_SETFL, flags & !libc::O_NONBLOCK) } < 0 {
+        return Err(std::io::Error::last_os_error());
+    }
+    Ok(file)
+}
+
+#[cfg(not(unix))]
+fn open_nonblocking(path: &Path) -> std::io::Result<std::fs::File> {
+    std::fs::File::open(path)
+}
+
+/// Whether `a` and `b` name the same file, existing or not: the same inode when both exist
+/// (through symlinks, `..` and hard links), else the same canonical folder and name.
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+        use std::os::unix::fs::MetadataExt;
+        return x.dev() == y.dev() && x.ino() == y.ino();
+    }
+    let canon = |p: &Path| -> Option<PathBuf> {
+        if let Ok(c) = p.canonicalize() {
+            return Some(c);
+        }
+        let parent = p
+            .parent()
+            .filter(|q| !q.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        Some(parent.canonicalize().ok()?.join(p.file_name()?))
+    };
+    matches!((canon(a), canon(b)), (Some(x), Some(y)) if x == y)
+}
+
+/// Refuses outputs that would touch an input or each other, before anything is opened: each
+/// `(flag, path)` of `outputs` against every input and every other output.
+pub fn check_outputs(inputs: &[(&str, &Path)], outputs: &[(&str, &Path)]) -> Result<()> {
+    for (i, (flag, out)) in outputs.iter().enumerate() {
+        let others = inputs.iter().chain(&outputs[..i]);
+        if let Some((other, _)) = others.clone().find(|(_, p)| same_file(out, p)) {
+            let role = if inputs.iter().any(|(f, _)| f == other) {
+                "the input"
+            } else {
+                "the output"
+            };
+            return Err(Error::io(
+                *out,
+                std::io::Error::new(
+                    std::io::ErrorKind::InvalidInput,
+                    format!("{flag} names the same file as {role} {other}: nothing was written"),
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The error of an input larger than `limit`.
+fn too_large(path: &Path, limit: u64, what: &str) -> Error {
+    Error::io(
+        path,
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!(
+                "larger than the {} MiB limit of a {what} (docs/LIMITS.md)",
+                limit >> 20
+            ),
+        ),
+    )
+}
+
+/// The whole of `path` (opened by [`open_input`]), or an error naming it if it holds more than
+/// `limit` bytes: a regular file by its size before anything is read, a pipe as it is read.
 pub fn read_limited(path: &Path, limit: u64, what: &str) -> Result<Vec<u8>> {
-    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let file = open_input(path)?;
+    let meta = file.metadata().map_err(|e| Error::io(path, e))?;
+    if meta.is_file() && meta.len() > limit {
+        return Err(too_large(path, limit, what));
+    }
     let mut bytes = Vec::new();
     file.take(limit + 1)
         .read_to_end(&mut bytes)
         .map_err(|e| Error::io(path, e))?;
     if bytes.len() as u64 > limit {
-        return Err(Error::io(
-            path,
-            std::io::Error::new(
-                std::io::ErrorKind::InvalidData,
-                format!(
-                    "larger than the {} MiB limit of a {what} (docs/LIMITS.md)",
-                    limit >> 20
-                ),
-            ),
-        ));
+        return Err(too_large(path, limit, what));
     }
     Ok(bytes)
 }

@@ -335,30 +335,78 @@ fn bench_refuses_a_batch_beyond_its_limit() {
     assert!(o.stdout.is_empty(), "nothing was timed");
 }
 
-/// An input that never ends (`/dev/zero`) is refused at its size limit instead of read until
-/// memory runs out, for track files and weights alike; the cause is said once.
+/// An input that never ends (`/dev/zero`) is refused as the device it is, and a file larger
+/// than its limit by its size before a byte is read (a sparse file here), for track files and
+/// weights alike; the cause is said once. A FIFO with no writer reads as empty instead of
+/// blocking `open` forever.
 #[test]
-fn endless_inputs_are_refused_at_their_size_limit() {
-    for (args, limit) in [
+fn endless_and_oversized_inputs_are_refused_before_they_are_read() {
+    let d = std::env::temp_dir().join(format!("ascent-predict-large-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let big = |name: &str, len: u64| {
+        let p = d.join(name);
+        std::fs::File::create(&p).unwrap().set_len(len).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let (tracks, weights) = (
+        big("tracks.txt", (1 << 30) + 1),
+        big("w.safetensors", (512 << 20) + 1),
+    );
+    for (args, path, words) in [
         (
             vec!["predict", "/dev/zero"],
-            "1024 MiB limit of a track file",
+            "/dev/zero",
+            "is a device, not a file",
         ),
         (
             vec!["predict", "--weights", "/dev/zero", SAMPLE],
+            "/dev/zero",
+            "is a device, not a file",
+        ),
+        (
+            vec!["predict", &tracks],
+            &tracks,
+            "1024 MiB limit of a track file",
+        ),
+        (
+            vec!["predict", "--weights", &weights, SAMPLE],
+            &weights,
             "512 MiB limit of a weights file",
         ),
+        (vec!["predict", "/tmp"], "/tmp", "is a folder, not a file"),
     ] {
+        let t0 = std::time::Instant::now();
         let o = ascent(&args);
         assert_eq!(o.status.code(), Some(1), "{args:?}");
         let err = String::from_utf8_lossy(&o.stderr);
-        assert!(err.contains("/dev/zero") && err.contains(limit), "{err}");
+        assert!(err.contains(path) && err.contains(words), "{args:?}: {err}");
         assert_eq!(
-            err.matches(limit).count(),
+            err.matches(words).count(),
             1,
             "the cause is printed once: {err}"
         );
+        assert!(
+            t0.elapsed().as_secs() < 20,
+            "{args:?}: refused after {:?}",
+            t0.elapsed()
+        );
     }
+    #[cfg(unix)]
+    {
+        let fifo = d.join("no-writer.fifo");
+        let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+        // SAFETY: mkfifo on a NUL-terminated path this test owns.
+        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        let t0 = std::time::Instant::now();
+        let o = ascent(&["predict", fifo.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(1));
+        assert!(
+            t0.elapsed().as_secs() < 20,
+            "a FIFO without a writer hung for {:?}",
+            t0.elapsed()
+        );
+    }
+    std::fs::remove_dir_all(&d).unwrap();
 }
 
 /// Histories far outside the model's range (x = 1e30 and 3e38 km) never reach the output as

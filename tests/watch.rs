@@ -345,6 +345,13 @@ fn bad_watch_flags_are_refused() {
         &["watch", "--sbs-file", "x", "--alert-threshold", "2"],
         &["watch", "--sbs-file", "x", "--radius-km", "1e9"],
         &["watch", "--sbs-file", "/nonexistent/log.sbs"],
+        // Addresses without a port, with one out of range, without a host: refused at start
+        // (they used to be retried forever, past this test's time limit).
+        &["watch", "--sbs", "127.0.0.1"],
+        &["watch", "--sbs", "127.0.0.1:99999"],
+        &["watch", "--sbs", "127.0.0.1:0"],
+        &["watch", "--sbs", ":30003"],
+        &["watch", "--sbs", "::1:30003"],
     ] {
         let o = ascent(args, Duration::from_secs(20));
         assert_eq!(
@@ -356,6 +363,274 @@ fn bad_watch_flags_are_refused() {
     }
     let o = ascent(&["watch"], Duration::from_secs(20));
     assert_eq!(o.status.code(), Some(2), "an input is required");
+}
+
+/// Outputs never touch inputs or each other, and appear only once the run has started: an
+/// `--out-jsonl` naming the log used to truncate the recording, an `--out-geojson` naming the
+/// aircraft.json input replaced the receiver's file, one path for both outputs wrote to a deleted
+/// inode, and an empty log left an empty `--out-jsonl` behind.
+#[test]
+fn outputs_that_would_touch_an_input_or_each_other_are_refused_before_anything_is_opened() {
+    let d = dir("outputs");
+    let log = d.join("head-on.sbs");
+    std::fs::write(&log, head_on_log()).unwrap();
+    let json = d.join("aircraft.json");
+    std::fs::write(&json, r#"{"now": 1797360924.0, "aircraft": []}"#).unwrap();
+    let (log_s, json_s) = (log.to_str().unwrap(), json.to_str().unwrap());
+    // The same files by other names: through `..` and through a symlink.
+    let log_dotted = format!(
+        "{}/../{}/head-on.sbs",
+        d.display(),
+        d.file_name().unwrap().to_str().unwrap()
+    );
+    let link = d.join("link.json");
+    std::os::unix::fs::symlink(&json, &link).unwrap();
+    let x = d.join("x.out");
+    let x_s = x.to_str().unwrap();
+    for (args, words) in [
+        (
+            vec!["--sbs-file", log_s, "--out-jsonl", log_s],
+            "--out-jsonl names the same file as the input --sbs-file",
+        ),
+        (
+            vec!["--sbs-file", log_s, "--out-jsonl", &log_dotted],
+            "--out-jsonl names the same file as the input --sbs-file",
+        ),
+        (
+            vec![
+                "--aircraft-json",
+                json_s,
+                "--out-geojson",
+                link.to_str().unwrap(),
+            ],
+            "--out-geojson names the same file as the input --aircraft-json",
+        ),
+        (
+            vec![
+                "--sbs-file",
+                log_s,
+                "--out-jsonl",
+                x_s,
+                "--out-geojson",
+                x_s,
+            ],
+            "--out-geojson names the same file as the output --out-jsonl",
+        ),
+    ] {
+        let mut full = vec![
+            "watch",
+            "--backend",
+            "cpu",
+            "--speed",
+            "max",
+            "--updates",
+            "2",
+        ];
+        full.extend(&args);
+        let o = ascent(&full, Duration::from_secs(30));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(words), "{args:?}: {err}");
+        assert!(!x.exists(), "{args:?}: an output was created");
+    }
+    assert_eq!(
+        std::fs::read_to_string(&log).unwrap(),
+        head_on_log(),
+        "the log is untouched"
+    );
+    assert!(std::fs::read_to_string(&json)
+        .unwrap()
+        .contains("1797360924"));
+    // A start-up error leaves no output behind.
+    let empty = d.join("empty.sbs");
+    std::fs::write(&empty, "").unwrap();
+    let o = ascent(
+        &[
+            "watch",
+            "--backend",
+            "cpu",
+            "--sbs-file",
+            empty.to_str().unwrap(),
+            "--out-jsonl",
+            x_s,
+        ],
+        Duration::from_secs(30),
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(!x.exists(), "an empty log left {x_s} behind");
+}
+
+/// Live reports dated far from the update clock are counted and never tracked: an aircraft.json
+/// whose `now` is three years ahead used to pin tracker slots forever, one two hours ahead (a
+/// receiver on local time) filled the tracker with tracks that said "history too short" and
+/// never expired. The offset of a receiver that is off as a whole is named, with the fix.
+#[test]
+fn live_reports_dated_far_from_the_update_clock_are_not_tracked_and_the_offset_is_named() {
+    let d = dir("clock");
+    for (name, ahead_s, words) in [
+        ("years", 3.0 * 365.0 * 86_400.0, "h) off the update clock"),
+        ("local", 7200.0, "--sbs-timezone +02:00"),
+    ] {
+        let file = d.join(format!("{name}.json"));
+        let now = time_now() + ahead_s;
+        let aircraft: Vec<String> = (0..25)
+            .map(|k| {
+                let p = Projection::new(&Scene::kbtp()).to_geodetic([0.2 * k as f64, 0.5, 0.8]);
+                format!(
+                    "{{\"hex\":\"a0{k:04x}\",\"lat\":{},\"lon\":{},\"altitude\":{:.0},\"seen_pos\":0.1}}",
+                    p.0, p.1, p.2
+                )
+            })
+            .collect();
+        std::fs::write(
+            &file,
+            format!("{{\"now\":{now},\"aircraft\":[{}]}}", aircraft.join(",")),
+        )
+        .unwrap();
+        let jsonl = d.join(format!("{name}.jsonl"));
+        let o = ascent(
+            &[
+                "watch",
+                "--aircraft-json",
+                file.to_str().unwrap(),
+                "--backend",
+                "cpu",
+                "--updates",
+                "2",
+                "--every",
+                "0.5",
+                "--out-jsonl",
+                jsonl.to_str().unwrap(),
+            ],
+            Duration::from_secs(40),
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{name}: {err}");
+        assert!(err.contains(words), "{name}: {err}");
+        let last = records(&jsonl).pop().unwrap();
+        let st = &last["status"];
+        assert_eq!(st["tracked"], 0, "{name}: {st}");
+        assert!(st["clock"]["ahead"].as_u64().unwrap() >= 25, "{name}: {st}");
+        let off = st["clock"]["receiver_offset_s"].as_f64().unwrap();
+        assert!((off - ahead_s).abs() < 30.0, "{name}: {st}");
+    }
+}
+
+/// A replayed log whose clock jumps (a line dated 2199 after 30 s of 2026, a second recording an
+/// hour earlier joined on) is re-anchored at the jump, said on stderr and counted in the status:
+/// it used to step one update a second towards 2199 (75,000 empty updates a second until the
+/// disk filled), or swallow the earlier hour in one update without a word.
+#[test]
+fn a_replay_whose_clock_jumps_re_anchors_and_says_so() {
+    let d = dir("jumps");
+    let t2199 = 7_258_118_400.0; // 2200/01/01 00:00:00 UTC less a day: within the parser's range
+    let earlier = head_on_log()
+        .lines()
+        .map(|l| {
+            // The same 30 s, an hour earlier: rewrite the two date-time pairs of each MSG line.
+            let f: Vec<&str> = l.split(',').collect();
+            if f.len() < 10 || f[0] != "MSG" {
+                return format!("{l}\n");
+            }
+            let t = time::parse(f[6], f[7], 0.0).unwrap() - 3600.0;
+            let (dd, hh) = time::format(t);
+            let mut g: Vec<String> = f.iter().map(|s| s.to_string()).collect();
+            (g[6], g[7], g[8], g[9]) = (dd.clone(), hh.clone(), dd, hh);
+            g.join(",") + "\n"
+        })
+        .collect::<String>();
+    let cases = [
+        (
+            "future",
+            head_on_log() + &msg3("A00009", t2199 - 86_400.0, [0.0, 0.0, 1.0]),
+            2,
+        ),
+        ("joined", head_on_log() + &earlier, 2),
+    ];
+    for (name, text, min_parts) in cases {
+        let log = d.join(format!("{name}.sbs"));
+        std::fs::write(&log, &text).unwrap();
+        let jsonl = d.join(format!("{name}.jsonl"));
+        let o = ascent(
+            &[
+                "watch",
+                "--sbs-file",
+                log.to_str().unwrap(),
+                "--speed",
+                "max",
+                "--backend",
+                "cpu",
+                "--out-jsonl",
+                jsonl.to_str().unwrap(),
+            ],
+            Duration::from_secs(60),
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{name}: {err}");
+        assert!(
+            err.contains("jumps") && err.contains("re-anchors"),
+            "{name}: {err}"
+        );
+        let recs = records(&jsonl);
+        // Thirty updates of the first part, then the rest from the jump on: never the gap.
+        assert!(recs.len() < 70, "{name}: {} updates", recs.len());
+        let last = recs.last().unwrap();
+        assert_eq!(
+            last["status"]["feed"]["jumps"], 1,
+            "{name}: {}",
+            last["status"]
+        );
+        let times: Vec<f64> = recs.iter().map(|r| r["time_s"].as_f64().unwrap()).collect();
+        let parts = 1 + times
+            .windows(2)
+            .filter(|w| (w[1] - w[0]).abs() > 600.0)
+            .count();
+        assert!(parts >= min_parts, "{name}: {times:?}");
+    }
+}
+
+/// A replay speed or an update count out of bounds is a usage error, never a panic: `--speed
+/// 1e-20` once reached a seconds-to-Duration conversion that panicked, `--updates 0` ran one.
+#[test]
+fn a_speed_or_update_count_out_of_bounds_is_refused_not_a_panic() {
+    let d = dir("bounds");
+    let log = d.join("head-on.sbs");
+    std::fs::write(&log, head_on_log()).unwrap();
+    let log = log.to_str().unwrap();
+    for speed in ["1e-20", "0.001", "1e7", "nan", "inf", "0"] {
+        let o = ascent(
+            &[
+                "watch",
+                "--sbs-file",
+                log,
+                "--speed",
+                speed,
+                "--updates",
+                "3",
+                "--backend",
+                "cpu",
+            ],
+            Duration::from_secs(30),
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "--speed {speed}: {err}");
+        assert!(
+            err.contains("--speed") && err.contains("0.01") && !err.contains("panicked"),
+            "--speed {speed}: {err}"
+        );
+    }
+    let o = ascent(
+        &["watch", "--sbs-file", log, "--updates", "0"],
+        Duration::from_secs(20),
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "--updates 0: {err}");
+    assert!(err.contains("--updates"), "{err}");
 }
 
 /// The shared track reader: `predict`, `convert` and `eval` take the same SBS-1 log that `watch`

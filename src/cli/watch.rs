@@ -2,7 +2,7 @@
 //! (SBS-1 over TCP, a recorded SBS-1 log, or a polled aircraft.json). See docs/LIVE.md.
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use serde_json::json;
@@ -28,7 +28,7 @@ pub struct Args {
     /// dump1090's or readsb's aircraft.json, read every update.
     #[arg(long)]
     aircraft_json: Option<PathBuf>,
-    /// Replay speed of --sbs-file: N seconds of log per second, or `max`.
+    /// Replay speed of --sbs-file: N seconds of log per second (0.01 to 1e6), or `max`.
     #[arg(long, default_value = "1", allow_hyphen_values = true)]
     speed: String,
     /// Time zone of the SBS-1 date and time fields: UTC, or a fixed offset like +02:00.
@@ -44,8 +44,8 @@ pub struct Args {
     /// Seconds between updates (0.1 to 60).
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     every: f64,
-    /// Stop after this many updates (default: until the feed ends or forever).
-    #[arg(long)]
+    /// Stop after this many updates, 1 to 1e9 (default: until the feed ends or forever).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=MAX_UPDATES))]
     updates: Option<u64>,
     /// One JSON object per update to FILE, or `-` for standard output.
     #[arg(long)]
@@ -82,6 +82,16 @@ struct Outputs {
     geojson: Option<PathBuf>,
 }
 
+/// ALERT lines on stderr per update (the rest are counted on one line).
+const MAX_ALERT_LINES: usize = 20;
+
+/// `--speed` bounds: slower than a hundredth of real time is a stalled replay, faster than a
+/// million times is `max` (docs/LIMITS.md).
+const MIN_SPEED: f64 = 0.01;
+const MAX_SPEED: f64 = 1e6;
+/// `--updates` at most: a billion updates is 30 years at one a second (docs/LIMITS.md).
+const MAX_UPDATES: u64 = 1_000_000_000;
+
 pub fn run(a: Args) -> anyhow::Result<()> {
     anyhow::ensure!(
         (0.1..=60.0).contains(&a.every),
@@ -97,10 +107,31 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let speed = match a.speed.as_str() {
         "max" => Speed::Max,
         s => match s.parse::<f64>() {
-            Ok(n) if n > 0.0 && n <= 1e6 => Speed::Times(n),
-            _ => anyhow::bail!("--speed `{s}`: a number of times real time (up to 1e6) or `max`"),
+            Ok(n) if (MIN_SPEED..=MAX_SPEED).contains(&n) => Speed::Times(n),
+            _ => anyhow::bail!(
+                "--speed `{s}`: a number of times real time ({MIN_SPEED} to {MAX_SPEED:e}) or `max`"
+            ),
         },
     };
+    // Outputs never touch inputs or each other: checked before anything is opened.
+    let jsonl_path = a.out_jsonl.as_deref().filter(|p| *p != "-").map(Path::new);
+    let inputs: Vec<(&str, &Path)> = [
+        ("--sbs-file", a.sbs_file.as_deref()),
+        ("--aircraft-json", a.aircraft_json.as_deref()),
+        ("--scene", a.scene.as_deref()),
+        ("--weights", a.model.weights.as_deref()),
+    ]
+    .into_iter()
+    .filter_map(|(f, p)| Some((f, p?)))
+    .collect();
+    let outputs: Vec<(&str, &Path)> = [
+        ("--out-jsonl", jsonl_path),
+        ("--out-geojson", a.out_geojson.as_deref()),
+    ]
+    .into_iter()
+    .filter_map(|(f, p)| Some((f, p?)))
+    .collect();
+    ascent::files::check_outputs(&inputs, &outputs)?;
     let weights = a.model.load()?;
     let config = weights.config.clone();
     let scene = match &a.scene {
@@ -132,11 +163,20 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     let mut tracker = Tracker::new(&scene, &config, tracker_opts)?;
     let mut feed: Box<dyn Feed> = match (&a.sbs, &a.sbs_file, &a.aircraft_json) {
-        (Some(addr), _, _) => Box::new(SbsTcp::new(addr.clone(), offset_s)),
+        (Some(addr), _, _) => {
+            feed::check_address(addr).map_err(|e| anyhow::anyhow!("--sbs {e}"))?;
+            Box::new(SbsTcp::new(addr.clone(), offset_s))
+        }
         (_, Some(path), _) => Box::new(SbsFile::open(path.clone(), offset_s, speed)?),
         (_, _, Some(path)) => Box::new(AircraftJson::new(path.clone())),
         _ => unreachable!("clap requires one input"),
     };
+    let popts = ascent::PredictorOptions::default();
+    let mut predictor = super::runner::open(&weights, a.backend, &popts)?;
+    let proj = Projection::new(&scene);
+    let mut t = feed.start_s()?;
+    // Created once the run has started: a start-up error (an empty log, no backend) leaves no
+    // empty output behind.
     let mut outputs = Outputs {
         jsonl: match a.out_jsonl.as_deref() {
             None => None,
@@ -147,20 +187,30 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         },
         geojson: a.out_geojson.clone(),
     };
-    let popts = ascent::PredictorOptions::default();
-    let mut predictor = super::runner::open(&weights, a.backend, &popts)?;
-    let proj = Projection::new(&scene);
-    let mut t = feed.start_s()?;
     t = (t / a.every).ceil() * a.every;
     let mut reports = Vec::new();
     let mut done = 0u64;
+    let mut clock = ascent::live::clock::Clock::default();
+    let mut clock_named = false;
     loop {
         let started = web_time::Instant::now();
         let state = feed.read_until(t, &mut reports)?;
         let read_ms = started.elapsed().as_secs_f64() * 1e3;
         let ingest = web_time::Instant::now();
+        // Live input on the wall clock: reports dated too far from the update are not tracked.
+        let live = feed.is_live();
         for r in reports.drain(..) {
-            tracker.ingest(&r);
+            if !live || clock.admit(r.time_s, t) {
+                tracker.ingest(&r);
+            }
+        }
+        match clock.describe() {
+            Some(why) if !clock_named => {
+                eprintln!("warning: {why}");
+                clock_named = true;
+            }
+            None => clock_named = false,
+            _ => {}
         }
         tracker.expire(t);
         let ingest_ms = ingest.elapsed().as_secs_f64() * 1e3;
@@ -200,7 +250,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             "predicted": u.aircraft.len(),
             "skipped": u.skipped.len(),
             "alerts": u.alerts.len(),
+            "probe": u.probe,
             "tracker": tracker.counts,
+            "clock": clock.counts,
+            "clock_warning": clock.describe(),
             "backend": predictor.describe(),
             "latency_ms": {
                 "ingest": ingest_ms,
@@ -227,15 +280,43 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 .and_then(|_| w.flush())
                 .context("writing --out-jsonl")?;
         }
-        for al in &u.alerts {
+        // At most MAX_ALERT_LINES on stderr per update, the most probable; the rest counted.
+        for al in u.alerts.iter().take(MAX_ALERT_LINES) {
             eprintln!(
                 "ALERT t={t:.0}: {} and {}: p = {:.2}, first loss in {:.0} s",
                 map[al.a].id, map[al.b].id, al.probability, al.likely.first_loss_s
             );
         }
+        let unprinted = u.alerts.len().saturating_sub(MAX_ALERT_LINES) + u.probe.alerts_not_listed;
+        if unprinted > 0 {
+            eprintln!(
+                "ALERT t={t:.0}: and {unprinted} more alerts (--out-jsonl lists up to {})",
+                ascent::conflict::ProbeLimits::default().max_alerts
+            );
+        }
+        if u.probe.pairs_not_probed > 0 {
+            eprintln!(
+                "warning t={t:.0}: {} of {} close aircraft pairs not probed (at most {} per update, the closest first): the feed is denser than any real traffic",
+                u.probe.pairs_not_probed,
+                u.probe.candidate_pairs,
+                ascent::conflict::ProbeLimits::default().max_pairs
+            );
+        }
         done += 1;
         if state == State::Ended || a.updates.is_some_and(|n| done >= n) {
             break;
+        }
+        if let State::Jumped { to_s, .. } = state {
+            // The replay re-anchors: tracks from before the jump are from another time.
+            if let Some(why) = &feed.stats().last_jump {
+                eprintln!(
+                    "warning: {}: {why}",
+                    a.sbs_file.as_deref().unwrap_or(Path::new("-")).display()
+                );
+            }
+            tracker = Tracker::new(&scene, &config, tracker_opts)?;
+            t = (to_s / a.every).ceil() * a.every;
+            continue;
         }
         t += a.every;
         if feed.is_live() {

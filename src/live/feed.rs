@@ -27,14 +27,31 @@ pub struct FeedStats {
     pub reconnects: u64,
     /// The latest connection or read error.
     pub last_error: Option<String>,
+    /// Times a replayed log's clock jumped past [`MAX_REPLAY_JUMP_S`] and the replay re-anchored.
+    pub jumps: u64,
+    /// The latest such jump, with its line.
+    pub last_jump: Option<String>,
 }
 
+/// The largest step, forwards or backwards, between consecutive reports of a replayed log that
+/// is still one recording: beyond it (logs joined out of order, a line dated 2199, a receiver
+/// clock reset) the replay re-anchors at the new time instead of stepping through the gap one
+/// update at a time or swallowing an hour of reports in one update (docs/LIMITS.md).
+pub const MAX_REPLAY_JUMP_S: f64 = 600.0;
+
 /// Whether more reports can come.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum State {
     Open,
     /// A replayed log has been read to its end.
     Ended,
+    /// A replayed log's clock jumped from `from_s` to `to_s` at `line`: the reports up to the
+    /// jump were delivered; the next update should start afresh at `to_s`.
+    Jumped {
+        from_s: f64,
+        to_s: f64,
+        line: u64,
+    },
 }
 
 /// A source of reports.
@@ -115,6 +132,12 @@ fn take_line(
     }
 }
 
+/// A feed time as `YYYY/MM/DD HH:MM:SS.sss UTC`, for messages.
+fn utc(t_s: f64) -> String {
+    let (d, h) = super::time::format(t_s);
+    format!("{d} {h} UTC")
+}
+
 /// How fast a log is replayed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Speed {
@@ -134,13 +157,15 @@ pub struct SbsFile {
     pending: Option<Report>,
     ended: bool,
     first_s: Option<f64>,
+    /// The time of the latest report read, for [`MAX_REPLAY_JUMP_S`].
+    last_s: Option<f64>,
     wall_start: Instant,
     stats: FeedStats,
 }
 
 impl SbsFile {
     pub fn open(path: PathBuf, offset_s: f64, speed: Speed) -> Result<SbsFile> {
-        let file = std::fs::File::open(&path).map_err(|e| Error::io(&path, e))?;
+        let file = crate::files::open_input(&path)?;
         Ok(SbsFile {
             path,
             reader: std::io::BufReader::with_capacity(1 << 16, file),
@@ -150,6 +175,7 @@ impl SbsFile {
             pending: None,
             ended: false,
             first_s: None,
+            last_s: None,
             wall_start: Instant::now(),
             stats: FeedStats {
                 connected: true,
@@ -202,6 +228,7 @@ impl Feed for SbsFile {
             .ok_or_else(|| Error::parse(&self.path, 1, "no SBS-1 report in the file"))?;
         let t = r.time_s;
         self.first_s = Some(t);
+        self.last_s = Some(t);
         self.pending = Some(r);
         self.wall_start = Instant::now();
         Ok(t)
@@ -210,16 +237,46 @@ impl Feed for SbsFile {
     fn read_until(&mut self, until_s: f64, out: &mut Vec<Report>) -> Result<State> {
         loop {
             match self.next_report()? {
+                Some(r)
+                    if self
+                        .last_s
+                        .is_some_and(|l| (r.time_s - l).abs() > MAX_REPLAY_JUMP_S) =>
+                {
+                    let (from_s, to_s, line) = (
+                        self.last_s.unwrap_or(r.time_s),
+                        r.time_s,
+                        self.stats.messages,
+                    );
+                    self.stats.jumps += 1;
+                    self.stats.last_jump = Some(format!(
+                        "line {line}: the log's clock jumps {:+.0} s, from {} to {}; the replay re-anchors there",
+                        to_s - from_s,
+                        utc(from_s),
+                        utc(to_s)
+                    ));
+                    // Paced from the new time on, as if the log started there.
+                    self.first_s = Some(to_s);
+                    self.wall_start = Instant::now();
+                    self.last_s = Some(to_s);
+                    self.pending = Some(r);
+                    return Ok(State::Jumped { from_s, to_s, line });
+                }
                 Some(r) if r.time_s > until_s => {
                     self.pending = Some(r);
                     break;
                 }
-                Some(r) => out.push(r),
+                Some(r) => {
+                    self.last_s = Some(r.time_s);
+                    out.push(r);
+                }
                 None => break,
             }
         }
         if let (Speed::Times(n), Some(first)) = (self.speed, self.first_s) {
-            let due = Duration::from_secs_f64(((until_s - first) / n).max(0.0));
+            // `--speed` is bounded (0.01 to 1e6), so this fits a Duration for any log time; the
+            // checked conversion keeps an unforeseen value from panicking (no wait instead).
+            let due = Duration::try_from_secs_f64(((until_s - first) / n).max(0.0))
+                .unwrap_or(Duration::ZERO);
             if let Some(wait) = due.checked_sub(self.wall_start.elapsed()) {
                 std::thread::sleep(wait);
             }
@@ -254,6 +311,36 @@ pub struct SbsTcp {
 /// Backoff between reconnection attempts: doubling from 0.5 s to at most 30 s.
 const BACKOFF_MIN: Duration = Duration::from_millis(500);
 const BACKOFF_MAX: Duration = Duration::from_secs(30);
+
+/// Checks that `addr` is HOST:PORT (a name, an IPv4 address or a bracketed IPv6 one, and a port
+/// 1 to 65535) before anything connects: a missing or bad port used to be retried forever. A
+/// name that does not resolve yet is not refused here (a receiver may come up later).
+pub fn check_address(addr: &str) -> std::result::Result<(), String> {
+    let (host, port) = addr.rsplit_once(':').ok_or_else(|| {
+        format!("`{addr}` has no port: use HOST:PORT (dump1090 serves SBS-1 on 30003)")
+    })?;
+    if !port.parse::<u16>().is_ok_and(|p| p > 0) {
+        return Err(format!(
+            "`{addr}`: the port `{port}` is not a number from 1 to 65535"
+        ));
+    }
+    let host_ok = match host.strip_prefix('[').and_then(|h| h.strip_suffix(']')) {
+        Some(v6) => v6.parse::<std::net::Ipv6Addr>().is_ok(),
+        None => {
+            !host.is_empty()
+                && host.len() <= 253
+                && host
+                    .bytes()
+                    .all(|c| c.is_ascii_alphanumeric() || c == b'.' || c == b'-' || c == b'_')
+        }
+    };
+    if !host_ok {
+        return Err(format!(
+            "`{addr}`: `{host}` is not a host name or address (IPv6 goes in brackets: [::1]:30003)"
+        ));
+    }
+    Ok(())
+}
 
 impl SbsTcp {
     pub fn new(addr: String, offset_s: f64) -> SbsTcp {

@@ -3,6 +3,7 @@
 //! update loop of `ascent watch` (docs/LIVE.md).
 
 pub mod aircraft_json;
+pub mod clock;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod feed;
 pub mod report;
