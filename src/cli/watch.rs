@@ -204,6 +204,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 tracker.ingest(&r);
             }
         }
+        if live {
+            clock.end_update();
+        }
         match clock.describe() {
             Some(why) if !clock_named => {
                 eprintln!("warning: {why}");

@@ -45,7 +45,7 @@ impl Clock {
             self.recent.pop_front();
         }
         self.recent.push_back(off);
-        let ok = if off > MAX_AHEAD_S {
+        if off > MAX_AHEAD_S {
             self.counts.ahead += 1;
             false
         } else if off < -MAX_BEHIND_S {
@@ -53,9 +53,13 @@ impl Clock {
             false
         } else {
             true
-        };
+        }
+    }
+
+    /// Decides, once per update (not per report: it sorts the recent offsets), whether the
+    /// receiver's clock is off as a whole.
+    pub fn end_update(&mut self) {
         self.counts.receiver_offset_s = self.offset();
-        ok
     }
 
     /// The median recent offset, when it lies outside the admitted window.
@@ -105,6 +109,7 @@ mod tests {
         assert!(!c.admit(939.0, 1000.0));
         assert!(!c.admit(1000.0 + 86_400.0 * 365.0 * 3.0, 1000.0));
         assert_eq!((c.counts.ahead, c.counts.behind), (2, 1));
+        c.end_update();
         assert_eq!(
             c.counts.receiver_offset_s, None,
             "too few reports for a verdict"
@@ -118,6 +123,7 @@ mod tests {
             let now = 1_797_360_000.0 + k as f64;
             assert!(!c.admit(now + 7200.0 + 0.3, now));
         }
+        c.end_update();
         assert!((c.counts.receiver_offset_s.unwrap() - 7200.3).abs() < 1e-6);
         let d = c.describe().unwrap();
         assert!(
@@ -130,6 +136,7 @@ mod tests {
             let now = k as f64;
             ok.admit(if k % 10 == 0 { now + 1e6 } else { now }, now);
         }
+        ok.end_update();
         assert_eq!(ok.counts.receiver_offset_s, None);
         assert!(ok.describe().is_none());
     }
