@@ -163,3 +163,31 @@ fn old_reports_altitude_and_capacity() {
         assert!(Tracker::new(&Scene::kbtp(), &Config::default(), bad).is_err());
     }
 }
+
+#[test]
+fn a_track_dated_after_the_update_says_so_instead_of_contradicting_itself() {
+    // A receiver 20 s fast (inside the clock policy's 30 s): 13 s of reports, of which only 1 s
+    // lies before the update time. It used to read "13.0 s tracked, needs 10 s".
+    let mut t = tracker();
+    for k in 0..=13 {
+        t.ingest(&east(7, 1019.0 + k as f64, 1e-4));
+    }
+    let (ready, not) = t.histories(1020.0);
+    assert!(ready.is_empty());
+    let why = &not[0].reason;
+    assert!(
+        why.contains("1.0 s tracked up to the update time, needs 10 s")
+            && why.contains("12.0 s after the update time"),
+        "{why}"
+    );
+    // On time, the message gives the span tracked and nothing about the clock.
+    let mut t = tracker();
+    for k in 0..4 {
+        t.ingest(&east(8, 1016.0 + k as f64, 1e-4));
+    }
+    let (_, not) = t.histories(1019.0);
+    assert_eq!(
+        not[0].reason,
+        "history too short: 3.0 s tracked up to the update time, needs 10 s"
+    );
+}

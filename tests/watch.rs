@@ -717,3 +717,96 @@ fn a_last_line_without_its_newline_is_read() {
     }
     assert_eq!(counts[0], counts[1]);
 }
+
+/// Peak resident memory of a running process, kB (`VmHWM`), or 0 once it is gone.
+fn peak_kb(pid: u32) -> u64 {
+    std::fs::read_to_string(format!("/proc/{pid}/status"))
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse().ok())
+        })
+        .unwrap_or(0)
+}
+
+#[test]
+fn a_receiver_flooding_the_socket_costs_time_not_memory() {
+    // 100 aircraft, the same lines over and over as fast as loopback takes them, for 5 s
+    // updates: the reports used to be buffered for the whole update (about a million of them, a
+    // few hundred MB); they are tracked as they are read.
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = listener.local_addr().unwrap().to_string();
+    let stop = Duration::from_secs(25);
+    let server = std::thread::spawn(move || {
+        listener.set_nonblocking(true).unwrap();
+        let start = Instant::now();
+        let mut sent = 0u64;
+        while start.elapsed() < stop {
+            let Ok((mut conn, _)) = listener.accept() else {
+                std::thread::sleep(Duration::from_millis(20));
+                continue;
+            };
+            conn.set_nonblocking(false).unwrap();
+            let mut chunk = String::new();
+            let now = time_now();
+            for i in 0..100 {
+                let hex = format!("B{i:05X}");
+                chunk += &msg3(&hex, now, [0.1 * i as f64, 1.0, 0.9]);
+            }
+            let chunk = chunk.repeat(100);
+            while start.elapsed() < stop && conn.write_all(chunk.as_bytes()).is_ok() {
+                sent += chunk.len() as u64;
+            }
+        }
+        sent
+    });
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ascent"))
+        .args([
+            "watch",
+            "--sbs",
+            &addr,
+            "--backend",
+            "cpu",
+            "--every",
+            "5",
+            "--updates",
+            "3",
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (start, mut peak) = (Instant::now(), 0);
+    while child.try_wait().unwrap().is_none() {
+        assert!(
+            start.elapsed() < Duration::from_secs(40),
+            "watch ran over 40 s"
+        );
+        peak = peak.max(peak_kb(child.id()));
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let o = child.wait_with_output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let sent = server.join().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    let messages: u64 = stderr
+        .lines()
+        .find_map(|l| {
+            l.strip_prefix("watch: 3 updates, ")?
+                .split(' ')
+                .next()?
+                .parse()
+                .ok()
+        })
+        .unwrap_or_else(|| panic!("no summary in {stderr}"));
+    eprintln!("flood: {messages} lines read, {sent} bytes sent, peak {peak} kB");
+    assert!(
+        messages > 500_000,
+        "the flood must be heavy to mean anything: {messages} lines read, {sent} bytes sent"
+    );
+    assert!(
+        peak > 0 && peak < 150_000,
+        "peak resident memory {peak} kB while reading {messages} lines"
+    );
+}

@@ -10,8 +10,9 @@ use serde_json::json;
 use ascent::conflict::ConflictOptions;
 use ascent::geo::{Projection, FT_KM};
 use ascent::live::feed::{self, AircraftJson, Feed, SbsFile, SbsTcp, Speed, State};
+use ascent::live::session::{Session, SessionOptions, MAX_EVERY_S, MIN_EVERY_S};
 use ascent::live::time::parse_offset;
-use ascent::live::tracker::{Tracker, TrackerOptions};
+use ascent::live::tracker::TrackerOptions;
 use ascent::live::update;
 use ascent::output::geojson::MapAircraft;
 use ascent::output::{self as out};
@@ -94,8 +95,8 @@ const MAX_UPDATES: u64 = 1_000_000_000;
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     anyhow::ensure!(
-        (0.1..=60.0).contains(&a.every),
-        "--every {}: it must be between 0.1 and 60 s",
+        (MIN_EVERY_S..=MAX_EVERY_S).contains(&a.every),
+        "--every {}: it must be between {MIN_EVERY_S} and {MAX_EVERY_S} s",
         a.every
     );
     let offset_s = parse_offset(&a.sbs_timezone).with_context(|| {
@@ -157,12 +158,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         threshold: a.alert_threshold,
     };
     conflict.validate()?;
+    // Checked before the feed is opened (Session::start checks them again).
+    tracker_opts.validate()?;
     let envelope = ascent::data::Envelope {
         radius_km: a.radius_km.max(ascent::data::Envelope::default().radius_km),
         ..Default::default()
     };
-    let mut tracker = Tracker::new(&scene, &config, tracker_opts)?;
-    let mut feed: Box<dyn Feed> = match (&a.sbs, &a.sbs_file, &a.aircraft_json) {
+    let feed: Box<dyn Feed> = match (&a.sbs, &a.sbs_file, &a.aircraft_json) {
         (Some(addr), _, _) => {
             feed::check_address(addr).map_err(|e| anyhow::anyhow!("--sbs {e}"))?;
             Box::new(SbsTcp::new(addr.clone(), offset_s))
@@ -174,7 +176,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let popts = ascent::PredictorOptions::default();
     let mut predictor = super::runner::open(&weights, a.backend, &popts)?;
     let proj = Projection::new(&scene);
-    let mut t = feed.start_s()?;
+    let opts = SessionOptions {
+        every_s: a.every,
+        tracker: tracker_opts,
+        conflict,
+        envelope,
+    };
+    let mut session = Session::start(feed, &scene, &config, opts)?;
     // Created once the run has started: a start-up error (an empty log, no backend) leaves no
     // empty output behind.
     let mut outputs = Outputs {
@@ -187,27 +195,17 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         },
         geojson: a.out_geojson.clone(),
     };
-    t = (t / a.every).ceil() * a.every;
-    let mut reports = Vec::new();
     let mut done = 0u64;
-    let mut clock = ascent::live::clock::Clock::default();
     let mut clock_named = false;
     loop {
-        let started = web_time::Instant::now();
-        let state = feed.read_until(t, &mut reports)?;
-        let read_ms = started.elapsed().as_secs_f64() * 1e3;
-        let ingest = web_time::Instant::now();
-        // Live input on the wall clock: reports dated too far from the update are not tracked.
-        let live = feed.is_live();
-        for r in reports.drain(..) {
-            if !live || clock.admit(r.time_s, t) {
-                tracker.ingest(&r);
-            }
-        }
-        if live {
-            clock.end_update();
-        }
-        match clock.describe() {
+        let t = session.next_time_s();
+        let forward = update::Forward {
+            predictor: &mut predictor,
+            fallback: (a.backend == super::Backend::Auto).then_some((&weights, &popts)),
+        };
+        let step = session.step(forward)?;
+        let u = &step.update;
+        match session.clock().describe() {
             Some(why) if !clock_named => {
                 eprintln!("warning: {why}");
                 clock_named = true;
@@ -215,13 +213,6 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             None => clock_named = false,
             _ => {}
         }
-        tracker.expire(t);
-        let ingest_ms = ingest.elapsed().as_secs_f64() * 1e3;
-        let forward = update::Forward {
-            predictor: &mut predictor,
-            fallback: (a.backend == super::Backend::Auto).then_some((&weights, &popts)),
-        };
-        let u = update::run(&tracker, forward, &envelope, &conflict, config.hist_dt_s, t)?;
         if let Some(why) = &u.fell_back {
             eprintln!("backend auto: {why}; running the native CPU backend");
         }
@@ -242,29 +233,30 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             let text = serde_json::to_string(&v)? + "\n";
             ascent::files::replace(path, text.as_bytes(), ascent::files::Durability::Unsynced)?;
         }
-        let latency_ms = ingest_ms
+        let latency_ms = step.ingest_ms
             + u.timings.histories_ms
             + u.timings.forward_ms
             + u.timings.probe_ms
             + write.elapsed().as_secs_f64() * 1e3;
+        let tracker = session.tracker();
         let status = json!({
-            "feed": feed.stats(),
+            "feed": session.feed_stats(),
             "tracked": tracker.len(),
             "predicted": u.aircraft.len(),
             "skipped": u.skipped.len(),
             "alerts": u.alerts.len(),
             "probe": u.probe,
             "tracker": tracker.counts,
-            "clock": clock.counts,
-            "clock_warning": clock.describe(),
+            "clock": session.clock().counts,
+            "clock_warning": session.clock().describe(),
             "backend": predictor.describe(),
             "latency_ms": {
-                "ingest": ingest_ms,
+                "ingest": step.ingest_ms,
                 "histories": u.timings.histories_ms,
                 "forward": u.timings.forward_ms,
                 "probe": u.timings.probe_ms,
                 "update": latency_ms,
-                "waited_for_feed": read_ms,
+                "waited_for_feed": step.read_ms,
             },
         });
         if let Some(w) = &mut outputs.jsonl {
@@ -306,32 +298,21 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             );
         }
         done += 1;
-        if state == State::Ended || a.updates.is_some_and(|n| done >= n) {
+        if step.state == State::Ended || a.updates.is_some_and(|n| done >= n) {
             break;
         }
-        if let State::Jumped { to_s, .. } = state {
-            // The replay re-anchors: tracks from before the jump are from another time.
-            if let Some(why) = &feed.stats().last_jump {
-                eprintln!(
-                    "warning: {}: {why}",
-                    a.sbs_file.as_deref().unwrap_or(Path::new("-")).display()
-                );
-            }
-            tracker = Tracker::new(&scene, &config, tracker_opts)?;
-            t = (to_s / a.every).ceil() * a.every;
-            continue;
-        }
-        t += a.every;
-        if feed.is_live() {
-            // An update that ran late does not queue up: the next one is for now.
-            t = t.max((feed::wall_s() / a.every).floor() * a.every);
+        if let Some(why) = &step.jumped {
+            eprintln!(
+                "warning: {}: {why}",
+                a.sbs_file.as_deref().unwrap_or(Path::new("-")).display()
+            );
         }
     }
     eprintln!(
         "watch: {done} updates, {} messages ({} malformed), {} aircraft tracked at the end",
-        feed.stats().messages,
-        feed.stats().malformed,
-        tracker.len()
+        session.feed_stats().messages,
+        session.feed_stats().malformed,
+        session.tracker().len()
     );
     Ok(())
 }

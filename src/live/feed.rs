@@ -58,12 +58,17 @@ pub enum State {
 pub trait Feed {
     /// The feed time of the first update.
     fn start_s(&mut self) -> Result<f64>;
-    /// Appends every report up to feed time `until_s`, waiting (live feeds, paced replays) until
-    /// then.
-    fn read_until(&mut self, until_s: f64, out: &mut Vec<Report>) -> Result<State>;
+    /// Hands every report up to feed time `until_s` to `sink` as it is read, waiting (live
+    /// feeds, paced replays) until then. Nothing is buffered: a peer that floods the socket
+    /// costs time, not memory.
+    fn read_until(&mut self, until_s: f64, sink: &mut dyn FnMut(Report)) -> Result<State>;
     fn stats(&self) -> &FeedStats;
     /// True when the feed's clock is the wall clock (an update that ran late skips ahead).
     fn is_live(&self) -> bool;
+    /// The live clock, s since the epoch: the wall clock (a test's feed may script it).
+    fn now_s(&self) -> f64 {
+        wall_s()
+    }
 }
 
 /// Seconds since the epoch now.
@@ -150,7 +155,7 @@ pub enum Speed {
 /// A recorded SBS-1 log, replayed at its own timestamps.
 pub struct SbsFile {
     path: PathBuf,
-    reader: std::io::BufReader<std::fs::File>,
+    reader: std::io::BufReader<Box<dyn Read + Send>>,
     lines: Lines,
     offset_s: f64,
     speed: Speed,
@@ -164,11 +169,24 @@ pub struct SbsFile {
 }
 
 impl SbsFile {
+    /// Opens the log at `path` (through [`crate::files::open_input`]: a device, folder or
+    /// socket is refused, a FIFO does not block).
     pub fn open(path: PathBuf, offset_s: f64, speed: Speed) -> Result<SbsFile> {
         let file = crate::files::open_input(&path)?;
-        Ok(SbsFile {
-            path,
-            reader: std::io::BufReader::with_capacity(1 << 16, file),
+        Ok(SbsFile::from_reader(path, Box::new(file), offset_s, speed))
+    }
+
+    /// A log read from `reader` (a test's bytes, a decompressor); `name` is the path its
+    /// messages give.
+    pub fn from_reader(
+        name: PathBuf,
+        reader: Box<dyn Read + Send>,
+        offset_s: f64,
+        speed: Speed,
+    ) -> SbsFile {
+        SbsFile {
+            path: name,
+            reader: std::io::BufReader::with_capacity(1 << 16, reader),
             lines: Lines::default(),
             offset_s,
             speed,
@@ -181,7 +199,7 @@ impl SbsFile {
                 connected: true,
                 ..FeedStats::default()
             },
-        })
+        }
     }
 
     /// The next report of the log, or `None` at its end.
@@ -234,7 +252,7 @@ impl Feed for SbsFile {
         Ok(t)
     }
 
-    fn read_until(&mut self, until_s: f64, out: &mut Vec<Report>) -> Result<State> {
+    fn read_until(&mut self, until_s: f64, sink: &mut dyn FnMut(Report)) -> Result<State> {
         loop {
             match self.next_report()? {
                 Some(r)
@@ -267,7 +285,7 @@ impl Feed for SbsFile {
                 }
                 Some(r) => {
                     self.last_s = Some(r.time_s);
-                    out.push(r);
+                    sink(r);
                 }
                 None => break,
             }
@@ -392,7 +410,7 @@ impl Feed for SbsTcp {
         Ok(wall_s())
     }
 
-    fn read_until(&mut self, until_s: f64, out: &mut Vec<Report>) -> Result<State> {
+    fn read_until(&mut self, until_s: f64, sink: &mut dyn FnMut(Report)) -> Result<State> {
         let mut buf = [0u8; 1 << 16];
         loop {
             let left = until_s - wall_s();
@@ -414,8 +432,9 @@ impl Feed for SbsTcp {
                 Ok(0) => self.fail(format!("{}: the receiver closed the connection", self.addr)),
                 Ok(n) => {
                     let (stats, offset) = (&mut self.stats, self.offset_s);
-                    self.lines
-                        .push(&buf[..n], |l| out.extend(take_line(stats, l, offset)));
+                    self.lines.push(&buf[..n], |l| {
+                        take_line(stats, l, offset).into_iter().for_each(&mut *sink)
+                    });
                 }
                 Err(e)
                     if matches!(
@@ -455,7 +474,7 @@ impl AircraftJson {
         }
     }
 
-    fn poll(&mut self, out: &mut Vec<Report>) {
+    fn poll(&mut self, sink: &mut dyn FnMut(Report)) {
         self.stats.messages += 1;
         let bytes = match crate::files::read_limited(
             &self.path,
@@ -488,7 +507,7 @@ impl AircraftJson {
             let latest = if r.time_s > before { r.time_s } else { before };
             seen.insert(icao, latest);
             if r.time_s > before || r.position.is_none() {
-                out.push(r);
+                sink(r);
             }
         }
         // Only the aircraft of the latest file: the map cannot grow with every aircraft ever seen.
@@ -501,12 +520,12 @@ impl Feed for AircraftJson {
         Ok(wall_s())
     }
 
-    fn read_until(&mut self, until_s: f64, out: &mut Vec<Report>) -> Result<State> {
+    fn read_until(&mut self, until_s: f64, sink: &mut dyn FnMut(Report)) -> Result<State> {
         let left = until_s - wall_s();
         if left > 0.0 {
             std::thread::sleep(Duration::from_secs_f64(left.min(60.0)));
         }
-        self.poll(out);
+        self.poll(sink);
         Ok(State::Open)
     }
 

@@ -8,6 +8,8 @@ pub mod clock;
 pub mod feed;
 pub mod report;
 pub mod sbs;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod session;
 pub mod time;
 pub mod tracker;
 #[cfg(not(target_arch = "wasm32"))]

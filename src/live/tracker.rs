@@ -266,9 +266,20 @@ impl Tracker {
                 continue;
             }
             if first > now_s - span {
+                // Measured back from the update time, not over the samples: reports dated after
+                // it (a receiver's clock ahead, within the clock policy's window) are named, so
+                // the message cannot read "13 s tracked, needs 10 s".
+                let ahead = if last > now_s + 0.5 {
+                    format!(
+                        "; its latest report is dated {:.1} s after the update time (is the receiver's clock ahead?)",
+                        last - now_s
+                    )
+                } else {
+                    String::new()
+                };
                 not.push(skip(format!(
-                    "history too short: {:.1} s tracked, needs {span:.0} s",
-                    (last - first).max(0.0)
+                    "history too short: {:.1} s tracked up to the update time, needs {span:.0} s{ahead}",
+                    (now_s.min(last) - first).max(0.0)
                 )));
                 continue;
             }

@@ -1,0 +1,169 @@
+//! The update loop of `ascent watch` without its outputs: a feed, the clock policy, the tracker
+//! and one update every `every_s` of feed time. The CLI writes what each [`Step`] returns; the
+//! tests and the fuzz harness drive the same loop directly.
+
+use web_time::Instant;
+
+use crate::config::{Config, Scene};
+use crate::conflict::ConflictOptions;
+use crate::data::Envelope;
+use crate::error::{Error, Result};
+
+use super::clock::Clock;
+use super::feed::{Feed, FeedStats, State};
+use super::tracker::{Tracker, TrackerOptions};
+use super::update::{self, Forward, Update};
+
+/// `every_s` bounds, s (docs/LIMITS.md).
+pub const MIN_EVERY_S: f64 = 0.1;
+pub const MAX_EVERY_S: f64 = 60.0;
+
+/// How a session tracks, predicts and probes.
+#[derive(Clone, Debug)]
+pub struct SessionOptions {
+    /// Feed time between updates, s ([`MIN_EVERY_S`] to [`MAX_EVERY_S`]).
+    pub every_s: f64,
+    pub tracker: TrackerOptions,
+    pub conflict: ConflictOptions,
+    /// Histories outside it are not predicted.
+    pub envelope: Envelope,
+}
+
+/// One update and what the loop knows about it.
+pub struct Step {
+    pub update: Update,
+    /// The feed after this update: [`State::Ended`] at the end of a replay.
+    pub state: State,
+    /// Time spent waiting for and reading the feed, ms (ingesting excluded).
+    pub read_ms: f64,
+    /// Time spent on the clock policy, the tracker and expiry, ms.
+    pub ingest_ms: f64,
+    /// A replayed log's clock jumped: the message, and the next step starts afresh there.
+    pub jumped: Option<String>,
+}
+
+/// A feed and everything the loop keeps between updates.
+pub struct Session {
+    feed: Box<dyn Feed>,
+    scene: Scene,
+    config: Config,
+    opts: SessionOptions,
+    tracker: Tracker,
+    clock: Clock,
+    /// Feed time of the next update.
+    t: f64,
+}
+
+impl Session {
+    /// Checks the options, then waits for the feed's first report (a replay) or the wall clock
+    /// (a live feed): the first update is at the next multiple of `every_s` after it.
+    pub fn start(
+        mut feed: Box<dyn Feed>,
+        scene: &Scene,
+        config: &Config,
+        opts: SessionOptions,
+    ) -> Result<Session> {
+        if !(MIN_EVERY_S..=MAX_EVERY_S).contains(&opts.every_s) {
+            return Err(Error::Config(format!(
+                "update interval {} s: it must be between {MIN_EVERY_S} and {MAX_EVERY_S} s (docs/LIMITS.md)",
+                opts.every_s
+            )));
+        }
+        opts.conflict.validate()?;
+        let tracker = Tracker::new(scene, config, opts.tracker)?;
+        let t = on_step(feed.start_s()?, opts.every_s);
+        Ok(Session {
+            feed,
+            scene: scene.clone(),
+            config: config.clone(),
+            opts,
+            tracker,
+            clock: Clock::default(),
+            t,
+        })
+    }
+
+    /// Feed time of the next update, s since the epoch.
+    pub fn next_time_s(&self) -> f64 {
+        self.t
+    }
+
+    pub fn tracker(&self) -> &Tracker {
+        &self.tracker
+    }
+
+    pub fn clock(&self) -> &Clock {
+        &self.clock
+    }
+
+    pub fn feed_stats(&self) -> &FeedStats {
+        self.feed.stats()
+    }
+
+    /// Reads the feed up to the next update time, tracks what the clock policy admits, runs the
+    /// update, and moves the clock on: by `every_s`, to the wall clock when a live update ran
+    /// late, or to a replay's new time after a jump (with a fresh tracker: the tracks before it
+    /// are from another time).
+    pub fn step(&mut self, forward: Forward) -> Result<Step> {
+        let t = self.t;
+        let live = self.feed.is_live();
+        let started = Instant::now();
+        let mut ingest = std::time::Duration::ZERO;
+        let (tracker, clock) = (&mut self.tracker, &mut self.clock);
+        let state = self.feed.read_until(t, &mut |r| {
+            let at = Instant::now();
+            // Live input is on the wall clock: a report dated too far from the update is not
+            // tracked. A replay runs on the log's own clock.
+            if !live || clock.admit(r.time_s, t) {
+                tracker.ingest(&r);
+            }
+            ingest += at.elapsed();
+        })?;
+        let read_ms = (started.elapsed().saturating_sub(ingest)).as_secs_f64() * 1e3;
+        let at = Instant::now();
+        if live {
+            self.clock.end_update();
+        }
+        self.tracker.expire(t);
+        let ingest_ms = (ingest + at.elapsed()).as_secs_f64() * 1e3;
+        let update = update::run(
+            &self.tracker,
+            forward,
+            &self.opts.envelope,
+            &self.opts.conflict,
+            self.config.hist_dt_s,
+            t,
+        )?;
+        let every = self.opts.every_s;
+        let mut jumped = None;
+        if let State::Jumped { to_s, .. } = state {
+            self.tracker = Tracker::new(&self.scene, &self.config, self.opts.tracker)?;
+            self.t = on_step(to_s, every);
+            jumped = Some(
+                self.feed
+                    .stats()
+                    .last_jump
+                    .clone()
+                    .unwrap_or_else(|| "the log's clock jumped".into()),
+            );
+        } else {
+            self.t = t + every;
+            if live {
+                // An update that ran late does not queue up: the next one is for now.
+                self.t = self.t.max((self.feed.now_s() / every).floor() * every);
+            }
+        }
+        Ok(Step {
+            update,
+            state,
+            read_ms,
+            ingest_ms,
+            jumped,
+        })
+    }
+}
+
+/// The first multiple of `every_s` at or after `t_s`.
+fn on_step(t_s: f64, every_s: f64) -> f64 {
+    (t_s / every_s).ceil() * every_s
+}
