@@ -102,13 +102,16 @@ fn every_aircraft_not_predicted_has_its_reason() {
     assert!(why("000003").contains("too short"), "{not:?}");
     assert!(why("000004").contains("ground"), "{not:?}");
     assert!(why("000005").contains("too short"), "{not:?}");
-    assert!(why("000006").contains("no usable position"), "{not:?}");
+    assert!(
+        !not.iter().any(|n| n.id == "000006"),
+        "an aircraft never inside the radius holds no slot and is not listed: {not:?}"
+    );
     assert_eq!(t.counts.track_restarts, 1);
     assert_eq!(t.counts.out_of_radius, 20);
     assert_eq!(t.counts.on_ground, 19);
     // Silent aircraft are dropped.
     t.expire(1000.0 + 4.0 + 60.5);
-    assert_eq!(t.len(), 5, "aircraft 2 dropped");
+    assert_eq!(t.len(), 4, "aircraft 2 dropped");
     assert_eq!(t.counts.dropped, 1);
 }
 
@@ -190,4 +193,56 @@ fn a_track_dated_after_the_update_says_so_instead_of_contradicting_itself() {
         not[0].reason,
         "history too short: 3.0 s tracked up to the update time, needs 10 s"
     );
+}
+
+#[test]
+fn addresses_heard_outside_the_radius_or_without_a_position_take_no_slot() {
+    // A tracker of 3 slots; 10,000 spoofed addresses, far away or with a callsign only, then
+    // three real aircraft: all three are tracked (they used to be "over capacity").
+    let opts = TrackerOptions {
+        max_tracked: 3,
+        ..TrackerOptions::default()
+    };
+    let mut t = Tracker::new(&Scene::kbtp(), &Config::default(), opts).unwrap();
+    for k in 0..10_000u32 {
+        let far = Report {
+            position: Some((50.0, 10.0)),
+            ..east(0x100000 + k, 1000.0 + k as f64 * 1e-3, 0.0)
+        };
+        let name_only = Report {
+            position: None,
+            ..east(0x200000 + k, 1000.0 + k as f64 * 1e-3, 0.0)
+        };
+        t.ingest(&far);
+        t.ingest(&name_only);
+    }
+    assert_eq!(t.len(), 0);
+    assert_eq!(t.counts.out_of_radius, 10_000);
+    assert!(t.counts.not_remembered > 0, "the side table is bounded too");
+    // A callsign heard before the first position is kept (the side table remembers it).
+    t.ingest(&Report {
+        position: None,
+        callsign: Some("N42".into()),
+        ..east(3, 1010.5, 1e-4)
+    });
+    for k in 0..12 {
+        for id in 1..=3 {
+            t.ingest(&Report {
+                callsign: None,
+                ..east(id, 1011.0 + k as f64, 1e-4)
+            });
+        }
+    }
+    assert_eq!((t.len(), t.counts.over_capacity), (3, 0));
+    let (ready, _) = t.histories(1022.0);
+    assert_eq!(ready.len(), 3);
+    assert_eq!(ready[2].callsign.as_deref(), Some("N42"));
+    // An aircraft that leaves the radius gives its slot back.
+    t.ingest(&Report {
+        position: Some((50.0, 10.0)),
+        ..east(1, 1023.0, 0.0)
+    });
+    assert_eq!(t.len(), 2);
+    t.ingest(&east(4, 1023.5, 1e-4));
+    assert_eq!((t.len(), t.counts.over_capacity), (3, 0));
 }

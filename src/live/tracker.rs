@@ -90,6 +90,9 @@ pub struct Counts {
     pub over_capacity: u64,
     pub track_restarts: u64,
     pub dropped: u64,
+    /// Addresses heard without a position in range while the side table was full of others
+    /// heard in the last 10 s (a spoofer's churn): forgotten, counted.
+    pub not_remembered: u64,
 }
 
 /// One aircraft ready to predict.
@@ -125,6 +128,28 @@ struct Track {
     on_ground: bool,
 }
 
+impl Track {
+    /// The report's identity fields: when heard, callsign, velocity, altitude, ground state.
+    fn note(&mut self, r: &Report) {
+        self.last_heard_s = self.last_heard_s.max(r.time_s);
+        if let Some(c) = &r.callsign {
+            self.callsign = Some(c.clone());
+        }
+        if r.velocity.is_some() {
+            self.velocity = r.velocity;
+        }
+        if let Some(a) = r.alt_ft {
+            self.alt = Some((r.time_s, a));
+        }
+        if let Some(g) = r.on_ground {
+            self.on_ground = g;
+            if g {
+                self.samples.clear();
+            }
+        }
+    }
+}
+
 /// The most samples one track keeps (a history at 1 Hz needs tens; a burst of reports must not
 /// grow it).
 const MAX_SAMPLES: usize = 4096;
@@ -137,7 +162,12 @@ pub struct Tracker {
     opts: TrackerOptions,
     hist_len: usize,
     hist_dt_s: f64,
+    /// Aircraft with a position inside the radius: at most `max_tracked`.
     tracks: BTreeMap<Icao, Track>,
+    /// Addresses heard without one (see [`Tracker::ingest`]): at most `max_tracked`.
+    heard: BTreeMap<Icao, Track>,
+    /// Feed time of the side table's last sweep.
+    heard_swept_s: f64,
     pub counts: Counts,
 }
 
@@ -151,6 +181,8 @@ impl Tracker {
             hist_len: config.hist_len,
             hist_dt_s: config.hist_dt_s,
             tracks: BTreeMap::new(),
+            heard: BTreeMap::new(),
+            heard_swept_s: f64::NEG_INFINITY,
             counts: Counts::default(),
         })
     }
@@ -164,34 +196,36 @@ impl Tracker {
         self.tracks.is_empty()
     }
 
-    /// Takes one report.
+    /// Takes one report. Only a position inside the radius earns a tracker slot: an address
+    /// heard without one (a callsign, a velocity, an aircraft 300 km out, or a spoofer sending
+    /// 50,000 of them) is remembered in a bounded side table and cannot crowd real traffic out.
     pub fn ingest(&mut self, r: &Report) {
         self.counts.reports += 1;
         let Some(icao) = r.icao else {
             self.counts.without_address += 1;
             return;
         };
-        if !self.tracks.contains_key(&icao) && self.tracks.len() >= self.opts.max_tracked {
-            self.counts.over_capacity += 1;
-            return;
-        }
-        let t = self.tracks.entry(icao).or_default();
-        t.last_heard_s = t.last_heard_s.max(r.time_s);
-        if let Some(c) = &r.callsign {
-            t.callsign = Some(c.clone());
-        }
-        if r.velocity.is_some() {
-            t.velocity = r.velocity;
-        }
-        if let Some(a) = r.alt_ft {
-            t.alt = Some((r.time_s, a));
-        }
-        if let Some(g) = r.on_ground {
-            t.on_ground = g;
-            if g {
-                t.samples.clear();
+        let in_range = r
+            .position
+            .map(|(lat, lon)| self.proj.distance_km(lat, lon) <= self.opts.radius_km);
+        if !self.tracks.contains_key(&icao) {
+            if in_range != Some(true) {
+                if in_range == Some(false) {
+                    self.counts.positions += 1;
+                    self.counts.out_of_radius += 1;
+                }
+                self.remember(icao, r);
+                return;
             }
+            if self.tracks.len() >= self.opts.max_tracked {
+                self.counts.over_capacity += 1;
+                return;
+            }
+            let t = self.heard.remove(&icao).unwrap_or_default();
+            self.tracks.insert(icao, t);
         }
+        let t = self.tracks.get_mut(&icao).expect("tracked above");
+        t.note(r);
         let Some((lat, lon)) = r.position else { return };
         self.counts.positions += 1;
         if t.on_ground {
@@ -206,9 +240,13 @@ impl Tracker {
                 return;
             }
         };
-        if self.proj.distance_km(lat, lon) > self.opts.radius_km {
+        if in_range == Some(false) {
+            // Left the radius: the slot goes back, what is known of the aircraft is remembered.
             self.counts.out_of_radius += 1;
-            t.samples.clear();
+            if let Some(mut t) = self.tracks.remove(&icao) {
+                t.samples.clear();
+                self.keep_heard(icao, t, r.time_s);
+            }
             return;
         }
         let p = self.proj.to_scene(lat, lon, alt);
@@ -233,12 +271,41 @@ impl Tracker {
         }
     }
 
+    /// What an untracked address told (callsign, velocity, altitude, ground state), for when its
+    /// first position inside the radius arrives.
+    fn remember(&mut self, icao: Icao, r: &Report) {
+        if let Some(t) = self.heard.get_mut(&icao) {
+            t.note(r);
+            return;
+        }
+        let mut t = Track::default();
+        t.note(r);
+        self.keep_heard(icao, t, r.time_s);
+    }
+
+    /// Adds to the side table, which holds at most `max_tracked` addresses: when full, those not
+    /// heard for [`ALT_MAX_AGE_S`] are dropped (at most once a second of feed time); if it is
+    /// still full the address is counted and forgotten.
+    fn keep_heard(&mut self, icao: Icao, t: Track, now_s: f64) {
+        if self.heard.len() >= self.opts.max_tracked && now_s - self.heard_swept_s >= 1.0 {
+            self.heard_swept_s = now_s;
+            self.heard
+                .retain(|_, h| h.last_heard_s >= now_s - ALT_MAX_AGE_S);
+        }
+        if self.heard.len() < self.opts.max_tracked {
+            self.heard.insert(icao, t);
+        } else {
+            self.counts.not_remembered += 1;
+        }
+    }
+
     /// Drops every aircraft not heard since `now − drop_after_s`.
     pub fn expire(&mut self, now_s: f64) {
         let before = self.tracks.len();
         let limit = now_s - self.opts.drop_after_s;
         self.tracks.retain(|_, t| t.last_heard_s >= limit);
         self.counts.dropped += (before - self.tracks.len()) as u64;
+        self.heard.retain(|_, t| t.last_heard_s >= limit);
     }
 
     /// The history ending at `now_s` of every aircraft that has one, in address order, and the
