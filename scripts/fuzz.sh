@@ -3,7 +3,8 @@
 #
 #   bash scripts/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]
 #
-# Default: 600 s for each of scene_file, geodetic_csv, sbs, config and weights, one after the other.
+# Default: 600 s for each of scene_file, geodetic_csv, sbs, feed, config and weights, one after the
+# other.
 # Installs a nightly toolchain and cargo-fuzz when missing, builds every target once, seeds each
 # corpus (fuzz/corpus/TARGET: the committed seed-* files plus the repository's examples and test
 # fixtures), then runs libFuzzer with a memory cap (-rss_limit_mb, which also caps one malloc), a
@@ -16,7 +17,7 @@ cd "$(dirname "$0")/.."
 seconds="${1:-600}"
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(scene_file geodetic_csv sbs config weights)
+[ ${#targets[@]} -gt 0 ] || targets=(scene_file geodetic_csv sbs feed config weights)
 if ! [[ "$seconds" =~ ^[0-9]+$ ]] || [ "$seconds" -lt 1 ]; then
   echo "usage: scripts/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]" >&2
   exit 2
@@ -24,11 +25,11 @@ fi
 
 max_len() {
   case "$1" in
-    scene_file | geodetic_csv | sbs) echo 4096 ;;
+    scene_file | geodetic_csv | sbs | feed) echo 4096 ;;
     config) echo 1024 ;;
     # Large enough for the small fixtures (tests/fixtures/*small*.safetensors) to be read whole.
     weights) echo 131072 ;;
-    *) echo "unknown target $1 (scene_file, geodetic_csv, sbs, config, weights)" >&2; return 1 ;;
+    *) echo "unknown target $1 (scene_file, geodetic_csv, sbs, feed, config, weights)" >&2; return 1 ;;
   esac
 }
 for t in "${targets[@]}"; do max_len "$t" >/dev/null; done

@@ -41,6 +41,7 @@ fn replay(target: &str, data: &[u8]) {
         "scene_file" => checks::scene_file(data),
         "geodetic_csv" => checks::geodetic_csv(data),
         "sbs" => checks::sbs(data),
+        "feed" => drop(checks::feed(data)),
         "weights" => checks::weights(data),
         // The JSON half of the target; its `arbitrary` half needs the fuzz crate.
         "config" => checks::config_json(data),
@@ -48,7 +49,14 @@ fn replay(target: &str, data: &[u8]) {
     }
 }
 
-const TARGETS: [&str; 5] = ["scene_file", "geodetic_csv", "sbs", "weights", "config"];
+const TARGETS: [&str; 6] = [
+    "scene_file",
+    "geodetic_csv",
+    "sbs",
+    "feed",
+    "weights",
+    "config",
+];
 
 /// The target a regression file belongs to: `fuzz/regressions/TARGET-NAME`.
 fn target_of(path: &Path) -> &'static str {
@@ -142,4 +150,26 @@ fn weights_seeds_load() {
             "{name}: rewrite it with ASCENT_WRITE_FUZZ_SEEDS=1"
         );
     }
+}
+
+#[test]
+fn feed_seeds_reach_every_part_of_the_update_loop() {
+    let mut all = BTreeMap::new();
+    for f in files(&root().join("fuzz/corpus/feed"), "seed-") {
+        let r = checks::feed(&std::fs::read(&f).unwrap());
+        all.insert(f.file_name().unwrap().to_string_lossy().into_owned(), r);
+    }
+    let get = |n: &str| all.get(n).unwrap_or_else(|| panic!("no seed {n}: {all:?}"));
+    let converging = get("seed-replay-converging");
+    assert!(
+        converging.predicted == 2 && converging.candidate_pairs > 0,
+        "{converging:?}"
+    );
+    assert!(get("seed-live-converging").predicted == 2, "{all:?}");
+    assert_eq!(get("seed-replay-jump-2199").jumps, 1, "{all:?}");
+    assert_eq!(get("seed-replay-jump-back").jumps, 1, "{all:?}");
+    assert!(get("seed-live-clock-ahead").clock_refused > 0, "{all:?}");
+    assert!(get("seed-dense-burst").over_capacity > 0, "{all:?}");
+    let dense = get("seed-live-dense-burst");
+    assert!(dense.predicted > 0 && dense.candidate_pairs > 0, "{all:?}");
 }
