@@ -66,26 +66,31 @@ fn the_cli_writes_a_scene_that_watch_and_predict_read_and_refuses_bad_runways() 
     let s = read(&out).unwrap();
     assert_eq!(s.name, "KLAX");
     assert!((s.x_bearing_deg - 263.0).abs() < 0.5, "{s:?}");
+    let with_elevation = |args: &[&'static str]| {
+        let mut v = args.to_vec();
+        v.extend(["--elevation-ft", "100"]);
+        v
+    };
     for bad in [
-        &[
+        with_elevation(&[
             "scene",
             "--runway",
             "33.95,-118.40",
             "33.95,-118.40",
             "--name",
             "X",
-        ][..],
-        &[
+        ]),
+        with_elevation(&[
             "scene",
             "--runway",
             "33.95,-118.40",
             "35.95,-118.40",
             "--name",
             "X",
-        ],
-        &["scene", "--runway", "95,0", "33.95,-118.40", "--name", "X"],
-        &["scene", "--runway", "33.95", "33.95,-118.40", "--name", "X"],
-        &[
+        ]),
+        with_elevation(&["scene", "--runway", "95,0", "33.95,-118.40", "--name", "X"]),
+        with_elevation(&["scene", "--runway", "33.95", "33.95,-118.40", "--name", "X"]),
+        vec![
             "scene",
             "--runway",
             "33.9521,-118.4023",
@@ -96,7 +101,7 @@ fn the_cli_writes_a_scene_that_watch_and_predict_read_and_refuses_bad_runways() 
             "1e9",
         ],
     ] {
-        let o = run(bad);
+        let o = run(&bad);
         assert_eq!(
             o.status.code(),
             Some(1),
@@ -104,6 +109,22 @@ fn the_cli_writes_a_scene_that_watch_and_predict_read_and_refuses_bad_runways() 
             String::from_utf8_lossy(&o.stderr)
         );
     }
+    // A scene the simulator could not use is not written: no elevation is a usage error.
+    let no_elevation = dir.join("no-elevation.json");
+    let o = run(&[
+        "scene",
+        "--runway",
+        "33.9521,-118.4023",
+        "33.9488,-118.4344",
+        "--name",
+        "KLAX",
+        "--out",
+        no_elevation.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("--elevation-ft"), "{err}");
+    assert!(!no_elevation.exists());
 }
 
 fn simulate(args: &[&str]) -> std::process::Output {
@@ -370,6 +391,8 @@ fn the_cli_writes_the_pattern_the_simulator_then_flies() {
             "43.6179,1.3732",
             "--name",
             "X",
+            "--elevation-ft",
+            "499",
         ])
         .args(["--pattern-altitude-ft", "90000"])
         .output()

@@ -33,9 +33,10 @@ pub struct Args {
         required = true
     )]
     runway: Vec<String>,
-    /// Field elevation, ft above mean sea level.
-    #[arg(long, allow_negative_numbers = true)]
-    elevation_ft: Option<f64>,
+    /// Field elevation, ft above mean sea level (-1,500 to 15,000): the simulator and
+    /// scripts/new-airport.sh need it, so a scene is never written without it.
+    #[arg(long, allow_negative_numbers = true, required = true)]
+    elevation_ft: f64,
     /// The traffic pattern's side for landings from the first threshold and from the second
     /// (`left,right`, say); default left traffic both ways.
     #[arg(long, value_enum, value_delimiter = ',', value_name = "SIDE,SIDE")]
@@ -74,7 +75,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         &a.name,
         lat_lon(&a.runway[0])?,
         lat_lon(&a.runway[1])?,
-        a.elevation_ft,
+        Some(a.elevation_ft),
     )?;
     if a.pattern.is_some() || a.pattern_altitude_ft.is_some() {
         let mut p = Pattern::default();
