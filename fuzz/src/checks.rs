@@ -347,6 +347,7 @@ pub fn feed(data: &[u8]) -> FeedReached {
         },
         conflict: ConflictOptions::default(),
         envelope: Envelope::default(),
+        record_positions: true,
     };
     let feed: Box<dyn Feed> = if live {
         Box::new(ScriptedLive::new(&script))
@@ -421,6 +422,22 @@ pub fn feed(data: &[u8]) -> FeedReached {
                 }
             }
             assert!(u.skipped.iter().all(|s| !s.reason.is_empty()));
+            // What `watch --record` writes: finite, inside the radius, one per aircraft and
+            // second.
+            let mut seconds = std::collections::HashSet::new();
+            for p in &step.positions {
+                assert!([p.time_s, p.lat_deg, p.lon_deg, p.alt_ft]
+                    .iter()
+                    .all(|v| v.is_finite()));
+                let proj = ascent::geo::Projection::new(&scene);
+                assert!(
+                    proj.distance_km(p.lat_deg, p.lon_deg) <= TrackerOptions::default().radius_km
+                );
+                assert!(
+                    seconds.insert((p.icao, p.time_s.floor() as i64)),
+                    "{p:?} twice"
+                );
+            }
             if step.jumped.is_none() && !matches!(step.state, State::Jumped { .. }) {
                 assert!(
                     t > last_t,

@@ -54,6 +54,17 @@ pub struct Args {
     /// A GeoJSON FeatureCollection, rewritten atomically every update.
     #[arg(long)]
     out_geojson: Option<PathBuf>,
+    /// Record the airborne positions tracked as geodetic CSV for scripts/new-airport.sh:
+    /// BASE.csv names the files, one per UTC day (BASE-YYYY-MM-DD.csv, .1.csv, ...).
+    #[arg(long, value_name = "BASE.csv")]
+    record: Option<PathBuf>,
+    /// Size of one recording file at most, MB (1 to 100,000).
+    #[arg(long, default_value_t = 100)]
+    record_file_mb: u64,
+    /// All recording files together at most, MB (twice --record-file-mb to 1e7): the oldest
+    /// are removed.
+    #[arg(long, default_value_t = 2000)]
+    record_total_mb: u64,
     /// Ignore positions farther than this from the scene origin, km.
     #[arg(long, default_value_t = TrackerOptions::default().radius_km, allow_negative_numbers = true)]
     radius_km: f64,
@@ -128,11 +139,21 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let outputs: Vec<(&str, &Path)> = [
         ("--out-jsonl", jsonl_path),
         ("--out-geojson", a.out_geojson.as_deref()),
+        ("--record", a.record.as_deref()),
     ]
     .into_iter()
     .filter_map(|(f, p)| Some((f, p?)))
     .collect();
     ascent::files::check_outputs(&inputs, &outputs)?;
+    // Checked now; it creates its first file with its first rows.
+    let mut recorder = match &a.record {
+        Some(base) => {
+            use ascent::output::record::{RecordLimits, Recorder};
+            let limits = RecordLimits::from_mb(a.record_file_mb, a.record_total_mb)?;
+            Some(Recorder::new(base, limits)?)
+        }
+        None => None,
+    };
     let weights = a.model.load()?;
     let config = weights.config.clone();
     let scene = match &a.scene {
@@ -181,6 +202,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         tracker: tracker_opts,
         conflict,
         envelope,
+        record_positions: a.record.is_some(),
     };
     let mut session = Session::start(feed, &scene, &config, opts)?;
     // Created once the run has started: a start-up error (an empty log, no backend) leaves no
@@ -217,6 +239,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             eprintln!("backend auto: {why}; running the native CPU backend");
         }
         let write = web_time::Instant::now();
+        if let Some(r) = &mut recorder {
+            r.write(&step.positions).context("--record")?;
+        }
         let map: Vec<MapAircraft> = u
             .aircraft
             .iter()
@@ -249,6 +274,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             "tracker": tracker.counts,
             "clock": session.clock().counts,
             "clock_warning": session.clock().describe(),
+            "record": recorder.as_ref().map(|r| &r.stats),
             "backend": predictor.describe(),
             "latency_ms": {
                 "ingest": step.ingest_ms,

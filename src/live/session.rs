@@ -27,6 +27,21 @@ pub struct SessionOptions {
     pub conflict: ConflictOptions,
     /// Histories outside it are not predicted.
     pub envelope: Envelope,
+    /// Hand each step the positions that went onto tracks ([`Step::positions`]), for
+    /// `watch --record`.
+    pub record_positions: bool,
+}
+
+/// One airborne position inside the radius that went onto a track, as heard.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Position {
+    pub icao: super::Icao,
+    pub time_s: f64,
+    pub lat_deg: f64,
+    pub lon_deg: f64,
+    /// As the tracker used it (a position without one borrows the altitude heard up to 10 s
+    /// before).
+    pub alt_ft: f64,
 }
 
 /// One update and what the loop knows about it.
@@ -40,6 +55,10 @@ pub struct Step {
     pub ingest_ms: f64,
     /// A replayed log's clock jumped: the message, and the next step starts afresh there.
     pub jumped: Option<String>,
+    /// With [`SessionOptions::record_positions`], the positions tracked since the last step,
+    /// the first of each aircraft in each whole second (so at most tracked aircraft times
+    /// seconds, whatever the feed sends).
+    pub positions: Vec<Position>,
 }
 
 /// A feed and everything the loop keeps between updates.
@@ -52,6 +71,8 @@ pub struct Session {
     clock: Clock,
     /// Feed time of the next update.
     t: f64,
+    /// The whole second of each aircraft's latest recorded position.
+    recorded: std::collections::HashMap<super::Icao, i64>,
 }
 
 impl Session {
@@ -80,6 +101,7 @@ impl Session {
             tracker,
             clock: Clock::default(),
             t,
+            recorded: Default::default(),
         })
     }
 
@@ -109,13 +131,29 @@ impl Session {
         let live = self.feed.is_live();
         let started = Instant::now();
         let mut ingest = std::time::Duration::ZERO;
-        let (tracker, clock) = (&mut self.tracker, &mut self.clock);
+        let mut positions = Vec::new();
+        let record = self.opts.record_positions;
+        let (tracker, clock, recorded) = (&mut self.tracker, &mut self.clock, &mut self.recorded);
         let state = self.feed.read_until(t, &mut |r| {
             let at = Instant::now();
             // Live input is on the wall clock: a report dated too far from the update is not
             // tracked. A replay runs on the log's own clock.
             if !live || clock.admit(r.time_s, t) {
-                tracker.ingest(&r);
+                if let (Some(alt_ft), true) = (tracker.ingest(&r), record) {
+                    let (Some(icao), Some((lat_deg, lon_deg))) = (r.icao, r.position) else {
+                        unreachable!("a tracked position has an address and a position")
+                    };
+                    let second = r.time_s.floor() as i64;
+                    if recorded.insert(icao, second) != Some(second) {
+                        positions.push(Position {
+                            icao,
+                            time_s: r.time_s,
+                            lat_deg,
+                            lon_deg,
+                            alt_ft,
+                        });
+                    }
+                }
             }
             ingest += at.elapsed();
         })?;
@@ -125,6 +163,11 @@ impl Session {
             self.clock.end_update();
         }
         self.tracker.expire(t);
+        if record {
+            // Only aircraft still tracked: the map cannot grow with every address ever heard.
+            let tracker = &self.tracker;
+            self.recorded.retain(|icao, _| tracker.is_tracked(*icao));
+        }
         let ingest_ms = (ingest + at.elapsed()).as_secs_f64() * 1e3;
         let update = update::run(
             &self.tracker,
@@ -159,6 +202,7 @@ impl Session {
             read_ms,
             ingest_ms,
             jumped,
+            positions,
         })
     }
 }

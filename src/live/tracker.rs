@@ -187,6 +187,11 @@ impl Tracker {
         })
     }
 
+    /// Whether `icao` holds a tracker slot now.
+    pub fn is_tracked(&self, icao: Icao) -> bool {
+        self.tracks.contains_key(&icao)
+    }
+
     /// Aircraft tracked now.
     pub fn len(&self) -> usize {
         self.tracks.len()
@@ -199,11 +204,13 @@ impl Tracker {
     /// Takes one report. Only a position inside the radius earns a tracker slot: an address
     /// heard without one (a callsign, a velocity, an aircraft 300 km out, or a spoofer sending
     /// 50,000 of them) is remembered in a bounded side table and cannot crowd real traffic out.
-    pub fn ingest(&mut self, r: &Report) {
+    /// Returns the altitude (ft) when the report's position went onto a track: an airborne
+    /// position inside the radius, in time order (what `watch --record` writes).
+    pub fn ingest(&mut self, r: &Report) -> Option<f64> {
         self.counts.reports += 1;
         let Some(icao) = r.icao else {
             self.counts.without_address += 1;
-            return;
+            return None;
         };
         let in_range = r
             .position
@@ -215,29 +222,29 @@ impl Tracker {
                     self.counts.out_of_radius += 1;
                 }
                 self.remember(icao, r);
-                return;
+                return None;
             }
             if self.tracks.len() >= self.opts.max_tracked {
                 self.counts.over_capacity += 1;
-                return;
+                return None;
             }
             let t = self.heard.remove(&icao).unwrap_or_default();
             self.tracks.insert(icao, t);
         }
         let t = self.tracks.get_mut(&icao).expect("tracked above");
         t.note(r);
-        let Some((lat, lon)) = r.position else { return };
+        let (lat, lon) = r.position?;
         self.counts.positions += 1;
         if t.on_ground {
             self.counts.on_ground += 1;
-            return;
+            return None;
         }
         let alt = match (r.alt_ft, t.alt) {
             (Some(a), _) => a,
             (None, Some((at, a))) if (r.time_s - at).abs() <= ALT_MAX_AGE_S => a,
             _ => {
                 self.counts.without_altitude += 1;
-                return;
+                return None;
             }
         };
         if in_range == Some(false) {
@@ -247,13 +254,13 @@ impl Tracker {
                 t.samples.clear();
                 self.keep_heard(icao, t, r.time_s);
             }
-            return;
+            return None;
         }
         let p = self.proj.to_scene(lat, lon, alt);
         match t.samples.back() {
             Some(&(last, _)) if r.time_s < last => {
                 self.counts.out_of_order += 1;
-                return;
+                return None;
             }
             Some(&(last, _)) if r.time_s == last => {
                 t.samples.pop_back();
@@ -269,6 +276,7 @@ impl Tracker {
         while t.samples.len() > MAX_SAMPLES || t.samples.front().is_some_and(|s| s.0 < keep_from) {
             t.samples.pop_front();
         }
+        Some(alt)
     }
 
     /// What an untracked address told (callsign, velocity, altitude, ground state), for when its

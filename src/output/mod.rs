@@ -1,10 +1,12 @@
 //! Forecast output, one module per format: JSON ([`json`]), CSV ([`csv`]), GeoJSON
-//! ([`geojson`]); and what every format shares: no aircraft whose forecast is not finite.
+//! ([`geojson`]), JSON lines of `watch` ([`jsonl`]), its recording ([`record`]); and what every format shares: no aircraft whose forecast is not finite.
 
 pub mod csv;
 pub mod geojson;
 pub mod json;
 pub mod jsonl;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod record;
 
 pub use self::csv::to_csv;
 pub use geojson::feature_collection;

@@ -1,0 +1,317 @@
+//! `ascent watch --record BASE.csv`: the airborne positions a field hears, as the geodetic CSV
+//! (`time_s,id,lat,lon,alt_ft`) that `ascent convert` and `scripts/new-airport.sh` read, one file
+//! per UTC day of feed time (`BASE-YYYY-MM-DD.csv`, then `BASE-YYYY-MM-DD.1.csv`, ... when a file
+//! reaches its size limit), the oldest files removed when all of them together pass the disk
+//! limit. Each update's rows go out in one write of whole lines, so a killed process leaves
+//! whole rows; a torn last line left by a crash or a full disk is cut off when the file is
+//! opened again, and said.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+use crate::live::session::Position;
+
+/// The CSV header every file starts with.
+pub const HEADER: &str = "time_s,id,lat,lon,alt_ft\n";
+
+/// Limits of the record flags (docs/LIMITS.md), MB.
+pub const MAX_FILE_MB: u64 = 100_000;
+pub const MAX_TOTAL_MB: u64 = 10_000_000;
+
+/// How big the recording may grow.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RecordLimits {
+    /// One file at most, bytes: the next rows start a new file.
+    pub file_bytes: u64,
+    /// Every file of the recording together at most, bytes: the oldest are removed.
+    pub total_bytes: u64,
+}
+
+impl RecordLimits {
+    /// From megabytes (10^6 bytes), checked against [`MAX_FILE_MB`] and [`MAX_TOTAL_MB`]; the
+    /// total must hold at least two files.
+    pub fn from_mb(file_mb: u64, total_mb: u64) -> Result<RecordLimits> {
+        if !(1..=MAX_FILE_MB).contains(&file_mb) {
+            return Err(Error::Config(format!(
+                "--record-file-mb {file_mb}: it must be between 1 and {MAX_FILE_MB}"
+            )));
+        }
+        if !(2 * file_mb..=MAX_TOTAL_MB).contains(&total_mb) {
+            return Err(Error::Config(format!(
+                "--record-total-mb {total_mb}: it must be between twice --record-file-mb ({}) and {MAX_TOTAL_MB}",
+                2 * file_mb
+            )));
+        }
+        Ok(RecordLimits {
+            file_bytes: file_mb * 1_000_000,
+            total_bytes: total_mb * 1_000_000,
+        })
+    }
+}
+
+/// What the recorder has done (the status block of every update).
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct RecordStats {
+    pub rows: u64,
+    pub bytes: u64,
+    /// The file written last.
+    pub file: Option<PathBuf>,
+    pub files_removed: u64,
+    /// Torn last lines cut off when a file was opened again.
+    pub torn_lines_repaired: u64,
+}
+
+/// One file of the recording: its day, its index within the day, its path.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
+struct Part {
+    day: String,
+    index: u32,
+    path: PathBuf,
+}
+
+/// Writes the recording.
+pub struct Recorder {
+    dir: PathBuf,
+    stem: String,
+    limits: RecordLimits,
+    /// The file open now, its part and its size.
+    open: Option<(std::fs::File, Part, u64)>,
+    pub stats: RecordStats,
+}
+
+impl Recorder {
+    /// A recorder for `base` (`DIR/STEM.csv`); nothing is created until the first rows.
+    pub fn new(base: &Path, limits: RecordLimits) -> Result<Recorder> {
+        let stem = base
+            .file_name()
+            .and_then(|n| n.to_str())
+            .and_then(|n| n.strip_suffix(".csv"))
+            .filter(|s| !s.is_empty())
+            .ok_or_else(|| {
+                Error::Config(format!(
+                    "--record {}: name a file ending in .csv (the days go into its name)",
+                    base.display()
+                ))
+            })?
+            .to_string();
+        let dir = match base.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        if !dir.is_dir() {
+            return Err(Error::io(
+                &dir,
+                std::io::Error::new(std::io::ErrorKind::NotFound, "--record: no such folder"),
+            ));
+        }
+        Ok(Recorder {
+            dir,
+            stem,
+            limits,
+            open: None,
+            stats: RecordStats::default(),
+        })
+    }
+
+    /// The path of a part.
+    fn path(&self, day: &str, index: u32) -> PathBuf {
+        let name = match index {
+            0 => format!("{}-{day}.csv", self.stem),
+            i => format!("{}-{day}.{i}.csv", self.stem),
+        };
+        self.dir.join(name)
+    }
+
+    /// Every part of this recording in the folder, oldest first.
+    fn parts(&self) -> Result<Vec<Part>> {
+        let mut v = Vec::new();
+        let entries = std::fs::read_dir(&self.dir).map_err(|e| Error::io(&self.dir, e))?;
+        for e in entries.flatten() {
+            let name = e.file_name();
+            let Some(rest) = name
+                .to_str()
+                .and_then(|n| n.strip_prefix(&self.stem))
+                .and_then(|n| n.strip_prefix('-'))
+                .and_then(|n| n.strip_suffix(".csv"))
+            else {
+                continue;
+            };
+            let (day, index) = match rest.split_once('.') {
+                Some((d, i)) => match i.parse::<u32>() {
+                    Ok(i) if i > 0 => (d, i),
+                    _ => continue,
+                },
+                None => (rest, 0),
+            };
+            let is_day = day.len() == 10
+                && day.bytes().enumerate().all(|(k, c)| {
+                    if k == 4 || k == 7 {
+                        c == b'-'
+                    } else {
+                        c.is_ascii_digit()
+                    }
+                });
+            if is_day {
+                v.push(Part {
+                    day: day.to_string(),
+                    index,
+                    path: e.path(),
+                });
+            }
+        }
+        v.sort();
+        Ok(v)
+    }
+
+    /// Writes `positions` (one update's), each day's rows in one write.
+    pub fn write(&mut self, positions: &[Position]) -> Result<()> {
+        let mut k = 0;
+        while k < positions.len() {
+            let day = day_of(positions[k].time_s);
+            let mut chunk = String::new();
+            let mut rows = 0;
+            while k < positions.len() && day_of(positions[k].time_s) == day {
+                let p = &positions[k];
+                if [p.time_s, p.lat_deg, p.lon_deg, p.alt_ft]
+                    .iter()
+                    .all(|v| v.is_finite())
+                {
+                    use std::fmt::Write as _;
+                    let _ = writeln!(
+                        chunk,
+                        "{:.3},{},{:.7},{:.7},{:.0}",
+                        p.time_s, p.icao, p.lat_deg, p.lon_deg, p.alt_ft
+                    );
+                    rows += 1;
+                }
+                k += 1;
+            }
+            self.write_chunk(&day, chunk.as_bytes(), rows)?;
+        }
+        Ok(())
+    }
+
+    fn write_chunk(&mut self, day: &str, chunk: &[u8], rows: u64) -> Result<()> {
+        if chunk.is_empty() {
+            return Ok(());
+        }
+        let full = |size: u64| size + chunk.len() as u64 > self.limits.file_bytes;
+        let stale = match &self.open {
+            Some((_, part, size)) => part.day != day || full(*size),
+            None => true,
+        };
+        if stale {
+            self.open_part(day, chunk.len() as u64)?;
+        }
+        let (file, part, size) = self.open.as_mut().expect("opened above");
+        file.write_all(chunk)
+            .and_then(|_| file.flush())
+            .map_err(|e| Error::io(&part.path, e))?;
+        *size += chunk.len() as u64;
+        self.stats.rows += rows;
+        self.stats.bytes += chunk.len() as u64;
+        self.stats.file = Some(part.path.clone());
+        self.enforce_total()
+    }
+
+    /// Opens the part of `day` that has room for `need` more bytes: the latest one of the day
+    /// (repaired if its last line is torn) or the next.
+    fn open_part(&mut self, day: &str, need: u64) -> Result<()> {
+        self.open = None;
+        let latest = self
+            .parts()?
+            .into_iter()
+            .filter(|p| p.day == day)
+            .max_by_key(|p| p.index);
+        let mut index = latest.as_ref().map_or(0, |p| p.index);
+        if let Some(p) = &latest {
+            let size = self.repair(&p.path)?;
+            if size + need <= self.limits.file_bytes {
+                let file = std::fs::OpenOptions::new()
+                    .append(true)
+                    .open(&p.path)
+                    .map_err(|e| Error::io(&p.path, e))?;
+                self.open = Some((file, p.clone(), size));
+                return Ok(());
+            }
+            index += 1;
+        }
+        let path = self.path(day, index);
+        let mut file = std::fs::OpenOptions::new()
+            .append(true)
+            .create_new(true)
+            .open(&path)
+            .map_err(|e| Error::io(&path, e))?;
+        file.write_all(HEADER.as_bytes())
+            .map_err(|e| Error::io(&path, e))?;
+        let part = Part {
+            day: day.to_string(),
+            index,
+            path,
+        };
+        self.open = Some((file, part, HEADER.len() as u64));
+        Ok(())
+    }
+
+    /// Cuts a torn last line off `path` (and checks its header); returns its size after.
+    fn repair(&mut self, path: &Path) -> Result<u64> {
+        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        if !bytes.starts_with(HEADER.as_bytes()) {
+            return Err(Error::io(
+                path,
+                std::io::Error::new(
+                    std::io::ErrorKind::InvalidData,
+                    format!(
+                        "--record: this file is not a recording (it does not start with `{}`); move it away",
+                        HEADER.trim_end()
+                    ),
+                ),
+            ));
+        }
+        let whole = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        if whole < bytes.len() {
+            let f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(|e| Error::io(path, e))?;
+            f.set_len(whole as u64).map_err(|e| Error::io(path, e))?;
+            self.stats.torn_lines_repaired += 1;
+            eprintln!(
+                "warning: {}: cut off a torn last line ({} bytes) left by an earlier run",
+                path.display(),
+                bytes.len() - whole
+            );
+        }
+        Ok(whole as u64)
+    }
+
+    /// Removes the oldest parts while all of them together are over the total limit (never
+    /// the one being written).
+    fn enforce_total(&mut self) -> Result<()> {
+        let parts = self.parts()?;
+        let sizes: Vec<u64> = parts
+            .iter()
+            .map(|p| std::fs::metadata(&p.path).map_or(0, |m| m.len()))
+            .collect();
+        let mut total: u64 = sizes.iter().sum();
+        let current = self.open.as_ref().map(|(_, p, _)| p.path.clone());
+        for (p, size) in parts.iter().zip(&sizes) {
+            if total <= self.limits.total_bytes {
+                break;
+            }
+            if Some(&p.path) == current.as_ref() {
+                continue;
+            }
+            std::fs::remove_file(&p.path).map_err(|e| Error::io(&p.path, e))?;
+            total -= size;
+            self.stats.files_removed += 1;
+        }
+        Ok(())
+    }
+}
+
+/// The UTC day of a feed time, `YYYY-MM-DD`.
+fn day_of(t_s: f64) -> String {
+    crate::live::time::format(t_s).0.replace('/', "-")
+}
