@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # A model for a new field in one command: simulate the field's pattern traffic, pretrain on it,
-# convert the recorded tracks onto the field's frame, fine-tune on them with a validation split by
-# time from the end of the recording, write the weights and print the validation minADE/minFDE
-# beside constant velocity's (docs/TRAINING.md, "A model for another field").
+# convert the recorded tracks onto the field's frame, hold out the last part of the recording
+# (TEST_FRACTION, a third) untouched, fine-tune on the rest with a validation split by time from
+# its end, write the weights, and print minADE/minFDE beside constant velocity's twice: on the
+# validation windows (which chose the epoch and the temperature) and on the held-out part (which
+# chose nothing) (docs/TRAINING.md, "A model for another field").
 #
 # Usage: scripts/new-airport.sh SCENE.json TRACKS.csv OUT.safetensors
 #   SCENE.json  a scene with its runway and elevation (scenes/*.json, `ascent scene`)
@@ -18,7 +20,9 @@
 #   SIM_HOURS         simulated hours for pretraining [60] (+ a tenth for its validation)
 #   PRETRAIN_EPOCHS   [8]     PRETRAIN_STRIDE [2]     PRETRAIN_INIT  weights to start from [none]
 #   FINETUNE_EPOCHS   [30]    FINETUNE_LR [0.0003]    PATIENCE [4]
-#   VAL_FRACTION      the share of TRACKS' windows (the latest ones) held out [0.25]
+#   TEST_FRACTION     the share of TRACKS' time span (the latest) held out for the final score:
+#                     no epoch, temperature or setting is chosen on it [0.33]; 0 for none
+#   VAL_FRACTION      the share of the rest's windows (the latest ones) that validate [0.25]
 #   EXTRA_DATA        more recorded tracks for fine-tuning only, as folders of scene files already on
 #                     runway frames of their own (scripts/ils-scenes.py writes one), separated by ':'
 #                     [none]; they never validate. EXTRA_STRIDE [2]
@@ -26,7 +30,7 @@
 # A quick try: SIM_HOURS=4 PRETRAIN_EPOCHS=1 FINETUNE_EPOCHS=2 scripts/new-airport.sh ...
 set -euo pipefail
 if [ $# -ne 3 ]; then
-  sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//' >&2
+  sed -n '2,29p' "$0" | sed 's/^# \{0,1\}//' >&2
   exit 2
 fi
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -48,6 +52,7 @@ FINETUNE_EPOCHS=${FINETUNE_EPOCHS:-30}
 FINETUNE_LR=${FINETUNE_LR:-0.0003}
 PATIENCE=${PATIENCE:-4}
 VAL_FRACTION=${VAL_FRACTION:-0.25}
+TEST_FRACTION=${TEST_FRACTION:-0.33}
 SEED=${SEED:-1}
 BATCH=${BATCH:-64}
 EXTRA_STRIDE=${EXTRA_STRIDE:-2}
@@ -91,12 +96,36 @@ if [ -n "${PRETRAIN_INIT:-}" ]; then init=(--init "$(abs "$PRETRAIN_INIT")"); fi
   --threads "$THREADS" --seed "$SEED" \
   --note "pretrained on SIMULATED $NAME traffic (ascent simulate --scene, $SIM_HOURS h, seed $SEED)")
 
-step 3 "converting $TRACKS onto the $NAME frame"
-rm -rf "$WORK/tracks" "$WORK/split"
-mkdir -p "$WORK/tracks"
-"$ASCENT_BIN" convert "$TRACKS" --scene "$SCENE" --out "$WORK/tracks/tracks.txt"
+step 3 "converting $TRACKS onto the $NAME frame; its last $TEST_FRACTION in time held out"
+rm -rf "$WORK/tracks" "$WORK/split" "$WORK/all" "$WORK/test"
+mkdir -p "$WORK/tracks" "$WORK/all" "$WORK/test"
+"$ASCENT_BIN" convert "$TRACKS" --scene "$SCENE" --out "$WORK/all/tracks.txt"
+# A cut in time, with a gap of one window (history and future) after it, so that no window of the
+# held-out part shares a second with training or validation.
+"$PYTHON" - "$WORK/all/tracks.txt" "$WORK/tracks/tracks.txt" "$WORK/test/tracks.txt" "$TEST_FRACTION" "$CONFIG" <<'EOF'
+import json, sys
+src, train, test, frac, config = sys.argv[1], sys.argv[2], sys.argv[3], float(sys.argv[4]), sys.argv[5]
+if not 0 <= frac < 1:
+    sys.exit(f"error: TEST_FRACTION {frac}: it must be at least 0 and below 1")
+c = json.load(open(config))
+gap = round(c["hist_len"] * c["hist_dt_s"] + c["fut_len"] * c["fut_dt_s"])
+rows = [(int(line.split(None, 1)[0]), line) for line in open(src) if line.strip()]
+if not rows:
+    sys.exit(f"error: {src}: no tracks")
+lo, hi = min(f for f, _ in rows), max(f for f, _ in rows)
+cut = hi + 1 if frac == 0 else lo + round((1 - frac) * (hi - lo))
+with open(train, "w") as a, open(test, "w") as b:
+    for f, line in rows:
+        if f < cut:
+            a.write(line)
+        elif f >= cut + gap:
+            b.write(line)
+n_test = sum(1 for f, _ in rows if f >= cut + gap)
+print(f"held out for the final score: frames {cut + gap} to {hi} ({n_test} rows; the {gap} s after the cut dropped), "
+      f"training and validation: frames {lo} to {cut - 1}", file=sys.stderr)
+EOF
 
-step 4 "fine-tuning on the recorded tracks${EXTRA_DATA:+ and EXTRA_DATA} (the last $VAL_FRACTION of TRACKS in time validate; then a temperature for the probabilities)"
+step 4 "fine-tuning on the recorded tracks before the held-out part${EXTRA_DATA:+ and EXTRA_DATA} (their last $VAL_FRACTION in time validate; then a temperature for the probabilities)"
 (cd "$ROOT/training" && "$PYTHON" -m ascent_train --data "$WORK/tracks" \
   --init "$WORK/pretrained.safetensors" --scene "$SCENE" --out "$OUT" \
   --epochs "$FINETUNE_EPOCHS" --lr "$FINETUNE_LR" --patience "$PATIENCE" --batch "$BATCH" --stride 1 \
@@ -104,40 +133,56 @@ step 4 "fine-tuning on the recorded tracks${EXTRA_DATA:+ and EXTRA_DATA} (the la
   "${extra[@]}" \
   --note "fine-tuned on $(basename "$TRACKS") (recorded)${EXTRA_DATA:+ and $EXTRA_DATA} from $NAME pretraining on SIMULATED traffic")
 
-step 5 "scoring on the held-out end of the recording ($WORK/split/val), with ascent eval"
+step 5 "scoring with ascent eval: on the validation windows ($WORK/split/val) and on the held-out part ($WORK/test)"
 score() { "$ASCENT_BIN" eval --json --backend cpu "$@" 2>/dev/null; }
 report() {
   "$PYTHON" - "$@" <<'EOF'
 import json, sys
-rows = [(sys.argv[i], json.loads(sys.argv[i + 1])) for i in range(1, len(sys.argv), 2)]
+title = sys.argv[1]
+rows = [(sys.argv[i], json.loads(sys.argv[i + 1])) for i in range(2, len(sys.argv), 2)]
 cv = rows[-1][1]
+print(title)
 print(f"{'':34s} {'minADE (km)':>12s} {'minFDE (km)':>12s} {'FDE / CV':>9s}  samples")
 for name, r in rows:
     print(f"{name:34s} {r['min_ade_km']:12.4f} {r['min_fde_km']:12.4f} {r['min_fde_km'] / cv['min_fde_km']:9.3f}  {r['aircraft']}")
 EOF
 }
+calibration() {
+  "$PYTHON" - "$1" "$2" <<'EOF'
+import json, sys
+c = json.loads(sys.argv[2])["calibration"]
+print(f"mode probabilities of OUT on {sys.argv[1]}: NLL of the "
+      f"closest mode {c['as_given']['nll']:.3f} (ln K = {c['nll_uniform']:.3f}), ECE {c['as_given']['ece']:.3f}")
+EOF
+}
 # Constant velocity on the model's windows, and the embedded KBTP model of the same windows.
 read -r HL HS FL FS < <("$PYTHON" -c 'import json,sys; c=json.load(open(sys.argv[1]))
 print(c["hist_len"], round(c["hist_dt_s"]), c["fut_len"], round(c["fut_dt_s"]))' "$CONFIG")
-tuned=$(score --weights "$OUT" --calibration "$WORK/split/val")
-rows=("fine-tuned (OUT)" "$tuned"
-  "pretrained on simulation only" "$(score --weights "$WORK/pretrained.safetensors" "$WORK/split/val")")
 case "$HL $HS $FL $FS" in
   "11 1 12 10") shipped=h11-k5 ;;
   "4 5 24 5") shipped=h16-k5 ;;
   "40 1 12 10") shipped=h40-k20 ;;
   *) shipped= ;;
 esac
-if [ -n "$shipped" ]; then
-  rows+=("shipped KBTP $shipped, as it is" "$(score --model "$shipped" "$WORK/split/val")")
+table() { # table TITLE DIR WHERE: the rows on the windows of DIR, then the calibration there
+  local tuned rows
+  tuned=$(score --weights "$OUT" --calibration "$2")
+  rows=("fine-tuned (OUT)" "$tuned"
+    "pretrained on simulation only" "$(score --weights "$WORK/pretrained.safetensors" "$2")")
+  if [ -n "$shipped" ]; then
+    rows+=("shipped KBTP $shipped, as it is" "$(score --model "$shipped" "$2")")
+  fi
+  rows+=("constant velocity (K = 1)" "$(score --baseline cv --hist-len "$HL" --hist-step "$HS" \
+    --fut-len "$FL" --fut-step "$FS" "$2")")
+  report "$1" "${rows[@]}"
+  calibration "$3" "$tuned"
+}
+table "VALIDATION: the last $VAL_FRACTION of the training part's windows; they chose the epoch and the temperature, so this flatters OUT" \
+  "$WORK/split/val" "the validation windows (its temperature was fitted there)" | tee "$WORK/report.txt"
+if [ -s "$WORK/test/tracks.txt" ]; then
+  table "HELD OUT: the last $TEST_FRACTION of TRACKS in time, which chose nothing (no epoch, temperature or setting): the score to quote" \
+    "$WORK/test" "the held-out part" | tee -a "$WORK/report.txt"
+else
+  echo "HELD OUT: none (TEST_FRACTION=$TEST_FRACTION, or nothing after the cut): only the validation figure, which flatters OUT" | tee -a "$WORK/report.txt"
 fi
-rows+=("constant velocity (K = 1)" "$(score --baseline cv --hist-len "$HL" --hist-step "$HS" \
-  --fut-len "$FL" --fut-step "$FS" "$WORK/split/val")")
-report "${rows[@]}" | tee "$WORK/report.txt"
-"$PYTHON" - "$tuned" <<'EOF' | tee -a "$WORK/report.txt"
-import json, sys
-c = json.loads(sys.argv[1])["calibration"]
-print(f"mode probabilities of OUT on the validation windows (its temperature was fitted there): NLL of the "
-      f"closest mode {c['as_given']['nll']:.3f} (ln K = {c['nll_uniform']:.3f}), ECE {c['as_given']['ece']:.3f}")
-EOF
 echo "wrote $OUT; the split, logs and report.txt are in $WORK ($(( $(date +%s) - START )) s in all)" >&2

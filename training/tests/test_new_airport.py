@@ -42,12 +42,21 @@ def test_new_airport_runs_the_whole_path_and_reports_against_constant_velocity(t
     assert str(tmp_path / "extra" / "train") in meta["ascent.training.extra_data"]
     assert "extra training data" in r.stderr
     report = (tmp_path / "work" / "report.txt").read_text().splitlines()
-    names = [line[:34].strip() for line in report[1:5]]
-    assert names == ["fine-tuned (OUT)", "pretrained on simulation only", "shipped KBTP h11-k5, as it is",
-                     "constant velocity (K = 1)"], report
-    assert report[4].split()[-2] == "1.000"  # the FDE ratio column of CV itself
-    assert report[5].startswith("mode probabilities of OUT") and "ECE" in report[5]
+    # Two tables, each saying what chose what: the validation windows, then the held-out part.
+    assert report[0].startswith("VALIDATION:") and "chose the epoch and the temperature" in report[0], report
+    assert report[7].startswith("HELD OUT:") and "which chose nothing" in report[7], report
+    for top in (0, 7):
+        names = [line[:34].strip() for line in report[top + 2:top + 6]]
+        assert names == ["fine-tuned (OUT)", "pretrained on simulation only", "shipped KBTP h11-k5, as it is",
+                         "constant velocity (K = 1)"], report
+        assert report[top + 5].split()[-2] == "1.000"  # the FDE ratio column of CV itself
+        assert report[top + 6].startswith("mode probabilities of OUT") and "ECE" in report[top + 6]
     assert (tmp_path / "work" / "split" / "val" / "tracks.txt").stat().st_size > 0
+    # The held-out part starts a whole window after the last frame that trained or validated.
+    frames = lambda p: [int(line.split()[0]) for line in p.read_text().splitlines()]
+    train, test = frames(tmp_path / "work" / "tracks" / "tracks.txt"), frames(tmp_path / "work" / "test" / "tracks.txt")
+    assert test and min(test) >= max(train) + 11 + 120, (max(train), min(test))
+    assert "held out for the final score" in r.stderr
 
 
 def test_new_airport_refuses_missing_inputs(tmp_path):
