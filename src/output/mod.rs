@@ -2,6 +2,7 @@
 //! ([`geojson`]), JSON lines of `watch` ([`jsonl`]), its recording ([`record`]); and what every format shares: no aircraft whose forecast is not finite.
 
 pub mod csv;
+pub mod flarm;
 pub mod gdl90;
 pub mod geojson;
 pub mod json;
