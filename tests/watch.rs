@@ -126,6 +126,17 @@ fn replay_finds_the_head_on_conflict_and_counts_garbage() {
     // in about 16 s; the forecast may bend, so allow a margin.
     let t = al["first_loss_s"].as_f64().unwrap();
     assert!((5.0..40.0).contains(&t), "{al}");
+    // Graded with hysteresis: by the last update the pair has alerted on every update for a
+    // while, more than 50 % within 30 s: a warning.
+    assert_eq!(al["tier"], "warning", "{al}");
+    let first = recs
+        .iter()
+        .position(|r| !r["alerts"].as_array().unwrap().is_empty())
+        .unwrap();
+    assert_eq!(
+        recs[first]["alerts"][0]["tier"], "none",
+        "one update's alert raises no tier"
+    );
     for r in &recs {
         for a in r["aircraft"].as_array().unwrap() {
             for m in a["modes"].as_array().unwrap() {

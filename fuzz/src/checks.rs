@@ -348,6 +348,7 @@ pub fn feed(data: &[u8]) -> FeedReached {
         conflict: ConflictOptions::default(),
         envelope: Envelope::default(),
         record_positions: true,
+        tiers: Default::default(),
     };
     let feed: Box<dyn Feed> = if live {
         Box::new(ScriptedLive::new(&script))
@@ -422,6 +423,7 @@ pub fn feed(data: &[u8]) -> FeedReached {
                 }
             }
             assert!(u.skipped.iter().all(|s| !s.reason.is_empty()));
+            assert_eq!(step.tiers.len(), u.alerts.len());
             // What `watch --record` writes: finite, inside the radius, one per aircraft and
             // second.
             let mut seconds = std::collections::HashSet::new();

@@ -203,6 +203,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         conflict,
         envelope,
         record_positions: a.record.is_some(),
+        tiers: Default::default(),
     };
     let mut session = Session::start(feed, &scene, &config, opts)?;
     // Created once the run has started: a start-up error (an empty log, no backend) leaves no
@@ -286,7 +287,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             },
         });
         if let Some(w) = &mut outputs.jsonl {
-            let v = out::jsonl::update_record(
+            let mut v = out::jsonl::update_record(
                 t,
                 &proj,
                 &map,
@@ -295,6 +296,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 &u.alerts,
                 status,
             );
+            for (a, tier) in v["alerts"]
+                .as_array_mut()
+                .into_iter()
+                .flatten()
+                .zip(&step.tiers)
+            {
+                a["tier"] = json!(tier);
+            }
             // One write per line, flushed: a reader never sees half an update.
             let line = serde_json::to_string(&v)? + "\n";
             w.write_all(line.as_bytes())
@@ -302,9 +311,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 .context("writing --out-jsonl")?;
         }
         // At most MAX_ALERT_LINES on stderr per update, the most probable; the rest counted.
-        for al in u.alerts.iter().take(MAX_ALERT_LINES) {
+        for (al, tier) in u.alerts.iter().zip(&step.tiers).take(MAX_ALERT_LINES) {
             eprintln!(
-                "ALERT t={t:.0}: {} and {}: p = {:.2}, first loss in {:.0} s",
+                "ALERT t={t:.0}: {} and {}: p = {:.2}, first loss in {:.0} s, tier {tier}",
                 map[al.a].id, map[al.b].id, al.probability, al.likely.first_loss_s
             );
         }

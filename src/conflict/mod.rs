@@ -12,5 +12,6 @@
 
 pub mod probe;
 pub mod segment;
+pub mod tier;
 
 pub use probe::{probe, probe_bounded, Alert, ConflictOptions, ModePair, Probe, ProbeLimits};

@@ -5,6 +5,7 @@
 use web_time::Instant;
 
 use crate::config::{Config, Scene};
+use crate::conflict::tier::{Tier, TierPolicy, Tiers};
 use crate::conflict::ConflictOptions;
 use crate::data::Envelope;
 use crate::error::{Error, Result};
@@ -30,6 +31,8 @@ pub struct SessionOptions {
     /// Hand each step the positions that went onto tracks ([`Step::positions`]), for
     /// `watch --record`.
     pub record_positions: bool,
+    /// How alerts are graded and held ([`Step::tiers`]).
+    pub tiers: TierPolicy,
 }
 
 /// One airborne position inside the radius that went onto a track, as heard.
@@ -59,6 +62,8 @@ pub struct Step {
     /// the first of each aircraft in each whole second (so at most tracked aircraft times
     /// seconds, whatever the feed sends).
     pub positions: Vec<Position>,
+    /// The tier of each of `update.alerts`, with hysteresis over the updates.
+    pub tiers: Vec<Tier>,
 }
 
 /// A feed and everything the loop keeps between updates.
@@ -73,6 +78,7 @@ pub struct Session {
     t: f64,
     /// The whole second of each aircraft's latest recorded position.
     recorded: std::collections::HashMap<super::Icao, i64>,
+    tiers: Tiers,
 }
 
 impl Session {
@@ -91,6 +97,7 @@ impl Session {
             )));
         }
         opts.conflict.validate()?;
+        let tiers = Tiers::new(opts.tiers)?;
         let tracker = Tracker::new(scene, config, opts.tracker)?;
         let t = on_step(feed.start_s()?, opts.every_s);
         Ok(Session {
@@ -102,6 +109,7 @@ impl Session {
             clock: Clock::default(),
             t,
             recorded: Default::default(),
+            tiers,
         })
     }
 
@@ -177,10 +185,24 @@ impl Session {
             self.config.hist_dt_s,
             t,
         )?;
+        let graded: Vec<(&str, &str, f64, f64)> = update
+            .alerts
+            .iter()
+            .map(|al| {
+                (
+                    update.aircraft[al.a].id.as_str(),
+                    update.aircraft[al.b].id.as_str(),
+                    al.probability,
+                    al.likely.first_loss_s,
+                )
+            })
+            .collect();
+        let tiers = self.tiers.update(t, &graded);
         let every = self.opts.every_s;
         let mut jumped = None;
         if let State::Jumped { to_s, .. } = state {
             self.tracker = Tracker::new(&self.scene, &self.config, self.opts.tracker)?;
+            self.tiers = Tiers::new(self.opts.tiers)?;
             self.t = on_step(to_s, every);
             jumped = Some(
                 self.feed
@@ -203,6 +225,7 @@ impl Session {
             ingest_ms,
             jumped,
             positions,
+            tiers,
         })
     }
 }

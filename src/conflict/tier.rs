@@ -1,0 +1,291 @@
+//! Alert tiers with hysteresis, as avionics do: each update's alerts are graded advisory, caution
+//! or warning from the probability and the predicted time to the first loss of separation; a
+//! pair's tier rises only when the grade holds in [`TierPolicy::raise_of`] of the last
+//! [`TierPolicy::window`] updates, and falls only after it has not held for
+//! [`TierPolicy::hold_s`]. So one noisy update neither raises an alarm nor silences one.
+
+use std::collections::{BTreeMap, VecDeque};
+
+use crate::error::{Error, Result};
+
+/// How urgent an alert is (ordered: `Warning` is the most urgent).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Tier {
+    #[default]
+    None,
+    Advisory,
+    Caution,
+    Warning,
+}
+
+impl std::fmt::Display for Tier {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Tier::None => "none",
+            Tier::Advisory => "advisory",
+            Tier::Caution => "caution",
+            Tier::Warning => "warning",
+        })
+    }
+}
+
+/// The grades and the hysteresis (docs/LIVE.md, "What an alert means").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TierPolicy {
+    /// Caution: at least this probability and a first loss within `caution_s`.
+    pub caution_probability: f64,
+    pub caution_s: f64,
+    /// Warning: at least this probability and a first loss within `warning_s`.
+    pub warning_probability: f64,
+    pub warning_s: f64,
+    /// Updates looked back over (at most 16).
+    pub window: usize,
+    /// Of which the grade must hold in at least this many to raise the tier.
+    pub raise_of: usize,
+    /// A tier stays at least this long after it last held, s.
+    pub hold_s: f64,
+}
+
+impl Default for TierPolicy {
+    /// Every alert (its probability above the probe's threshold, a loss within the horizon) is
+    /// an advisory; 30 % within 60 s a caution; 50 % within 30 s a warning; raised on 2 of the
+    /// last 4 updates, held 8 s.
+    fn default() -> Self {
+        TierPolicy {
+            caution_probability: 0.3,
+            caution_s: 60.0,
+            warning_probability: 0.5,
+            warning_s: 30.0,
+            window: 4,
+            raise_of: 2,
+            hold_s: 8.0,
+        }
+    }
+}
+
+impl TierPolicy {
+    /// Checks every field against its range.
+    pub fn validate(&self) -> Result<()> {
+        let p = |v: f64| (0.0..=1.0).contains(&v);
+        let s = |v: f64| v > 0.0 && v <= 3600.0;
+        let ok = p(self.caution_probability)
+            && p(self.warning_probability)
+            && self.warning_probability >= self.caution_probability
+            && s(self.caution_s)
+            && s(self.warning_s)
+            && self.warning_s <= self.caution_s
+            && (1..=16).contains(&self.window)
+            && (1..=self.window).contains(&self.raise_of)
+            && (0.0..=600.0).contains(&self.hold_s);
+        if ok {
+            Ok(())
+        } else {
+            Err(Error::Config(format!(
+                "alert tiers {self:?}: probabilities in [0, 1] with warning ≥ caution, times in (0, 3600] s with warning ≤ caution, 1 ≤ raise_of ≤ window ≤ 16, hold 0 to 600 s"
+            )))
+        }
+    }
+
+    /// The grade of one update's alert.
+    pub fn grade(&self, probability: f64, first_loss_s: f64) -> Tier {
+        if probability >= self.warning_probability && first_loss_s <= self.warning_s {
+            Tier::Warning
+        } else if probability >= self.caution_probability && first_loss_s <= self.caution_s {
+            Tier::Caution
+        } else {
+            Tier::Advisory
+        }
+    }
+}
+
+/// One pair's recent grades and its tier.
+#[derive(Clone, Debug, Default)]
+struct PairState {
+    grades: VecDeque<Tier>,
+    tier: Tier,
+    /// When the tier last held by the 2-of-4 rule, s.
+    held_at_s: f64,
+}
+
+/// The tier of every pair, by the pair's two ids (in order).
+#[derive(Clone, Debug, Default)]
+pub struct Tiers {
+    policy: TierPolicy,
+    pairs: BTreeMap<(String, String), PairState>,
+}
+
+impl Tiers {
+    pub fn new(policy: TierPolicy) -> Result<Tiers> {
+        policy.validate()?;
+        Ok(Tiers {
+            policy,
+            pairs: BTreeMap::new(),
+        })
+    }
+
+    /// Takes one update at `time_s`: `alerts` as (id, id, probability, first loss s), each pair
+    /// once. Returns the tier of each of them, in their order; pairs without an alert now are
+    /// graded `None` for this update and forgotten once their tier has fallen.
+    pub fn update(&mut self, time_s: f64, alerts: &[(&str, &str, f64, f64)]) -> Vec<Tier> {
+        let pol = self.policy;
+        let mut now: BTreeMap<(String, String), Tier> = BTreeMap::new();
+        for &(a, b, p, t) in alerts {
+            let key = if a <= b { (a, b) } else { (b, a) };
+            now.insert((key.0.to_string(), key.1.to_string()), pol.grade(p, t));
+        }
+        for key in now.keys() {
+            self.pairs.entry(key.clone()).or_default();
+        }
+        for (key, st) in self.pairs.iter_mut() {
+            let g = now.get(key).copied().unwrap_or(Tier::None);
+            if st.grades.len() == pol.window {
+                st.grades.pop_front();
+            }
+            st.grades.push_back(g);
+            // The highest tier held in at least raise_of of the window.
+            let mut held = Tier::None;
+            for t in [Tier::Advisory, Tier::Caution, Tier::Warning] {
+                if st.grades.iter().filter(|&&g| g >= t).count() >= pol.raise_of {
+                    held = t;
+                }
+            }
+            if held >= st.tier {
+                st.tier = held;
+                if held > Tier::None {
+                    st.held_at_s = time_s;
+                }
+            } else if time_s - st.held_at_s >= pol.hold_s {
+                // Falls to what still holds (and is held from now at that level).
+                st.tier = held;
+                st.held_at_s = time_s;
+            }
+        }
+        self.pairs
+            .retain(|_, st| st.tier > Tier::None || st.grades.iter().any(|&g| g > Tier::None));
+        alerts
+            .iter()
+            .map(|&(a, b, _, _)| {
+                let key = if a <= b { (a, b) } else { (b, a) };
+                self.pairs
+                    .get(&(key.0.to_string(), key.1.to_string()))
+                    .map_or(Tier::None, |st| st.tier)
+            })
+            .collect()
+    }
+
+    /// The pairs with a tier now, most urgent first: what an output that lists every active
+    /// alert (including those held after their last alert) reads.
+    pub fn active(&self) -> Vec<(&str, &str, Tier)> {
+        let mut v: Vec<_> = self
+            .pairs
+            .iter()
+            .filter(|(_, st)| st.tier > Tier::None)
+            .map(|((a, b), st)| (a.as_str(), b.as_str(), st.tier))
+            .collect();
+        v.sort_by_key(|x| std::cmp::Reverse(x.2));
+        v
+    }
+
+    /// Pairs remembered (bounded by the alerts of the last `window` updates and the held ones).
+    pub fn len(&self) -> usize {
+        self.pairs.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.pairs.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(tiers: &mut Tiers, t: f64, alert: Option<(f64, f64)>) -> Tier {
+        let v: Vec<_> = alert
+            .map(|(p, s)| ("a00001", "a00002", p, s))
+            .into_iter()
+            .collect();
+        tiers.update(t, &v);
+        tiers
+            .active()
+            .first()
+            .map_or(Tier::None, |&(_, _, tier)| tier)
+    }
+
+    #[test]
+    fn grades_follow_probability_and_time_to_loss() {
+        let p = TierPolicy::default();
+        assert_eq!(p.grade(0.9, 10.0), Tier::Warning);
+        assert_eq!(p.grade(0.9, 45.0), Tier::Caution);
+        assert_eq!(p.grade(0.4, 10.0), Tier::Caution);
+        assert_eq!(p.grade(0.2, 10.0), Tier::Advisory);
+        assert_eq!(p.grade(0.9, 100.0), Tier::Advisory);
+    }
+
+    #[test]
+    fn one_update_neither_raises_nor_silences_and_a_tier_is_held() {
+        let mut t = Tiers::new(TierPolicy::default()).unwrap();
+        let warn = Some((0.9, 10.0));
+        // One warning alone: nothing yet; the second within four updates raises it.
+        assert_eq!(run(&mut t, 0.0, warn), Tier::None);
+        assert_eq!(run(&mut t, 1.0, None), Tier::None);
+        assert_eq!(run(&mut t, 2.0, warn), Tier::Warning);
+        // A missed update does not silence it.
+        assert_eq!(run(&mut t, 3.0, None), Tier::Warning);
+        assert_eq!(run(&mut t, 4.0, warn), Tier::Warning);
+        // Then the alerts stop: 2 of 4 no longer holds after t = 5, the tier is held 8 s after
+        // it last held (t = 5), so it falls at t = 13.
+        let mut fell_at = None;
+        for k in 5..20 {
+            if run(&mut t, k as f64, None) == Tier::None && fell_at.is_none() {
+                fell_at = Some(k);
+            }
+        }
+        assert_eq!(fell_at, Some(13));
+        assert!(t.is_empty(), "a pair whose tier fell is forgotten");
+    }
+
+    #[test]
+    fn a_tier_is_held_then_falls_to_what_still_holds_and_rises_at_once() {
+        let mut t = Tiers::new(TierPolicy::default()).unwrap();
+        for k in 0..4 {
+            run(&mut t, k as f64, Some((0.9, 10.0)));
+        }
+        assert_eq!(run(&mut t, 4.0, Some((0.2, 100.0))), Tier::Warning);
+        // Advisories go on: the warning is held 8 s, then it is an advisory.
+        let mut seen = Vec::new();
+        for k in 5..16 {
+            seen.push(run(&mut t, k as f64, Some((0.2, 100.0))));
+        }
+        assert_eq!(seen[0], Tier::Warning);
+        assert_eq!(*seen.last().unwrap(), Tier::Advisory);
+        // A warning twice again raises it straight back.
+        run(&mut t, 16.0, Some((0.9, 10.0)));
+        assert_eq!(run(&mut t, 17.0, Some((0.9, 10.0))), Tier::Warning);
+    }
+
+    #[test]
+    fn pairs_are_the_same_whichever_id_comes_first_and_bad_policies_are_refused() {
+        let mut t = Tiers::new(TierPolicy::default()).unwrap();
+        t.update(0.0, &[("b", "a", 0.9, 10.0)]);
+        let got = t.update(1.0, &[("a", "b", 0.9, 10.0)]);
+        assert_eq!(got, [Tier::Warning]);
+        for bad in [
+            TierPolicy {
+                raise_of: 5,
+                ..TierPolicy::default()
+            },
+            TierPolicy {
+                warning_probability: 0.1,
+                ..TierPolicy::default()
+            },
+            TierPolicy {
+                hold_s: f64::NAN,
+                ..TierPolicy::default()
+            },
+        ] {
+            assert!(Tiers::new(bad).is_err(), "{bad:?}");
+        }
+    }
+}
