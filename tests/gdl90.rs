@@ -132,3 +132,145 @@ fn traffic_and_ownship_reports_decode_with_every_field() {
         "{checked} checked, {stuffed} stuffed"
     );
 }
+
+/// The messages (unstuffed, CRC checked) of one datagram.
+fn messages(datagram: &[u8]) -> Vec<Vec<u8>> {
+    let mut out = Vec::new();
+    for f in datagram
+        .split(|&b| b == ours::FLAG)
+        .filter(|f| !f.is_empty())
+    {
+        let mut body = Vec::new();
+        let mut it = f.iter();
+        while let Some(&b) = it.next() {
+            body.push(if b == ours::ESCAPE {
+                it.next().expect("an escape ends a frame") ^ 0x20
+            } else {
+                b
+            });
+        }
+        let (m, c) = body.split_at(body.len() - 2);
+        assert_eq!(u16::from_le_bytes([c[0], c[1]]), ours::crc(m), "{m:02X?}");
+        out.push(m.to_vec());
+    }
+    out
+}
+
+/// Two aircraft head-on at the same altitude from 8 km, closing at 100 m/s, and a third 5 km
+/// to the side flying parallel: a log of 60 s.
+fn encounter_log() -> String {
+    use ascent::geo::Projection;
+    let proj = Projection::new(&ascent::Scene::kbtp());
+    let mut s = String::new();
+    for k in 0..60 {
+        let t = 1_797_360_000.0 + k as f64 + 0.25;
+        for (hex, p) in [
+            ("A00001", [-4.0 + 0.05 * k as f64, 1.0, 0.9]),
+            ("A00002", [4.0 - 0.05 * k as f64, 1.0, 0.9]),
+            ("A00003", [-4.0 + 0.05 * k as f64, 6.0, 0.9]),
+        ] {
+            let (lat, lon, alt) = proj.to_geodetic(p);
+            let (d, h) = ascent::live::time::format(t);
+            s += &format!(
+                "MSG,3,1,1,{hex},1,{d},{h},{d},{h},,{alt:.0},,,{lat:.6},{lon:.6},,,0,0,0,0\n"
+            );
+        }
+    }
+    s
+}
+
+#[test]
+fn watch_sends_gdl90_with_ownship_never_as_traffic_and_the_alert_bit_on_the_intruder() {
+    let dir = std::env::temp_dir().join(format!("ascent-gdl90-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let log = dir.join("encounter.sbs");
+    std::fs::write(&log, encounter_log()).unwrap();
+    let rx = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    rx.set_read_timeout(Some(std::time::Duration::from_millis(200)))
+        .unwrap();
+    let addr = rx.local_addr().unwrap().to_string();
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_ascent"))
+        .args([
+            "watch",
+            "--sbs-file",
+            log.to_str().unwrap(),
+            "--speed",
+            "20",
+            "--backend",
+            "cpu",
+            "--ownship",
+            "a00001",
+            "--gdl90",
+            &addr,
+        ])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut datagrams = Vec::new();
+    let start = std::time::Instant::now();
+    let mut buf = [0u8; 2048];
+    let mut child = child;
+    loop {
+        if let Ok(n) = rx.recv(&mut buf) {
+            assert!(n <= ours::MAX_DATAGRAM_BYTES);
+            datagrams.push(buf[..n].to_vec());
+        }
+        if child.try_wait().unwrap().is_some() {
+            // What is still in flight.
+            while let Ok(n) = rx.recv(&mut buf) {
+                datagrams.push(buf[..n].to_vec());
+            }
+            break;
+        }
+        assert!(start.elapsed().as_secs() < 60, "watch ran over 60 s");
+    }
+    assert!(child.wait().unwrap().success());
+    let mut heartbeats = 0;
+    let mut ownship = 0;
+    let mut alerted = Vec::new();
+    let mut traffic = std::collections::BTreeSet::new();
+    let (mut now_s, mut first_alert_s) = (0u32, None);
+    for d in &datagrams {
+        for m in messages(d) {
+            let address = || u32::from_be_bytes([0, m[2], m[3], m[4]]);
+            match m[0] {
+                id::HEARTBEAT => {
+                    heartbeats += 1;
+                    now_s = u32::from_le_bytes([m[3], m[4], 0, 0]) | ((m[2] as u32 >> 7) << 16);
+                }
+                id::OWNSHIP => {
+                    assert_eq!(address(), 0xA00001);
+                    ownship += 1;
+                }
+                id::TRAFFIC => {
+                    assert_ne!(address(), 0xA00001, "ownship sent as traffic");
+                    traffic.insert(address());
+                    if m[1] >> 4 == 1 {
+                        alerted.push(address());
+                        first_alert_s.get_or_insert(now_s);
+                    }
+                    if !crc_stuffed(&m) {
+                        assert!(matches!(decode(&m), M::TrafficReport { .. }));
+                    }
+                }
+                id::FOREFLIGHT | id::OWNSHIP_GEOMETRIC_ALTITUDE => {}
+                other => panic!("message {other:#x}"),
+            }
+        }
+    }
+    assert_eq!(heartbeats, 60, "one per update");
+    assert!(ownship >= 40, "{ownship} ownship reports");
+    assert_eq!(traffic, [0xA00002, 0xA00003].into());
+    assert!(!alerted.is_empty(), "the intruder never alerted");
+    assert!(
+        alerted.iter().all(|&a| a == 0xA00002),
+        "the parallel aircraft alerted: {alerted:?}"
+    );
+    // They come within 1,500 ft (457 m) at 75.4 s into the log: the alert is up 30 s before.
+    let loss_s = (1_797_360_000u32 % 86_400) as f64 + 0.25 + (8000.0 - 457.2) / 100.0;
+    let first = first_alert_s.unwrap() as f64;
+    assert!(
+        first <= loss_s - 30.0,
+        "first alert at {first}, loss at {loss_s}"
+    );
+}

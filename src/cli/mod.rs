@@ -11,6 +11,7 @@ mod predict;
 mod runner;
 mod scene;
 mod simulate;
+mod traffic_out;
 mod watch;
 
 use std::path::PathBuf;

@@ -54,6 +54,14 @@ pub struct Args {
     /// A GeoJSON FeatureCollection, rewritten atomically every update.
     #[arg(long)]
     out_geojson: Option<PathBuf>,
+    /// The pilot's own aircraft, its ICAO address in hex (a0beef): never sent as traffic; the
+    /// alerts for the pilot are its conflicts.
+    #[arg(long, value_name = "HEX")]
+    ownship: Option<String>,
+    /// Send GDL90 over UDP to HOST:PORT each update (an EFB listens on 4000); repeatable, at
+    /// most 16.
+    #[arg(long, value_name = "HOST:PORT")]
+    gdl90: Vec<String>,
     /// Record the airborne positions tracked as geodetic CSV for scripts/new-airport.sh:
     /// BASE.csv names the files, one per UTC day (BASE-YYYY-MM-DD.csv, .1.csv, ...).
     #[arg(long, value_name = "BASE.csv")]
@@ -145,6 +153,16 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     .filter_map(|(f, p)| Some((f, p?)))
     .collect();
     ascent::files::check_outputs(&inputs, &outputs)?;
+    let ownship = a
+        .ownship
+        .as_deref()
+        .map(super::traffic_out::parse_ownship)
+        .transpose()?;
+    let mut gdl90 = if a.gdl90.is_empty() {
+        None
+    } else {
+        Some(super::traffic_out::Gdl90Out::new(&a.gdl90)?)
+    };
     // Checked now; it creates its first file with its first rows.
     let mut recorder = match &a.record {
         Some(base) => {
@@ -253,6 +271,22 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 history: &x.history.points,
             })
             .collect();
+        if let Some(g) = &mut gdl90 {
+            let states =
+                ascent::output::traffic::states(&proj, scene.x_bearing_deg, &map, config.hist_dt_s);
+            let own_id = ownship.map(|o| format!("{o:06x}"));
+            let alerted: std::collections::HashSet<u32> = session
+                .tiers()
+                .active()
+                .into_iter()
+                .filter_map(|(x, y, _)| match own_id.as_deref() {
+                    Some(o) if x == o => u32::from_str_radix(y, 16).ok(),
+                    Some(o) if y == o => u32::from_str_radix(x, 16).ok(),
+                    _ => None,
+                })
+                .collect();
+            g.send(t, &states, ownship, &alerted);
+        }
         if let Some(path) = &outputs.geojson {
             let v = out::feature_collection(&proj, &map, &u.predictions, &u.alerts, Some(t));
             // Rewritten every update: atomic for readers, not synced (see files::Durability).
@@ -276,6 +310,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             "clock": session.clock().counts,
             "clock_warning": session.clock().describe(),
             "record": recorder.as_ref().map(|r| &r.stats),
+            "gdl90": gdl90.as_ref().map(|g| &g.stats),
             "backend": predictor.describe(),
             "latency_ms": {
                 "ingest": step.ingest_ms,

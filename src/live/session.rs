@@ -126,6 +126,11 @@ impl Session {
         &self.clock
     }
 
+    /// Every pair's alert tier now (held ones included).
+    pub fn tiers(&self) -> &Tiers {
+        &self.tiers
+    }
+
     pub fn feed_stats(&self) -> &FeedStats {
         self.feed.stats()
     }

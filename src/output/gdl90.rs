@@ -242,6 +242,43 @@ pub fn ownship_geometric_altitude(alt_ft: f64) -> [u8; 5] {
     [id::OWNSHIP_GEOMETRIC_ALTITUDE, hi, lo, 0x7F, 0xFF]
 }
 
+/// Traffic Reports per datagram at most, and the largest datagram, bytes (a UDP payload that
+/// fits a 1,500-byte Ethernet frame).
+pub const MAX_REPORTS_PER_DATAGRAM: usize = 35;
+pub const MAX_DATAGRAM_BYTES: usize = 1472;
+
+/// One second of GDL90 as datagrams: the Heartbeat, ForeFlight's ID message, ownship's report
+/// and geometric altitude when ownship is known, then the Traffic Reports, packed at most
+/// [`MAX_REPORTS_PER_DATAGRAM`] and [`MAX_DATAGRAM_BYTES`] a datagram.
+pub fn datagrams(
+    heartbeat: &Heartbeat,
+    ownship: Option<(&Report, f64)>,
+    traffic: &[Report],
+) -> Vec<Vec<u8>> {
+    let mut first = frame(&heartbeat.encode());
+    first.extend(frame(&foreflight_id("ascent", "ascent forecasts")));
+    if let Some((r, geo_alt_ft)) = ownship {
+        first.extend(frame(&r.encode(id::OWNSHIP)));
+        first.extend(frame(&ownship_geometric_altitude(geo_alt_ft)));
+    }
+    let mut out = vec![first];
+    let mut current: Vec<u8> = Vec::new();
+    let mut in_current = 0;
+    for r in traffic {
+        let f = frame(&r.encode(id::TRAFFIC));
+        if in_current == MAX_REPORTS_PER_DATAGRAM || current.len() + f.len() > MAX_DATAGRAM_BYTES {
+            out.push(std::mem::take(&mut current));
+            in_current = 0;
+        }
+        current.extend(f);
+        in_current += 1;
+    }
+    if !current.is_empty() {
+        out.push(current);
+    }
+    out
+}
+
 /// A 24-bit value, most significant byte first.
 fn put24(out: &mut [u8], v: u32) {
     out.copy_from_slice(&[(v >> 16) as u8, (v >> 8) as u8, v as u8]);
@@ -372,6 +409,31 @@ mod tests {
             [0x0B, 0xFF, 0x38, 0x7F, 0xFF]
         );
         assert_eq!(ownship_geometric_altitude(1e9)[1..3], [0x7F, 0xFF]);
+    }
+
+    #[test]
+    fn datagrams_stay_under_their_bounds_and_start_with_the_heartbeat() {
+        let traffic: Vec<Report> = (0..100)
+            .map(|k| Report {
+                // Addresses full of 0x7D and 0x7E: the most stuffing there is.
+                address: 0x7E7D7E - k,
+                lat_deg: 40.0,
+                lon_deg: -80.0,
+                ..Report::default()
+            })
+            .collect();
+        let own = Report::default();
+        let d = datagrams(&Heartbeat::default(), Some((&own, 1000.0)), &traffic);
+        assert_eq!(&d[0][..2], &[FLAG, id::HEARTBEAT]);
+        let frames = |b: &[u8]| b.iter().filter(|&&x| x == FLAG).count() / 2;
+        assert_eq!(frames(&d[0]), 4);
+        let mut reports = 0;
+        for g in &d[1..] {
+            assert!(g.len() <= MAX_DATAGRAM_BYTES && frames(g) <= MAX_REPORTS_PER_DATAGRAM);
+            reports += frames(g);
+        }
+        assert_eq!(reports, 100);
+        assert!(datagrams(&Heartbeat::default(), None, &[]).len() == 1);
     }
 
     #[test]

@@ -9,6 +9,7 @@ pub mod json;
 pub mod jsonl;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod record;
+pub mod traffic;
 
 pub use self::csv::to_csv;
 pub use geojson::feature_collection;
