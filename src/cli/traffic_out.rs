@@ -103,3 +103,111 @@ impl Gdl90Out {
         }
     }
 }
+
+/// `--flarm-listen ADDR:PORT`: FLARM's NMEA data port over TCP, to every client connected
+/// (XCSoar, LK8000, SkyDemon), each update: `$PFLAU` with the most urgent alarm, `$PFLAA` for
+/// each aircraft within [`FLARM_RANGE_M`] of ownship, `$GPRMC` and `$GPGGA` for ownship. A
+/// client that does not keep up (its socket buffer full) or fails is dropped, never waited for.
+pub struct FlarmOut {
+    listener: std::net::TcpListener,
+    clients: Vec<std::net::TcpStream>,
+    pub stats: FlarmStats,
+}
+
+/// At most this many FLARM clients at once; more are refused.
+pub const MAX_FLARM_CLIENTS: usize = 16;
+/// `$PFLAA` is sent for aircraft this close to ownship, m (FLARM's own range is a few km).
+pub const FLARM_RANGE_M: f64 = 20_000.0;
+
+/// What the FLARM port has done (the status block of every update).
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct FlarmStats {
+    pub clients: usize,
+    pub accepted: u64,
+    pub dropped: u64,
+    pub sentences: u64,
+}
+
+impl FlarmOut {
+    pub fn new(addr: &str) -> anyhow::Result<FlarmOut> {
+        ascent::live::feed::check_address(addr)
+            .map_err(|e| anyhow::anyhow!("--flarm-listen {e}"))?;
+        let listener =
+            std::net::TcpListener::bind(addr).with_context(|| format!("--flarm-listen {addr}"))?;
+        listener.set_nonblocking(true)?;
+        Ok(FlarmOut {
+            listener,
+            clients: Vec::new(),
+            stats: FlarmStats::default(),
+        })
+    }
+
+    /// Accepts waiting clients, then sends one update: `own` ownship's state (nothing but
+    /// `$PFLAU` without it), `others` the rest, each with its alarm level.
+    pub fn send(
+        &mut self,
+        t_s: f64,
+        own: Option<&TrafficState>,
+        others: &[(&TrafficState, ascent::output::flarm::AlarmLevel)],
+        x_bearing_deg: f64,
+    ) {
+        use ascent::output::flarm::{self, Alarm, AlarmLevel, Fix, Gps};
+        while let Ok((c, _)) = self.listener.accept() {
+            if self.clients.len() < MAX_FLARM_CLIENTS && c.set_nonblocking(true).is_ok() {
+                self.clients.push(c);
+                self.stats.accepted += 1;
+            }
+        }
+        let mut text = String::new();
+        let mut alarm: Option<Alarm> = None;
+        let mut received = 0;
+        if let Some(o) = own {
+            for (s, level) in others {
+                let tg = s.flarm_target(o, x_bearing_deg, *level);
+                let distance = tg.north_m.hypot(tg.east_m);
+                if distance > FLARM_RANGE_M {
+                    continue;
+                }
+                received += 1;
+                text += &flarm::pflaa(&tg);
+                if *level > alarm.as_ref().map_or(AlarmLevel::None, |a| a.level) {
+                    let bearing =
+                        tg.east_m.atan2(tg.north_m).to_degrees() - o.track_deg.unwrap_or(0.0);
+                    alarm = Some(Alarm {
+                        level: *level,
+                        bearing_deg: bearing,
+                        vertical_m: tg.vertical_m,
+                        distance_m: distance,
+                        id: s.icao,
+                    });
+                }
+            }
+            let fix = Fix {
+                time_s: t_s,
+                lat_deg: o.lat_deg,
+                lon_deg: o.lon_deg,
+                alt_m: o.alt_ft * ascent::geo::FT_KM * 1000.0,
+                ground_speed_kt: o.ground_speed_kt,
+                track_deg: o.track_deg,
+            };
+            text = flarm::gprmc(&fix) + &flarm::gpgga(&fix) + &text;
+        }
+        let gps = if own.is_some() {
+            Gps::Airborne
+        } else {
+            Gps::None
+        };
+        text += &flarm::pflau(received, gps, alarm.as_ref());
+        let lines = text.matches('\n').count() as u64;
+        let before = self.clients.len();
+        self.clients.retain_mut(|c| {
+            use std::io::Write;
+            // All or nothing: a client that cannot take the whole update is dropped, so none
+            // ever reads half a sentence.
+            matches!(c.write(text.as_bytes()), Ok(n) if n == text.len())
+        });
+        self.stats.dropped += (before - self.clients.len()) as u64;
+        self.stats.sentences += lines * self.clients.len() as u64;
+        self.stats.clients = self.clients.len();
+    }
+}

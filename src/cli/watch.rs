@@ -62,6 +62,10 @@ pub struct Args {
     /// most 16.
     #[arg(long, value_name = "HOST:PORT")]
     gdl90: Vec<String>,
+    /// Serve FLARM's NMEA data port on ADDR:PORT (TCP, several clients; XCSoar and SkyDemon
+    /// connect to port 2000). Needs --ownship.
+    #[arg(long, value_name = "ADDR:PORT")]
+    flarm_listen: Option<String>,
     /// Record the airborne positions tracked as geodetic CSV for scripts/new-airport.sh:
     /// BASE.csv names the files, one per UTC day (BASE-YYYY-MM-DD.csv, .1.csv, ...).
     #[arg(long, value_name = "BASE.csv")]
@@ -162,6 +166,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         None
     } else {
         Some(super::traffic_out::Gdl90Out::new(&a.gdl90)?)
+    };
+    let mut flarm = match (&a.flarm_listen, ownship) {
+        (Some(addr), Some(_)) => Some(super::traffic_out::FlarmOut::new(addr)?),
+        (Some(_), None) => anyhow::bail!(
+            "--flarm-listen needs --ownship HEX: FLARM's data port describes the traffic around one aircraft"
+        ),
+        (None, _) => None,
     };
     // Checked now; it creates its first file with its first rows.
     let mut recorder = match &a.record {
@@ -271,9 +282,38 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 history: &x.history.points,
             })
             .collect();
+        let states = if gdl90.is_some() || flarm.is_some() {
+            ascent::output::traffic::states(&proj, scene.x_bearing_deg, &map, config.hist_dt_s)
+        } else {
+            Vec::new()
+        };
+        if let Some(f) = &mut flarm {
+            use ascent::conflict::tier::Tier;
+            use ascent::output::flarm::AlarmLevel;
+            let own = ownship.and_then(|o| states.iter().find(|s| s.icao == o));
+            let own_id = ownship.map(|o| format!("{o:06x}")).unwrap_or_default();
+            let active = session.tiers().active();
+            let level = |icao: u32| {
+                let id = format!("{icao:06x}");
+                let tier = active
+                    .iter()
+                    .find(|(x, y, _)| (*x == own_id && *y == id) || (*y == own_id && *x == id))
+                    .map_or(Tier::None, |p| p.2);
+                match tier {
+                    Tier::None => AlarmLevel::None,
+                    Tier::Advisory => AlarmLevel::Low,
+                    Tier::Caution => AlarmLevel::Important,
+                    Tier::Warning => AlarmLevel::Urgent,
+                }
+            };
+            let others: Vec<_> = states
+                .iter()
+                .filter(|s| Some(s.icao) != ownship)
+                .map(|s| (s, level(s.icao)))
+                .collect();
+            f.send(t, own, &others, scene.x_bearing_deg);
+        }
         if let Some(g) = &mut gdl90 {
-            let states =
-                ascent::output::traffic::states(&proj, scene.x_bearing_deg, &map, config.hist_dt_s);
             let own_id = ownship.map(|o| format!("{o:06x}"));
             let alerted: std::collections::HashSet<u32> = session
                 .tiers()
@@ -311,6 +351,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             "clock_warning": session.clock().describe(),
             "record": recorder.as_ref().map(|r| &r.stats),
             "gdl90": gdl90.as_ref().map(|g| &g.stats),
+            "flarm": flarm.as_ref().map(|f| &f.stats),
             "backend": predictor.describe(),
             "latency_ms": {
                 "ingest": step.ingest_ms,

@@ -1,4 +1,8 @@
-//! Our GDL90 messages through a decoder no one here wrote: the `gdl90` crate. It decodes
+//! The cockpit outputs of `watch`: GDL90 (our messages through a decoder no one here wrote, the
+//! `gdl90` crate, then end to end over UDP) and FLARM's data port (end to end over TCP, three
+//! clients; pynmea2 checks the sentences in `training/tests/test_flarm_nmea.py`).
+//!
+//! The `gdl90` crate: It decodes
 //! Heartbeats, Ownship and Traffic Reports; each message of ours of those kinds must come back
 //! with its fields. Where the crate disagrees with the ICD, the field
 //! is checked on our bytes and the difference said: its frame reader drops the CRC before undoing
@@ -273,4 +277,116 @@ fn watch_sends_gdl90_with_ownship_never_as_traffic_and_the_alert_bit_on_the_intr
         first <= loss_s - 30.0,
         "first alert at {first}, loss at {loss_s}"
     );
+}
+
+/// Whether an NMEA line's checksum is right.
+fn nmea_ok(line: &str) -> bool {
+    let Some(body) = line.strip_prefix('$') else {
+        return false;
+    };
+    let Some((body, sum)) = body.split_once('*') else {
+        return false;
+    };
+    let want = body.bytes().fold(0u8, |a, b| a ^ b);
+    u8::from_str_radix(sum.trim_end(), 16) == Ok(want)
+}
+
+#[test]
+fn watch_serves_flarm_to_three_clients_with_the_intruder_alarmed_and_never_ownship() {
+    use std::io::BufRead;
+    let dir = std::env::temp_dir().join(format!("ascent-flarm-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let log = dir.join("encounter.sbs");
+    std::fs::write(&log, encounter_log()).unwrap();
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let addr = format!("127.0.0.1:{port}");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_ascent"))
+        .args([
+            "watch",
+            "--sbs-file",
+            log.to_str().unwrap(),
+            "--speed",
+            "10",
+            "--backend",
+            "cpu",
+            "--ownship",
+            "a00001",
+            "--flarm-listen",
+            &addr,
+        ])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    let mut clients = Vec::new();
+    while clients.len() < 3 {
+        match std::net::TcpStream::connect(&addr) {
+            Ok(c) => clients.push(c),
+            Err(_) => std::thread::sleep(std::time::Duration::from_millis(20)),
+        }
+        assert!(start.elapsed().as_secs() < 20, "no FLARM port");
+    }
+    let readers: Vec<_> = clients
+        .into_iter()
+        .map(|c| {
+            std::thread::spawn(move || {
+                std::io::BufReader::new(c)
+                    .lines()
+                    .map_while(Result::ok)
+                    .collect::<Vec<String>>()
+            })
+        })
+        .collect();
+    assert!(child.wait().unwrap().success());
+    for r in readers {
+        let lines = r.join().unwrap();
+        assert!(
+            lines.iter().filter(|l| l.starts_with("$PFLAU")).count() >= 40,
+            "{}",
+            lines.len()
+        );
+        let mut alarmed = false;
+        for l in &lines {
+            assert!(nmea_ok(l), "bad checksum: {l}");
+            let f: Vec<&str> = l.split('*').next().unwrap().split(',').collect();
+            match f[0] {
+                "$PFLAA" => {
+                    assert_ne!(f[6], "A00001", "ownship as traffic: {l}");
+                    assert!(
+                        !f[2].is_empty() && !f[3].is_empty() && !f[4].is_empty(),
+                        "{l}"
+                    );
+                    if f[6] == "A00003" {
+                        assert_eq!(f[1], "0", "the parallel aircraft alarmed: {l}");
+                    }
+                }
+                "$PFLAU" => {
+                    if f[5] != "0" {
+                        assert_eq!(f[10], "A00002", "{l}");
+                        alarmed = true;
+                    }
+                }
+                "$GPRMC" | "$GPGGA" => {}
+                other => panic!("sentence {other}"),
+            }
+        }
+        assert!(alarmed, "the intruder never alarmed");
+    }
+    // Without ownship there is no FLARM port to speak of.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_ascent"))
+        .args([
+            "watch",
+            "--sbs-file",
+            log.to_str().unwrap(),
+            "--flarm-listen",
+            &addr,
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("needs --ownship"));
 }
