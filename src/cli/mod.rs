@@ -1,6 +1,7 @@
 //! Subcommands of the `ascent` binary, one module each.
 
 mod bench;
+mod cockpit;
 mod convert;
 mod envelope;
 mod eval;
@@ -11,7 +12,6 @@ mod predict;
 mod runner;
 mod scene;
 mod simulate;
-mod traffic_out;
 mod watch;
 
 use std::path::PathBuf;

@@ -157,23 +157,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     .filter_map(|(f, p)| Some((f, p?)))
     .collect();
     ascent::files::check_outputs(&inputs, &outputs)?;
-    let ownship = a
-        .ownship
-        .as_deref()
-        .map(super::traffic_out::parse_ownship)
-        .transpose()?;
-    let mut gdl90 = if a.gdl90.is_empty() {
-        None
-    } else {
-        Some(super::traffic_out::Gdl90Out::new(&a.gdl90)?)
-    };
-    let mut flarm = match (&a.flarm_listen, ownship) {
-        (Some(addr), Some(_)) => Some(super::traffic_out::FlarmOut::new(addr)?),
-        (Some(_), None) => anyhow::bail!(
-            "--flarm-listen needs --ownship HEX: FLARM's data port describes the traffic around one aircraft"
-        ),
-        (None, _) => None,
-    };
+    let mut cockpit =
+        super::cockpit::Cockpit::new(a.ownship.as_deref(), &a.gdl90, a.flarm_listen.as_deref())?;
     // Checked now; it creates its first file with its first rows.
     let mut recorder = match &a.record {
         Some(base) => {
@@ -282,50 +267,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 history: &x.history.points,
             })
             .collect();
-        let states = if gdl90.is_some() || flarm.is_some() {
-            ascent::output::traffic::states(&proj, scene.x_bearing_deg, &map, config.hist_dt_s)
-        } else {
-            Vec::new()
-        };
-        if let Some(f) = &mut flarm {
-            use ascent::conflict::tier::Tier;
-            use ascent::output::flarm::AlarmLevel;
-            let own = ownship.and_then(|o| states.iter().find(|s| s.icao == o));
-            let own_id = ownship.map(|o| format!("{o:06x}")).unwrap_or_default();
-            let active = session.tiers().active();
-            let level = |icao: u32| {
-                let id = format!("{icao:06x}");
-                let tier = active
-                    .iter()
-                    .find(|(x, y, _)| (*x == own_id && *y == id) || (*y == own_id && *x == id))
-                    .map_or(Tier::None, |p| p.2);
-                match tier {
-                    Tier::None => AlarmLevel::None,
-                    Tier::Advisory => AlarmLevel::Low,
-                    Tier::Caution => AlarmLevel::Important,
-                    Tier::Warning => AlarmLevel::Urgent,
-                }
-            };
-            let others: Vec<_> = states
-                .iter()
-                .filter(|s| Some(s.icao) != ownship)
-                .map(|s| (s, level(s.icao)))
-                .collect();
-            f.send(t, own, &others, scene.x_bearing_deg);
-        }
-        if let Some(g) = &mut gdl90 {
-            let own_id = ownship.map(|o| format!("{o:06x}"));
-            let alerted: std::collections::HashSet<u32> = session
-                .tiers()
-                .active()
-                .into_iter()
-                .filter_map(|(x, y, _)| match own_id.as_deref() {
-                    Some(o) if x == o => u32::from_str_radix(y, 16).ok(),
-                    Some(o) if y == o => u32::from_str_radix(x, 16).ok(),
-                    _ => None,
-                })
-                .collect();
-            g.send(t, &states, ownship, &alerted);
+        if cockpit.is_on() {
+            let states =
+                ascent::output::traffic::states(&proj, scene.x_bearing_deg, &map, config.hist_dt_s);
+            cockpit.send(t, &states, session.tiers(), scene.x_bearing_deg);
         }
         if let Some(path) = &outputs.geojson {
             let v = out::feature_collection(&proj, &map, &u.predictions, &u.alerts, Some(t));
@@ -350,8 +295,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             "clock": session.clock().counts,
             "clock_warning": session.clock().describe(),
             "record": recorder.as_ref().map(|r| &r.stats),
-            "gdl90": gdl90.as_ref().map(|g| &g.stats),
-            "flarm": flarm.as_ref().map(|f| &f.stats),
+            "gdl90": cockpit.gdl90.as_ref().map(|g| &g.stats),
+            "flarm": cockpit.flarm.as_ref().map(|f| &f.stats),
             "backend": predictor.describe(),
             "latency_ms": {
                 "ingest": step.ingest_ms,

@@ -1,15 +1,103 @@
-//! `watch --gdl90 HOST:PORT`: each update's traffic as electronic flight bags take it, GDL90
-//! over UDP (docs/LIVE.md, "Cockpit outputs"). With `--ownship HEX` the pilot's own aircraft
-//! gets the Ownship Report and is never sent as traffic, and the traffic-alert bit is set on the
-//! aircraft whose pair with ownship has an active tier; without it (a ground station) every
-//! aircraft is traffic and no alert bit is set.
+//! The cockpit outputs of `watch` (docs/LIVE.md, "Cockpit outputs"): `--gdl90 HOST:PORT`, each
+//! update's traffic as electronic flight bags take it, GDL90 over UDP; `--flarm-listen`, FLARM's
+//! NMEA data port over TCP. With `--ownship HEX` the pilot's own aircraft gets the ownship
+//! messages and is never sent as traffic, and the alerts are its pairs' active tiers; without it
+//! (a ground station) every aircraft is GDL90 traffic with no alert bit, and FLARM is refused.
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::net::{SocketAddr, ToSocketAddrs, UdpSocket};
 
 use anyhow::Context;
+use ascent::conflict::tier::{Tier, Tiers};
+use ascent::output::flarm::AlarmLevel;
 use ascent::output::gdl90::{self, Heartbeat};
 use ascent::output::traffic::TrafficState;
+
+/// Every cockpit output `watch` was asked for, and ownship.
+pub struct Cockpit {
+    ownship: Option<u32>,
+    pub gdl90: Option<Gdl90Out>,
+    pub flarm: Option<FlarmOut>,
+}
+
+impl Cockpit {
+    /// Checks the flags and opens the outputs (the FLARM port listens from now on).
+    pub fn new(
+        ownship: Option<&str>,
+        gdl90: &[String],
+        flarm: Option<&str>,
+    ) -> anyhow::Result<Cockpit> {
+        let ownship = ownship.map(parse_ownship).transpose()?;
+        let gdl90 = if gdl90.is_empty() {
+            None
+        } else {
+            Some(Gdl90Out::new(gdl90)?)
+        };
+        let flarm = match (flarm, ownship) {
+            (Some(addr), Some(_)) => Some(FlarmOut::new(addr)?),
+            (Some(_), None) => anyhow::bail!(
+                "--flarm-listen needs --ownship HEX: FLARM's data port describes the traffic around one aircraft"
+            ),
+            (None, _) => None,
+        };
+        Ok(Cockpit {
+            ownship,
+            gdl90,
+            flarm,
+        })
+    }
+
+    /// Whether any cockpit output is on.
+    pub fn is_on(&self) -> bool {
+        self.gdl90.is_some() || self.flarm.is_some()
+    }
+
+    /// Sends one update at feed time `t_s`: `states` every aircraft forecast, `tiers` the
+    /// session's alert tiers.
+    pub fn send(&mut self, t_s: f64, states: &[TrafficState], tiers: &Tiers, x_bearing_deg: f64) {
+        let own_id = self.ownship.map(|o| format!("{o:06x}"));
+        // The tier of each aircraft's pair with ownship.
+        let mut with_ownship: HashMap<u32, Tier> = HashMap::new();
+        if let Some(o) = own_id.as_deref() {
+            for (x, y, tier) in tiers.active() {
+                let other = if x == o {
+                    y
+                } else if y == o {
+                    x
+                } else {
+                    continue;
+                };
+                if let Ok(icao) = u32::from_str_radix(other, 16) {
+                    let e = with_ownship.entry(icao).or_default();
+                    *e = (*e).max(tier);
+                }
+            }
+        }
+        if let Some(g) = &mut self.gdl90 {
+            let alerted: HashSet<u32> = with_ownship.keys().copied().collect();
+            g.send(t_s, states, self.ownship, &alerted);
+        }
+        if let Some(f) = &mut self.flarm {
+            let own = self
+                .ownship
+                .and_then(|o| states.iter().find(|s| s.icao == o));
+            let others: Vec<_> = states
+                .iter()
+                .filter(|s| Some(s.icao) != self.ownship)
+                .map(|s| {
+                    let level = match with_ownship.get(&s.icao).copied().unwrap_or_default() {
+                        Tier::None => AlarmLevel::None,
+                        Tier::Advisory => AlarmLevel::Low,
+                        Tier::Caution => AlarmLevel::Important,
+                        Tier::Warning => AlarmLevel::Urgent,
+                    };
+                    (s, level)
+                })
+                .collect();
+            f.send(t_s, own, &others, x_bearing_deg);
+        }
+    }
+}
 
 /// At most this many `--gdl90` destinations.
 pub const MAX_DESTINATIONS: usize = 16;
