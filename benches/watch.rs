@@ -1,6 +1,7 @@
 //! `ascent watch` update latency for 50, 200 and 1000 simultaneous aircraft: parse one second of
 //! SBS-1 lines, track, resample, forward pass, conflict probe, and write the JSONL line and the
-//! GeoJSON file (atomically, synced), per backend. SIMULATED traffic: aircraft on random circles
+//! GeoJSON file (atomically, synced), per backend; then the cockpit outputs (GDL90 datagrams sent
+//! to a UDP socket on 127.0.0.1, FLARM sentences around the first aircraft as ownship). SIMULATED traffic: aircraft on random circles
 //! within 30 km of KBTP.
 //!
 //! Run: `cargo bench --bench watch` (native CPU backend), `ASCENT_BENCH_GPU=1 cargo bench --bench
@@ -86,7 +87,9 @@ fn main() {
     }
     let dir = std::env::temp_dir().join(format!("ascent-bench-watch-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    println!("aircraft  backend                                   parse+track  forward   probe   write   update (median of {TIMED}, ms)");
+    let udp_rx = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    let udp_tx = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    println!("aircraft  backend                                   parse+track  forward   probe   write   update  cockpit (median of {TIMED}, ms)");
     for backend in backends {
         let mut predictor =
             Predictor::new(&weights, backend, &Default::default()).expect("backend");
@@ -99,8 +102,8 @@ fn main() {
             let mut tracker = Tracker::new(&scene, &weights.config, opts).unwrap();
             let mut jsonl =
                 std::io::BufWriter::new(std::fs::File::create(dir.join("out.jsonl")).unwrap());
-            let (mut ingest, mut forward, mut probe, mut write, mut total) =
-                (vec![], vec![], vec![], vec![], vec![]);
+            let (mut ingest, mut forward, mut probe, mut write, mut total, mut cockpit) =
+                (vec![], vec![], vec![], vec![], vec![], vec![]);
             let mut alerts = 0;
             for s in 0..WARM_UP_S + TIMED {
                 let t = T0 + s as f64;
@@ -158,24 +161,45 @@ fn main() {
                 )
                 .unwrap();
                 let written = w.elapsed().as_secs_f64() * 1e3;
+                let c = Instant::now();
+                let states = ascent::output::traffic::states(&proj, scene.x_bearing_deg, &map, 1.0);
+                let reports: Vec<_> = states[1..].iter().map(|s| s.gdl90_report(false)).collect();
+                let own = states[0].gdl90_report(false);
+                let hb = ascent::output::gdl90::Heartbeat::default();
+                for d in ascent::output::gdl90::datagrams(&hb, Some((&own, 1000.0)), &reports) {
+                    let _ = udp_tx.send_to(&d, udp_rx.local_addr().unwrap());
+                }
+                let mut nmea = String::new();
+                for s in &states[1..] {
+                    let tg = s.flarm_target(
+                        &states[0],
+                        scene.x_bearing_deg,
+                        ascent::output::flarm::AlarmLevel::None,
+                    );
+                    nmea += &ascent::output::flarm::pflaa(&tg);
+                }
+                std::hint::black_box(nmea);
+                let cockpit_ms = c.elapsed().as_secs_f64() * 1e3;
                 if s >= WARM_UP_S {
                     assert_eq!(u.aircraft.len(), n, "every aircraft predicted");
                     ingest.push(parsed + u.timings.histories_ms);
                     forward.push(u.timings.forward_ms);
                     probe.push(u.timings.probe_ms);
                     write.push(written);
-                    total.push(start.elapsed().as_secs_f64() * 1e3);
+                    total.push(start.elapsed().as_secs_f64() * 1e3 - cockpit_ms);
+                    cockpit.push(cockpit_ms);
                     alerts += u.alerts.len();
                 }
             }
             println!(
-                "{n:>8}  {:<40} {:>11.2} {:>8.2} {:>7.2} {:>7.2} {:>8.2}   ({} alerts in {TIMED} updates)",
+                "{n:>8}  {:<40} {:>11.2} {:>8.2} {:>7.2} {:>7.2} {:>8.2} {:>8.3}   ({} alerts in {TIMED} updates)",
                 predictor.describe(),
                 median(ingest),
                 median(forward),
                 median(probe),
                 median(write),
                 median(total),
+                median(cockpit),
                 alerts
             );
         }

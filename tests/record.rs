@@ -97,13 +97,9 @@ fn check_whole(path: &Path) -> usize {
 
 const T0: f64 = 1_797_360_000.0; // 2026-12-15 18:40 UTC
 
-#[test]
-fn a_replay_records_the_airborne_tracks_that_convert_reads() {
-    let d = dir("replay");
-    let sbs = d.join("in.sbs");
-    std::fs::write(&sbs, log(T0, 5, 60)).unwrap();
-    let base = d.join("kbtp.csv");
-    let o = ascent(&[
+/// `ascent watch --sbs-file SBS --speed max --backend cpu --record BASE` and `extra`.
+fn record(sbs: &Path, base: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
         "watch",
         "--sbs-file",
         sbs.to_str().unwrap(),
@@ -111,11 +107,20 @@ fn a_replay_records_the_airborne_tracks_that_convert_reads() {
         "max",
         "--backend",
         "cpu",
-        "--every",
-        "5",
         "--record",
         base.to_str().unwrap(),
-    ]);
+    ];
+    args.extend(extra);
+    ascent(&args)
+}
+
+#[test]
+fn a_replay_records_the_airborne_tracks_that_convert_reads() {
+    let d = dir("replay");
+    let sbs = d.join("in.sbs");
+    std::fs::write(&sbs, log(T0, 5, 60)).unwrap();
+    let base = d.join("kbtp.csv");
+    let o = record(&sbs, &base, &["--every", "5"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let files = csvs(&d);
     let day = d.join("kbtp-2026-12-15.csv");
@@ -152,23 +157,18 @@ fn files_rotate_by_day_and_size_and_stay_within_the_disk_bound() {
     let base = d.join("field.csv");
     // A file that is not a recording but matches no part's name is left alone.
     std::fs::write(d.join("field-notes.csv"), "x\n").unwrap();
-    let o = ascent(&[
-        "watch",
-        "--sbs-file",
-        sbs.to_str().unwrap(),
-        "--speed",
-        "max",
-        "--backend",
-        "cpu",
-        "--every",
-        "30",
-        "--record",
-        base.to_str().unwrap(),
-        "--record-file-mb",
-        "1",
-        "--record-total-mb",
-        "2",
-    ]);
+    let o = record(
+        &sbs,
+        &base,
+        &[
+            "--every",
+            "30",
+            "--record-file-mb",
+            "1",
+            "--record-total-mb",
+            "2",
+        ],
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let files: Vec<String> = csvs(&d)
         .iter()
@@ -273,40 +273,14 @@ fn a_killed_recorder_leaves_whole_rows_and_a_torn_one_is_repaired() {
     let mut f = std::fs::OpenOptions::new().append(true).open(&day).unwrap();
     std::io::Write::write_all(&mut f, b"1797360123.000,a0").unwrap();
     drop(f);
-    let o = ascent(&[
-        "watch",
-        "--sbs-file",
-        sbs.to_str().unwrap(),
-        "--speed",
-        "max",
-        "--backend",
-        "cpu",
-        "--every",
-        "10",
-        "--updates",
-        "3",
-        "--record",
-        base.to_str().unwrap(),
-    ]);
+    let o = record(&sbs, &base, &["--every", "10", "--updates", "3"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stderr).contains("cut off a torn last line"));
     let after = check_whole(&day);
     assert!(after > rows, "{after} rows after, {rows} before");
     // A file of that name that is not a recording is refused, not appended to.
     std::fs::write(&day, "some,other,csv\n").unwrap();
-    let o = ascent(&[
-        "watch",
-        "--sbs-file",
-        sbs.to_str().unwrap(),
-        "--speed",
-        "max",
-        "--backend",
-        "cpu",
-        "--updates",
-        "2",
-        "--record",
-        base.to_str().unwrap(),
-    ]);
+    let o = record(&sbs, &base, &["--updates", "2"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("is not a recording"));
     assert_eq!(std::fs::read_to_string(&day).unwrap(), "some,other,csv\n");
