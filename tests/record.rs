@@ -15,22 +15,10 @@ fn dir(name: &str) -> PathBuf {
     d
 }
 
+mod common;
+
 fn ascent(args: &[&str]) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_ascent"))
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let start = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if start.elapsed() > Duration::from_secs(120) {
-            let _ = child.kill();
-            panic!("ascent {args:?} ran for over 120 s");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    child.wait_with_output().unwrap()
+    common::ascent_bounded(args, Duration::from_secs(120))
 }
 
 /// `n` aircraft flying east 1 to 20 km from KBTP for `secs` seconds from `t0`, one position a

@@ -177,3 +177,24 @@ pub fn linear_weights_rounded_to_f16(w: &ascent::Weights) -> ascent::Weights {
     }
     r
 }
+
+/// Runs this build's `ascent` with `args`, stdout and stderr captured; killed, and the test
+/// failed, after `limit`.
+pub fn ascent_bounded(args: &[&str], limit: std::time::Duration) -> std::process::Output {
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ascent"))
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            panic!("ascent {args:?} ran for over {limit:?}");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}
