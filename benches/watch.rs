@@ -11,10 +11,10 @@ use std::io::Write;
 use std::time::Instant;
 
 use ascent::conflict::ConflictOptions;
+use ascent::data::sbs::{parse_line, Line};
+use ascent::data::time;
 use ascent::data::Envelope;
 use ascent::geo::Projection;
-use ascent::live::sbs::{parse_line, Line};
-use ascent::live::time;
 use ascent::live::tracker::{Tracker, TrackerOptions};
 use ascent::live::update;
 use ascent::output::{feature_collection, geojson::MapAircraft, jsonl::update_record};

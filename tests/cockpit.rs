@@ -174,7 +174,7 @@ fn encounter_log() -> String {
             ("A00003", [-4.0 + 0.05 * k as f64, 6.0, 0.9]),
         ] {
             let (lat, lon, alt) = proj.to_geodetic(p);
-            let (d, h) = ascent::live::time::format(t);
+            let (d, h) = ascent::data::time::format(t);
             s += &format!(
                 "MSG,3,1,1,{hex},1,{d},{h},{d},{h},,{alt:.0},,,{lat:.6},{lon:.6},,,0,0,0,0\n"
             );

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use ascent::live::time;
+use ascent::data::time;
 use ascent::Scene;
 
 fn dir(name: &str) -> PathBuf {

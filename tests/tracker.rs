@@ -1,8 +1,8 @@
 //! The live tracker: reports to histories on the model's time grid, and every reason an aircraft
 //! is not predicted.
 
+use ascent::data::{Icao, Report};
 use ascent::live::tracker::{Tracker, TrackerOptions};
-use ascent::live::{Icao, Report};
 use ascent::{geo::Projection, Config, Scene};
 
 /// A report of aircraft `icao` at `t` flying east from the origin at `v` deg/s of longitude.

@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+use ascent::data::time;
 use ascent::geo::Projection;
-use ascent::live::time;
 use ascent::Scene;
 
 fn dir(name: &str) -> PathBuf {

@@ -289,14 +289,14 @@ fn assert_same_config(a: &Config, b: &Config) {
 pub fn sbs(data: &[u8]) {
     let text = String::from_utf8_lossy(data);
     for line in text.lines() {
-        if let Ok(ascent::live::sbs::Line::Report(r)) = ascent::live::sbs::parse_line(line, 0.0) {
+        if let Ok(ascent::data::sbs::Line::Report(r)) = ascent::data::sbs::parse_line(line, 0.0) {
             assert!(r.time_s.is_finite());
             assert!(r
                 .position
                 .is_none_or(|(a, b)| a.abs() <= 90.0 && b.abs() <= 180.0));
         }
     }
-    if let Ok(snap) = ascent::live::aircraft_json::parse(data) {
+    if let Ok(snap) = ascent::data::aircraft_json::parse(data) {
         assert!(snap.now_s.is_finite());
         assert!(snap.reports.iter().all(|r| r.time_s.is_finite()));
     }
@@ -524,7 +524,7 @@ impl FeedScript {
             };
             let lat = s.origin_lat_deg + (dy as f64 - 128.0) * 0.0045 / 256.0 + far / 111.2;
             let lon = s.origin_lon_deg + (dx % 128) as f64 * 0.0237 / 128.0;
-            let (d, h) = ascent::live::time::format(t);
+            let (d, h) = ascent::data::time::format(t);
             format!(
                 "MSG,3,1,1,{addr:06X},1,{d},{h},{d},{h},,{},,,{lat:.6},{lon:.6},,,0,0,0,0\n",
                 500 + alt as u32 * 20
@@ -555,15 +555,15 @@ impl FeedScript {
                     let raw: Vec<u8> = (0..n).map_while(|_| next()).collect();
                     let line = String::from_utf8_lossy(&raw).replace('\n', " ") + "\n";
                     // Garbage, unless it happens to be a report: then its own date counts.
-                    let dated = match ascent::live::sbs::parse_line(line.trim_end(), 0.0) {
-                        Ok(ascent::live::sbs::Line::Report(r)) => Some(r.time_s),
+                    let dated = match ascent::data::sbs::parse_line(line.trim_end(), 0.0) {
+                        Ok(ascent::data::sbs::Line::Report(r)) => Some(r.time_s),
                         _ => None,
                     };
                     push(wall, dated, line, &mut lines);
                 }
                 140..=159 => {
                     let Some(a) = next() else { break };
-                    let (d, h) = ascent::live::time::format(clock);
+                    let (d, h) = ascent::data::time::format(clock);
                     let line = format!(
                         "MSG,1,1,1,{:06X},1,{d},{h},{d},{h},N{a}X,,,,,,,,,,,0\n",
                         0xA00000 + a as u32
@@ -589,7 +589,7 @@ impl FeedScript {
                 }
                 180..=199 => {
                     let Some(a) = next() else { break };
-                    let (d, h) = ascent::live::time::format(clock);
+                    let (d, h) = ascent::data::time::format(clock);
                     let line = format!(
                         "MSG,2,1,1,{:06X},1,{d},{h},{d},{h},,0,0,0,{:.6},{:.6},,,0,0,0,-1\n",
                         0xA00000 + a as u32,
@@ -641,8 +641,8 @@ impl ascent::live::feed::Feed for ScriptedLive {
         while self.lines.front().is_some_and(|l| l.0 <= until_s) {
             let (_, line) = self.lines.pop_front().expect("checked");
             self.stats.messages += 1;
-            match ascent::live::sbs::parse_line(line.trim_end(), 0.0) {
-                Ok(ascent::live::sbs::Line::Report(r)) => sink(r),
+            match ascent::data::sbs::parse_line(line.trim_end(), 0.0) {
+                Ok(ascent::data::sbs::Line::Report(r)) => sink(r),
                 Ok(_) => {}
                 Err(_) => self.stats.malformed += 1,
             }

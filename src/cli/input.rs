@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use ascent::data::input::{read_tracks, Tracks};
 use ascent::data::scene_json;
-use ascent::live::time::parse_offset;
+use ascent::data::time::parse_offset;
 use ascent::Scene;
 
 #[derive(clap::Args, Debug, Clone)]

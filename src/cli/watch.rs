@@ -8,10 +8,10 @@ use anyhow::Context;
 use serde_json::json;
 
 use ascent::conflict::ConflictOptions;
+use ascent::data::time::parse_offset;
 use ascent::geo::{Projection, FT_KM};
 use ascent::live::feed::{self, AircraftJson, Feed, SbsFile, SbsTcp, Speed, State};
 use ascent::live::session::{Session, SessionOptions, MAX_EVERY_S, MIN_EVERY_S};
-use ascent::live::time::parse_offset;
 use ascent::live::tracker::TrackerOptions;
 use ascent::live::update;
 use ascent::output::geojson::MapAircraft;

@@ -9,12 +9,12 @@ use std::path::Path;
 use crate::config::Scene;
 use crate::data::geodetic::{Collector, Converted, Sample, MAX_DISTANCE_KM, MAX_GAP_S};
 use crate::data::geodetic_csv;
+use crate::data::sbs::{self, Line};
 use crate::data::scene_file::SceneFile;
+use crate::data::Icao;
 use crate::error::{Error, Result};
 use crate::files::{read_limited, MAX_TRACK_FILE_BYTES};
 use crate::geo::Projection;
-use crate::live::sbs::{self, Line};
-use crate::live::Icao;
 
 /// The formats [`read_tracks`] takes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -153,7 +153,7 @@ impl LeftOut {
     fn admit(
         &mut self,
         proj: &Projection,
-        r: &crate::live::Report,
+        r: &crate::data::Report,
         on_ground: bool,
         alt_ft: Option<f64>,
         line: usize,
@@ -275,7 +275,7 @@ fn sbs_log(
 /// The positions of one aircraft.json snapshot (one sample per aircraft: a single file makes no
 /// history, but it converts and maps).
 fn aircraft_json(bytes: &[u8], path: &Path, scene: &Scene) -> Result<(Converted, Vec<String>)> {
-    let snap = crate::live::aircraft_json::parse(bytes).map_err(|e| Error::parse(path, 1, e))?;
+    let snap = crate::data::aircraft_json::parse(bytes).map_err(|e| Error::parse(path, 1, e))?;
     let proj = Projection::new(scene);
     let mut c = Collector::new(path, scene);
     let mut left = LeftOut {

@@ -11,9 +11,9 @@ use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use crate::error::{Error, Result};
 
-use super::aircraft_json;
-use super::report::{Icao, Report};
-use super::sbs::{self, Line};
+use crate::data::aircraft_json;
+use crate::data::report::{Icao, Report};
+use crate::data::sbs::{self, Line};
 
 /// What a feed has done so far (the status block of every update).
 #[derive(Clone, Debug, Default, serde::Serialize)]
@@ -139,7 +139,7 @@ fn take_line(
 
 /// A feed time as `YYYY/MM/DD HH:MM:SS.sss UTC`, for messages.
 fn utc(t_s: f64) -> String {
-    let (d, h) = super::time::format(t_s);
+    let (d, h) = crate::data::time::format(t_s);
     format!("{d} {h} UTC")
 }
 

@@ -14,7 +14,7 @@ use crate::error::{Error, Result};
 use crate::forecast::History;
 use crate::geo::Projection;
 
-use super::report::{Icao, Report};
+use crate::data::report::{Icao, Report};
 
 /// How the tracker keeps and drops aircraft.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -103,7 +103,7 @@ pub struct Tracked {
     pub id: String,
     pub callsign: Option<String>,
     /// The last velocity message heard (reported, not used by the forecast).
-    pub velocity: Option<super::report::Velocity>,
+    pub velocity: Option<crate::data::report::Velocity>,
     pub history: History,
     /// Time of its last position report, s.
     pub last_position_s: f64,
@@ -123,7 +123,7 @@ struct Track {
     /// Last altitude heard and when.
     alt: Option<(f64, f64)>,
     callsign: Option<String>,
-    velocity: Option<super::report::Velocity>,
+    velocity: Option<crate::data::report::Velocity>,
     last_heard_s: f64,
     on_ground: bool,
 }

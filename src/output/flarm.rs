@@ -136,7 +136,7 @@ pub struct Fix {
 
 /// `$GPRMC`: time, status A, position, speed and track, date.
 pub fn gprmc(f: &Fix) -> String {
-    let (date, time) = crate::live::time::format(f.time_s);
+    let (date, time) = crate::data::time::format(f.time_s);
     let (lat, ns, lon, ew) = nmea_position(f.lat_deg, f.lon_deg);
     let ddmmyy = format!("{}{}{}", &date[8..10], &date[5..7], &date[2..4]);
     let speed = f
@@ -155,7 +155,7 @@ pub fn gprmc(f: &Fix) -> String {
 
 /// `$GPGGA`: time, position, a GPS fix, altitude above mean sea level.
 pub fn gpgga(f: &Fix) -> String {
-    let (_, time) = crate::live::time::format(f.time_s);
+    let (_, time) = crate::data::time::format(f.time_s);
     let (lat, ns, lon, ew) = nmea_position(f.lat_deg, f.lon_deg);
     sentence(&format!(
         "GPGGA,{},{lat},{ns},{lon},{ew},1,08,1.0,{:.1},M,,M,,",

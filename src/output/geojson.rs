@@ -15,7 +15,7 @@ pub struct MapAircraft<'a> {
     pub id: &'a str,
     pub callsign: Option<&'a str>,
     /// The last velocity report, when the input has them (live feeds).
-    pub velocity: Option<crate::live::report::Velocity>,
+    pub velocity: Option<crate::data::report::Velocity>,
     pub history: &'a [[f32; 3]],
 }
 

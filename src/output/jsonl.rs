@@ -73,7 +73,7 @@ pub fn max_alert_bytes(fut_len: usize) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::live::report::Velocity;
+    use crate::data::report::Velocity;
     use crate::{Config, Scene};
 
     /// The longest shortest-form f32s and f64s there are, at every number the record writes.

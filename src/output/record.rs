@@ -313,5 +313,5 @@ impl Recorder {
 
 /// The UTC day of a feed time, `YYYY-MM-DD`.
 fn day_of(t_s: f64) -> String {
-    crate::live::time::format(t_s).0.replace('/', "-")
+    crate::data::time::format(t_s).0.replace('/', "-")
 }

@@ -4,8 +4,8 @@
 //! seconds, and a few garbage lines, in time order. **Simulated**, like everything `sim` writes.
 
 use crate::config::Scene;
+use crate::data::time;
 use crate::geo::{Projection, FT_KM};
-use crate::live::time;
 use crate::rng::Rng;
 
 use super::{derive_seed, Sample};
