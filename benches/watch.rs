@@ -163,6 +163,9 @@ fn main() {
                 let written = w.elapsed().as_secs_f64() * 1e3;
                 let c = Instant::now();
                 let states = ascent::output::traffic::states(&proj, scene.x_bearing_deg, &map, 1.0);
+                if states.is_empty() {
+                    continue; // warming up: no history is full yet
+                }
                 let reports: Vec<_> = states[1..].iter().map(|s| s.gdl90_report(false)).collect();
                 let own = states[0].gdl90_report(false);
                 let hb = ascent::output::gdl90::Heartbeat::default();
