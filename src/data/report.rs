@@ -55,3 +55,16 @@ pub struct Velocity {
     pub track_deg: Option<f64>,
     pub vertical_rate_fpm: Option<f64>,
 }
+
+/// One airborne position inside the radius that went onto a track, as heard (what
+/// `watch --record` writes).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Position {
+    pub icao: Icao,
+    pub time_s: f64,
+    pub lat_deg: f64,
+    pub lon_deg: f64,
+    /// As the tracker used it (a position without one borrows the altitude heard up to 10 s
+    /// before).
+    pub alt_ft: f64,
+}

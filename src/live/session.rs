@@ -35,17 +35,7 @@ pub struct SessionOptions {
     pub tiers: TierPolicy,
 }
 
-/// One airborne position inside the radius that went onto a track, as heard.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Position {
-    pub icao: super::Icao,
-    pub time_s: f64,
-    pub lat_deg: f64,
-    pub lon_deg: f64,
-    /// As the tracker used it (a position without one borrows the altitude heard up to 10 s
-    /// before).
-    pub alt_ft: f64,
-}
+pub use crate::data::report::Position;
 
 /// One update and what the loop knows about it.
 pub struct Step {

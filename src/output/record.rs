@@ -9,8 +9,8 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use crate::data::report::Position;
 use crate::error::{Error, Result};
-use crate::live::session::Position;
 
 /// The CSV header every file starts with.
 pub const HEADER: &str = "time_s,id,lat,lon,alt_ft\n";
@@ -212,7 +212,7 @@ impl Recorder {
         self.stats.rows += rows;
         self.stats.bytes += chunk.len() as u64;
         self.stats.file = Some(part.path.clone());
-        self.enforce_total()
+        Ok(())
     }
 
     /// Opens the part of `day` that has room for `need` more bytes: the latest one of the day
@@ -233,7 +233,7 @@ impl Recorder {
                     .open(&p.path)
                     .map_err(|e| Error::io(&p.path, e))?;
                 self.open = Some((file, p.clone(), size));
-                return Ok(());
+                return self.enforce_total();
             }
             index += 1;
         }
@@ -251,7 +251,7 @@ impl Recorder {
             path,
         };
         self.open = Some((file, part, HEADER.len() as u64));
-        Ok(())
+        self.enforce_total()
     }
 
     /// Cuts a torn last line off `path` (and checks its header); returns its size after.
@@ -286,16 +286,23 @@ impl Recorder {
         Ok(whole as u64)
     }
 
-    /// Removes the oldest parts while all of them together are over the total limit (never
-    /// the one being written).
+    /// Run when a part is opened (not at every write): removes the oldest parts until all of
+    /// them, with the open one grown to its size limit, fit the total limit, so the writes until
+    /// the next part cannot pass it.
     fn enforce_total(&mut self) -> Result<()> {
         let parts = self.parts()?;
         let sizes: Vec<u64> = parts
             .iter()
             .map(|p| std::fs::metadata(&p.path).map_or(0, |m| m.len()))
             .collect();
-        let mut total: u64 = sizes.iter().sum();
-        let current = self.open.as_ref().map(|(_, p, _)| p.path.clone());
+        let (current, room) = match &self.open {
+            Some((_, p, size)) => (
+                Some(p.path.clone()),
+                self.limits.file_bytes.saturating_sub(*size),
+            ),
+            None => (None, 0),
+        };
+        let mut total: u64 = sizes.iter().sum::<u64>() + room;
         for (p, size) in parts.iter().zip(&sizes) {
             if total <= self.limits.total_bytes {
                 break;
