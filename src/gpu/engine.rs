@@ -24,8 +24,6 @@ use super::plan::Plan;
 #[cfg(not(target_arch = "wasm32"))]
 use super::readback::read_back_all;
 use super::readback::ReadAsync;
-use super::record::PendingRead;
-use super::split::assemble;
 #[cfg(not(target_arch = "wasm32"))]
 use super::tracked::{AircraftId, Failure, TrackedForecast};
 use super::variant::{Reductions, Variant, REDUCTIONS_ENV};
@@ -511,20 +509,7 @@ impl Engine {
         self.stats.submissions = 1;
         self.stats.readbacks = words.len() as u32;
         self.stats.elapsed_ms = start.elapsed().as_secs_f64() * 1e3;
-        Ok(self.assemble(&pending, &words))
-    }
-
-    /// Starts reading readback buffer `i` of `pending`.
-    fn readback_of(&self, pending: &PendingRead, i: usize) -> ReadAsync {
-        let buf = self.readback.get(i).expect("allocated by record");
-        ReadAsync::start(buf.clone(), pending.words[i])
-    }
-
-    /// The forecasts of a pass recorded for the readback, from the words read back.
-    fn assemble(&self, pending: &PendingRead, words: &[Vec<f32>]) -> Predictions {
-        let layout = |n| self.output_layout(n);
-        let fut_dt_s = self.config.fut_dt_s;
-        assemble(&pending.parts, &pending.place, words, layout, fut_dt_s)
+        Ok(self.assemble_read(&pending, &words))
     }
 
     /// Forecasts for every history (each `hist_len` finite points), in one submission. Fails
@@ -625,7 +610,7 @@ impl Engine {
         self.stats.submissions = 1;
         self.stats.readbacks = pending.words.len() as u32;
         self.stats.elapsed_ms = start.elapsed().as_secs_f64() * 1e3;
-        Ok(self.assemble(&pending, &words))
+        Ok(self.assemble_read(&pending, &words))
     }
 
     /// Why the GPU device was lost, if it was (a driver reset, a removed GPU). A lost device

@@ -12,9 +12,11 @@ use super::output::{OutputLayout, OutputView};
 use super::params::Params;
 use super::path::ExecPath;
 use super::pipeline::PARAMS_SIZE;
+use super::readback::ReadAsync;
 use super::split::{Parts, Placement};
 use crate::error::{Error, Result};
 use crate::forecast::History;
+use crate::forecast::Predictions;
 
 /// Where the results of a recorded pass go.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -389,4 +391,20 @@ fn copy_into_view(
     let prob = whole.probability_offset(first, 0);
     let (at, bytes) = (part.probabilities_offset, part.probabilities_bytes());
     enc.copy_buffer_to_buffer(src, at, dst, prob, bytes);
+}
+
+/// Reading back what [`Engine::record_read`] recorded.
+impl Engine {
+    /// Starts reading readback buffer `i` of `pending`.
+    pub(super) fn readback_of(&self, pending: &PendingRead, i: usize) -> ReadAsync {
+        let buf = self.readback.get(i).expect("allocated by record");
+        ReadAsync::start(buf.clone(), pending.words[i])
+    }
+
+    /// The forecasts of a pass recorded for the readback, from the words read back.
+    pub(super) fn assemble_read(&self, pending: &PendingRead, words: &[Vec<f32>]) -> Predictions {
+        let layout = |n| self.output_layout(n);
+        let fut_dt_s = self.config.fut_dt_s;
+        super::split::assemble(&pending.parts, &pending.place, words, layout, fut_dt_s)
+    }
 }

@@ -1,13 +1,12 @@
 //! Model weights: the tensors of `docs/MODEL.md`, validated against the config they carry.
 
 mod io;
-mod layout;
 mod random;
 
 use std::collections::BTreeMap;
 
+pub use crate::config::tensors::{head_out, layout, HEADS};
 pub use io::CONFIG_KEY;
-pub use layout::{head_out, layout, HEADS};
 
 use crate::config::Config;
 

@@ -1,4 +1,4 @@
-"""The model config of docs/MODEL.md. Field names and JSON layout match `src/config.rs` exactly,
+"""The model config of docs/MODEL.md. Field names and JSON layout match `src/config/mod.rs` exactly,
 because the Rust loader rejects unknown fields."""
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ from ascent_train.model import heading_frame, to_local, to_scene
 
 
 def layout(c: Config):
-    """The tensor table of docs/MODEL.md (as `src/weights/layout.rs`)."""
+    """The tensor table of docs/MODEL.md (as `src/config/tensors.rs`)."""
     d, f, g = c.d_model, c.ffn_dim, c.head_hidden
     t = {}
 

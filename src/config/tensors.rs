@@ -1,6 +1,7 @@
-//! Tensor names and shapes, derived from the config (the table in `docs/MODEL.md`).
+//! Tensor names and shapes, derived from the config (the table in `docs/MODEL.md`): what a
+//! config describes, so it lives with it (the weights check files against it).
 
-use crate::config::Config;
+use super::Config;
 
 /// The four decoder heads, in the order the engine evaluates them.
 pub const HEADS: [&str; 4] = ["speed", "yaw", "pitch", "score"];

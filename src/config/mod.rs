@@ -1,5 +1,7 @@
 //! The model's configuration, stored as JSON in every weights file (see `docs/MODEL.md`).
 
+pub mod tensors;
+
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
@@ -224,7 +226,7 @@ impl Config {
 
     /// Parameters of the network with this config.
     pub fn parameter_count(&self) -> usize {
-        crate::weights::layout(self)
+        tensors::layout(self)
             .iter()
             .map(|(_, shape)| shape.iter().product::<usize>())
             .sum()
