@@ -34,17 +34,8 @@ import threading
 import time
 
 PHASES = ["normal", "garbage", "clock", "dense", "flood", "storm"]
-LAT0, LON0 = 40.774548, -79.959237  # KBTP's scene origin (the default weights' scene)
-
-
-def stamp(t):
-    d = datetime.datetime.fromtimestamp(t, datetime.timezone.utc)
-    return d.strftime("%Y/%m/%d"), d.strftime("%H:%M:%S.%f")[:12]
-
-
-def msg3(hexid, t, lat, lon, alt):
-    d, h = stamp(t)
-    return f"MSG,3,1,1,{hexid},1,{d},{h},{d},{h},,{alt:.0f},,,{lat:.6f},{lon:.6f},,,0,0,0,0\n"
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from sbs_lines import LAT0, LON0, msg3, stamp  # noqa: E402
 
 
 def circling(t):

@@ -32,6 +32,9 @@ pub enum Error {
     /// An aircraft's history cannot be fed to the model.
     #[error("aircraft at batch index {index}: {msg}")]
     Input { index: usize, msg: String },
+    /// A network address could not be resolved, bound or served (`--http`).
+    #[error("{addr}: {msg}")]
+    Net { addr: String, msg: String },
     /// The GPU path failed: no adapter, device lost, validation error.
     #[error("{0} (use `--backend cpu` to run the native CPU backend instead)")]
     Gpu(String),

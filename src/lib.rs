@@ -29,6 +29,8 @@ pub mod output;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod predictor;
 pub mod rng;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod serve;
 pub mod sim;
 #[cfg(target_arch = "wasm32")]
 pub mod web;

@@ -13,6 +13,8 @@
 //! checks ours), then multiplies it by 5 in an i16, which overflows: that message is not
 //! checked with it.
 
+mod common;
+
 use ::gdl90::datalink::Gdl90DatalinkMessage as M;
 use ::gdl90::types::report::{Altitude, TrafficAlert, VelocityType};
 use ascent::output::gdl90 as ours;
@@ -183,12 +185,18 @@ fn encounter_log() -> String {
     s
 }
 
-#[test]
-fn watch_sends_gdl90_with_ownship_never_as_traffic_and_the_alert_bit_on_the_intruder() {
-    let dir = std::env::temp_dir().join(format!("ascent-gdl90-{}", std::process::id()));
+/// A folder of this test's own with [`encounter_log`] in it: (folder, log).
+fn encounter_file(test: &str) -> (std::path::PathBuf, std::path::PathBuf) {
+    let dir = std::env::temp_dir().join(format!("ascent-{test}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let log = dir.join("encounter.sbs");
     std::fs::write(&log, encounter_log()).unwrap();
+    (dir, log)
+}
+
+#[test]
+fn watch_sends_gdl90_with_ownship_never_as_traffic_and_the_alert_bit_on_the_intruder() {
+    let (_dir, log) = encounter_file("gdl90");
     let rx = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
     rx.set_read_timeout(Some(std::time::Duration::from_millis(200)))
         .unwrap();
@@ -294,10 +302,7 @@ fn nmea_ok(line: &str) -> bool {
 #[test]
 fn watch_serves_flarm_to_three_clients_with_the_intruder_alarmed_and_never_ownship() {
     use std::io::BufRead;
-    let dir = std::env::temp_dir().join(format!("ascent-flarm-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let log = dir.join("encounter.sbs");
-    std::fs::write(&log, encounter_log()).unwrap();
+    let (_dir, log) = encounter_file("flarm");
     let port = std::net::TcpListener::bind("127.0.0.1:0")
         .unwrap()
         .local_addr()
@@ -389,4 +394,79 @@ fn watch_serves_flarm_to_three_clients_with_the_intruder_alarmed_and_never_ownsh
         .unwrap();
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("needs --ownship"));
+}
+
+#[test]
+fn an_efb_announcing_itself_as_foreflight_does_gets_gdl90_on_the_port_it_names() {
+    let (dir, log) = encounter_file("discover");
+    let efb = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    efb.set_read_timeout(Some(std::time::Duration::from_millis(100)))
+        .unwrap();
+    let efb_port = efb.local_addr().unwrap().port();
+    // A free port for the discovery listener (freed again for watch to take).
+    let listen = std::net::UdpSocket::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_ascent"))
+        .args([
+            "watch",
+            "--sbs-file",
+            log.to_str().unwrap(),
+            "--speed",
+            "10",
+            "--backend",
+            "cpu",
+            "--gdl90-discover",
+            &listen.to_string(),
+        ])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let announce = format!(r#"{{"App":"ForeFlight","GDL90":{{"port":{efb_port}}}}}"#);
+    let start = std::time::Instant::now();
+    let mut heartbeats = 0;
+    let mut traffic = 0;
+    let mut buf = [0u8; 2048];
+    while start.elapsed() < std::time::Duration::from_secs(20) && traffic == 0 {
+        let _ = efb.send_to(announce.as_bytes(), listen);
+        let _ = efb.send_to(b"not an announcement", listen);
+        if let Ok(n) = efb.recv(&mut buf) {
+            for m in messages(&buf[..n]) {
+                match m.first() {
+                    Some(0x00) => heartbeats += 1,
+                    Some(0x14) => traffic += 1,
+                    _ => {}
+                }
+            }
+        }
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    std::fs::remove_dir_all(&dir).ok();
+    assert!(
+        heartbeats > 0 && traffic > 0,
+        "{heartbeats} heartbeats, {traffic} traffic reports"
+    );
+}
+
+#[test]
+fn bad_cockpit_and_map_flags_are_refused_with_the_reason() {
+    let cases: [(&[&str], &str); 4] = [
+        (&["--tiles", "https://t/{z}/{x}/{y}.png"], "--http"),
+        (
+            &["--http", "127.0.0.1:0", "--tiles", "https://t/{z}/{x}.png"],
+            "--tiles",
+        ),
+        (&["--warning-probability", "0.2"], "alert tiers"),
+        (&["--gdl90-discover", "nohost"], "--gdl90-discover"),
+    ];
+    for (extra, want) in cases {
+        let mut args = vec!["watch", "--sbs-file", "/dev/null", "--backend", "cpu"];
+        args.extend_from_slice(extra);
+        let out = common::ascent_bounded(&args, std::time::Duration::from_secs(20));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: {err}");
+    }
 }

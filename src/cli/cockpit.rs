@@ -25,13 +25,14 @@ impl Cockpit {
     pub fn new(
         ownship: Option<&str>,
         gdl90: &[String],
+        discover: Option<&str>,
         flarm: Option<&str>,
     ) -> anyhow::Result<Cockpit> {
         let ownship = ownship.map(parse_ownship).transpose()?;
-        let gdl90 = if gdl90.is_empty() {
+        let gdl90 = if gdl90.is_empty() && discover.is_none() {
             None
         } else {
-            Some(Gdl90Out::new(gdl90)?)
+            Some(Gdl90Out::new(gdl90, discover)?)
         };
         let flarm = match (flarm, ownship) {
             (Some(addr), Some(_)) => Some(FlarmOut::new(addr)?),
@@ -113,6 +114,7 @@ pub struct Gdl90Stats {
 pub struct Gdl90Out {
     socket: UdpSocket,
     dests: Vec<SocketAddr>,
+    pub discovery: Option<super::gdl90_discover::Discovery>,
     pub stats: Gdl90Stats,
 }
 
@@ -127,8 +129,9 @@ pub fn parse_ownship(s: &str) -> anyhow::Result<u32> {
 }
 
 impl Gdl90Out {
-    /// Resolves every destination now: a bad one is a usage error, not a silent loss.
-    pub fn new(addrs: &[String]) -> anyhow::Result<Gdl90Out> {
+    /// Resolves every destination now (a bad one is a usage error, not a silent loss) and
+    /// listens for EFBs' announcements on `discover`.
+    pub fn new(addrs: &[String], discover: Option<&str>) -> anyhow::Result<Gdl90Out> {
         anyhow::ensure!(
             addrs.len() <= MAX_DESTINATIONS,
             "--gdl90 given {} times: at most {MAX_DESTINATIONS}",
@@ -146,9 +149,13 @@ impl Gdl90Out {
         }
         let socket = UdpSocket::bind("0.0.0.0:0").context("--gdl90: a UDP socket")?;
         let _ = socket.set_broadcast(true);
+        let discovery = discover
+            .map(super::gdl90_discover::Discovery::new)
+            .transpose()?;
         Ok(Gdl90Out {
             socket,
             dests,
+            discovery,
             stats: Gdl90Stats::default(),
         })
     }
@@ -178,8 +185,17 @@ impl Gdl90Out {
             .collect();
         // No GNSS height in SBS-1: the geometric altitude is the pressure altitude (docs/LIVE.md).
         let own_pair = own_report.as_ref().zip(own.map(|s| s.alt_ft));
+        let mut dests = self.dests.clone();
+        if let Some(d) = &mut self.discovery {
+            dests.extend(
+                d.poll()
+                    .iter()
+                    .map(|f| f.0)
+                    .filter(|a| !self.dests.contains(a)),
+            );
+        }
         for d in gdl90::datagrams(&heartbeat, own_pair, &traffic) {
-            for dest in &self.dests {
+            for dest in &dests {
                 match self.socket.send_to(&d, dest) {
                     Ok(_) => self.stats.datagrams += 1,
                     Err(e) => {

@@ -6,8 +6,10 @@ mod convert;
 mod envelope;
 mod eval;
 mod explain;
+mod gdl90_discover;
 mod info;
 mod input;
+mod live_map;
 mod predict;
 mod runner;
 mod scene;
@@ -45,7 +47,7 @@ enum Command {
     /// List the GPU adapters wgpu finds, with the limits the engine plans for.
     Info(info::Args),
     /// Forecasts and conflict alerts every second from a live ADS-B feed (SBS-1, aircraft.json).
-    Watch(watch::Args),
+    Watch(Box<watch::Args>),
     /// Time `predict` (upload, forward, readback) per batch size on the GPU engine or the CPU.
     Bench(bench::Args),
 }
@@ -60,7 +62,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Scene(a) => scene::run(a),
         Command::Info(a) => info::run(a),
         Command::Bench(a) => bench::run(a),
-        Command::Watch(a) => watch::run(a),
+        Command::Watch(a) => watch::run(*a),
     }
 }
 

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use serde_json::json;
 
+use ascent::conflict::tier::TierPolicy;
 use ascent::conflict::ConflictOptions;
 use ascent::data::time::parse_offset;
 use ascent::geo::{Projection, FT_KM};
@@ -62,10 +63,22 @@ pub struct Args {
     /// most 16.
     #[arg(long, value_name = "HOST:PORT")]
     gdl90: Vec<String>,
+    /// Also send GDL90 to every EFB that announces itself as ForeFlight does (a JSON broadcast
+    /// on UDP 63093 naming its port); ADDR:PORT to listen elsewhere (at most 16 EFBs).
+    #[arg(long, value_name = "ADDR:PORT", num_args = 0..=1, default_missing_value = "0.0.0.0:63093")]
+    gdl90_discover: Option<String>,
     /// Serve FLARM's NMEA data port on ADDR:PORT (TCP, several clients; XCSoar and SkyDemon
     /// connect to port 2000). Needs --ownship.
     #[arg(long, value_name = "ADDR:PORT")]
     flarm_listen: Option<String>,
+    /// Serve the live map on ADDR:PORT (http://ADDR:PORT/; also /aircraft.json, dump1090's
+    /// schema with the forecasts, and /forecast.geojson).
+    #[arg(long, value_name = "ADDR:PORT")]
+    http: Option<String>,
+    /// Map tiles under the live map: a URL template like https://HOST/{z}/{x}/{y}.png (the
+    /// map needs none).
+    #[arg(long, value_name = "URL", requires = "http")]
+    tiles: Option<String>,
     /// Record the airborne positions tracked as geodetic CSV for scripts/new-airport.sh:
     /// BASE.csv names the files, one per UTC day (BASE-YYYY-MM-DD.csv, .1.csv, ...).
     #[arg(long, value_name = "BASE.csv")]
@@ -98,6 +111,21 @@ pub struct Args {
     /// Alert when the probability of a loss of separation exceeds this (0 to 1).
     #[arg(long, default_value_t = ConflictOptions::default().threshold, allow_negative_numbers = true)]
     alert_threshold: f64,
+    /// An alert is a caution at this probability or more (0 to 1) ...
+    #[arg(long, default_value_t = TierPolicy::default().caution_probability, allow_negative_numbers = true)]
+    caution_probability: f64,
+    /// ... with its first loss of separation predicted within this many seconds.
+    #[arg(long, default_value_t = TierPolicy::default().caution_s, allow_negative_numbers = true)]
+    caution_within_s: f64,
+    /// A warning at this probability or more (at least the caution's) ...
+    #[arg(long, default_value_t = TierPolicy::default().warning_probability, allow_negative_numbers = true)]
+    warning_probability: f64,
+    /// ... within this many seconds (at most the caution's).
+    #[arg(long, default_value_t = TierPolicy::default().warning_s, allow_negative_numbers = true)]
+    warning_within_s: f64,
+    /// A tier is held at least this long after its grade last held, s (0 to 600).
+    #[arg(long, default_value_t = TierPolicy::default().hold_s, allow_negative_numbers = true)]
+    alert_hold_s: f64,
 }
 
 /// Where each update goes.
@@ -157,8 +185,24 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     .filter_map(|(f, p)| Some((f, p?)))
     .collect();
     ascent::files::check_outputs(&inputs, &outputs)?;
-    let mut cockpit =
-        super::cockpit::Cockpit::new(a.ownship.as_deref(), &a.gdl90, a.flarm_listen.as_deref())?;
+    let tiers = TierPolicy {
+        caution_probability: a.caution_probability,
+        caution_s: a.caution_within_s,
+        warning_probability: a.warning_probability,
+        warning_s: a.warning_within_s,
+        hold_s: a.alert_hold_s,
+        ..TierPolicy::default()
+    };
+    tiers.validate().context("the alert tiers")?;
+    if let Some(t) = &a.tiles {
+        super::live_map::check_tiles(t)?;
+    }
+    let mut cockpit = super::cockpit::Cockpit::new(
+        a.ownship.as_deref(),
+        &a.gdl90,
+        a.gdl90_discover.as_deref(),
+        a.flarm_listen.as_deref(),
+    )?;
     // Checked now; it creates its first file with its first rows.
     let mut recorder = match &a.record {
         Some(base) => {
@@ -217,9 +261,20 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         conflict,
         envelope,
         record_positions: a.record.is_some(),
-        tiers: Default::default(),
+        tiers,
     };
     let mut session = Session::start(feed, &scene, &config, opts)?;
+    let mut live_map = match &a.http {
+        Some(addr) => Some(super::live_map::LiveMap::start(
+            addr,
+            a.tiles.as_deref(),
+            &scene,
+            a.scene.as_deref(),
+            a.radius_km,
+            a.every,
+        )?),
+        None => None,
+    };
     // Created once the run has started: a start-up error (an empty log, no backend) leaves no
     // empty output behind.
     let mut outputs = Outputs {
@@ -272,11 +327,38 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 ascent::output::traffic::states(&proj, scene.x_bearing_deg, &map, config.hist_dt_s);
             cockpit.send(t, &states, session.tiers(), scene.x_bearing_deg);
         }
-        if let Some(path) = &outputs.geojson {
-            let v = out::feature_collection(&proj, &map, &u.predictions, &u.alerts, Some(t));
+        let geojson = match outputs.geojson.is_some() {
+            true => {
+                let v = out::feature_collection(&proj, &map, &u.predictions, &u.alerts, Some(t));
+                Some(serde_json::to_string(&v)? + "\n")
+            }
+            false => None,
+        };
+        if let (Some(path), Some(text)) = (&outputs.geojson, &geojson) {
             // Rewritten every update: atomic for readers, not synced (see files::Durability).
-            let text = serde_json::to_string(&v)? + "\n";
             ascent::files::replace(path, text.as_bytes(), ascent::files::Durability::Unsynced)?;
+        }
+        if let Some(m) = &mut live_map {
+            let seen: Vec<f64> = u.aircraft.iter().map(|x| t - x.last_position_s).collect();
+            let not_forecast: Vec<(String, String)> = u
+                .skipped
+                .iter()
+                .map(|s| (s.id.clone(), s.reason.clone()))
+                .collect();
+            m.publish(&super::live_map::MapFrame {
+                time_s: t,
+                proj: &proj,
+                x_bearing_deg: scene.x_bearing_deg,
+                hist_dt_s: config.hist_dt_s,
+                aircraft: &map,
+                seen_pos_s: &seen,
+                predictions: &u.predictions,
+                alerts: &u.alerts,
+                tiers: &step.tiers,
+                not_forecast: &not_forecast,
+                messages: session.feed_stats().messages,
+                geojson: geojson.as_deref(),
+            })?;
         }
         let latency_ms = step.ingest_ms
             + u.timings.histories_ms
@@ -296,7 +378,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             "clock_warning": session.clock().describe(),
             "record": recorder.as_ref().map(|r| &r.stats),
             "gdl90": cockpit.gdl90.as_ref().map(|g| &g.stats),
+            "gdl90_discover": cockpit.gdl90.as_ref().and_then(|g| g.discovery.as_ref()).map(|d| &d.stats),
             "flarm": cockpit.flarm.as_ref().map(|f| &f.stats),
+            "http": live_map.as_ref().map(|m| m.stats()),
             "backend": predictor.describe(),
             "latency_ms": {
                 "ingest": step.ingest_ms,

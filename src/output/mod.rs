@@ -1,12 +1,17 @@
 //! Forecast output, one module per format: JSON ([`json`]), CSV ([`csv`]), GeoJSON
-//! ([`geojson`]), JSON lines of `watch` ([`jsonl`]), its recording ([`record`]); and what every format shares: no aircraft whose forecast is not finite.
+//! ([`geojson`]), JSON lines of `watch` ([`jsonl`]), its recording ([`record`]), the cockpit
+//! formats ([`gdl90`], [`flarm`], from [`traffic`]), the live map's events ([`map_feed`]) and
+//! dump1090's `aircraft.json` ([`aircraft_json`]); and what every format shares: no aircraft
+//! whose forecast is not finite.
 
+pub mod aircraft_json;
 pub mod csv;
 pub mod flarm;
 pub mod gdl90;
 pub mod geojson;
 pub mod json;
 pub mod jsonl;
+pub mod map_feed;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod record;
 pub mod traffic;

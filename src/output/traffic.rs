@@ -39,42 +39,51 @@ pub fn states(
     aircraft: &[MapAircraft],
     hist_dt_s: f64,
 ) -> Vec<TrafficState> {
-    let (sin_b, cos_b) = x_bearing_deg.to_radians().sin_cos();
     aircraft
         .iter()
-        .filter_map(|a| {
-            let icao = u32::from_str_radix(a.id, 16)
-                .ok()
-                .filter(|v| *v < 1 << 24)?;
-            let last = a.history.last()?.map(f64::from);
-            let (lat_deg, lon_deg, alt_ft) = proj.to_geodetic(last);
-            // From the last history step when no velocity message was heard.
-            let step = a.history.len().checked_sub(2).map(|i| {
-                let p = a.history[i].map(f64::from);
-                let v = [0, 1, 2].map(|c| (last[c] - p[c]) / hist_dt_s);
-                let (east, north) = (v[0] * sin_b - v[1] * cos_b, v[0] * cos_b + v[1] * sin_b);
-                (
-                    east.hypot(north) * KT_PER_KM_S,
-                    east.atan2(north).to_degrees().rem_euclid(360.0),
-                    v[2] * FPM_PER_KM_S,
-                )
-            });
-            let heard = a.velocity;
-            Some(TrafficState {
-                icao,
-                callsign: a.callsign.map(str::to_string),
-                lat_deg,
-                lon_deg,
-                alt_ft,
-                scene_km: last,
-                ground_speed_kt: heard.and_then(|v| v.ground_speed_kt).or(step.map(|s| s.0)),
-                track_deg: heard.and_then(|v| v.track_deg).or(step.map(|s| s.1)),
-                vertical_rate_fpm: heard
-                    .and_then(|v| v.vertical_rate_fpm)
-                    .or(step.map(|s| s.2)),
-            })
-        })
+        .filter_map(|a| state(proj, x_bearing_deg, a, hist_dt_s))
         .collect()
+}
+
+/// The state of one aircraft (see [`states`]); `None` when its id is not a 24-bit hex address
+/// or it has no history.
+pub fn state(
+    proj: &Projection,
+    x_bearing_deg: f64,
+    a: &MapAircraft,
+    hist_dt_s: f64,
+) -> Option<TrafficState> {
+    let (sin_b, cos_b) = x_bearing_deg.to_radians().sin_cos();
+    let icao = u32::from_str_radix(a.id, 16)
+        .ok()
+        .filter(|v| *v < 1 << 24)?;
+    let last = a.history.last()?.map(f64::from);
+    let (lat_deg, lon_deg, alt_ft) = proj.to_geodetic(last);
+    // From the last history step when no velocity message was heard.
+    let step = a.history.len().checked_sub(2).map(|i| {
+        let p = a.history[i].map(f64::from);
+        let v = [0, 1, 2].map(|c| (last[c] - p[c]) / hist_dt_s);
+        let (east, north) = (v[0] * sin_b - v[1] * cos_b, v[0] * cos_b + v[1] * sin_b);
+        (
+            east.hypot(north) * KT_PER_KM_S,
+            east.atan2(north).to_degrees().rem_euclid(360.0),
+            v[2] * FPM_PER_KM_S,
+        )
+    });
+    let heard = a.velocity;
+    Some(TrafficState {
+        icao,
+        callsign: a.callsign.map(str::to_string),
+        lat_deg,
+        lon_deg,
+        alt_ft,
+        scene_km: last,
+        ground_speed_kt: heard.and_then(|v| v.ground_speed_kt).or(step.map(|s| s.0)),
+        track_deg: heard.and_then(|v| v.track_deg).or(step.map(|s| s.1)),
+        vertical_rate_fpm: heard
+            .and_then(|v| v.vertical_rate_fpm)
+            .or(step.map(|s| s.2)),
+    })
 }
 
 impl TrafficState {

@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# The live map of `ascent watch --http` in headless Chromium, on a replay of simulated pattern
+# traffic with scripted encounters (scripts/encounter-replay.py): the page goes live, draws the
+# aircraft and the alerts, and the counts it drew at five updates are those of the same updates
+# in `--out-jsonl`. Also checks the server's other routes. SCREENSHOT=PATH saves the page with an
+# alert drawn (docs/LIVE.md's picture). Needs chromium, node, npm and python3.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --quiet --bin ascent
+out="$(mktemp -d "${TMPDIR:-/tmp}/ascent-live-map.XXXXXX")"
+pid=""
+cleanup() {
+  if [ -n "$pid" ]; then kill "$pid" 2>/dev/null || true; wait "$pid" 2>/dev/null || true; fi
+  rm -rf "$out"
+}
+trap cleanup EXIT
+target/debug/ascent simulate --sbs "$out/sim.sbs" --hours 0.25 --max-aircraft 8 --seed 7 2>/dev/null
+python3 scripts/encounter-replay.py "$out/sim.sbs" "$out/replay.sbs" --every-s 120
+# Port 0: the server picks a free one and says which on stderr.
+target/debug/ascent watch --sbs-file "$out/replay.sbs" --speed 3 --backend cpu \
+  --http 127.0.0.1:0 --out-jsonl "$out/watch.jsonl" 2>"$out/watch.err" &
+pid=$!
+url=""
+for _ in $(seq 100); do
+  url="$(grep -o 'http://127.0.0.1:[0-9]*/' "$out/watch.err" | head -1 || true)"
+  [ -n "$url" ] && break
+  sleep 0.1
+done
+[ -n "$url" ] || { echo "FAIL: watch --http did not start:"; cat "$out/watch.err"; exit 1; }
+(cd tests/browser && { [ -d node_modules/puppeteer-core ] || npm ci --silent --no-audit --no-fund; })
+shot=()
+if [ -n "${SCREENSHOT:-}" ]; then shot=(--screenshot "$SCREENSHOT"); fi
+timeout 200 node tests/browser/live-map.mjs --url "$url" --min-aircraft 3 --min-alerts 1 \
+  --samples 5 --timeout-s 180 "${shot[@]}" >"$out/page.json"
+# The other routes, as a poller or another map sees them.
+curl -fsS "${url}aircraft.json" >"$out/aircraft.json"
+curl -fsS "${url}forecast.geojson" >"$out/forecast.geojson"
+code="$(curl -s -o /dev/null -w '%{http_code}' "${url}no-such-page")"
+[ "$code" = 404 ] || { echo "FAIL: /no-such-page answered $code, not 404"; exit 1; }
+kill "$pid"
+wait "$pid" 2>/dev/null || true
+pid=""
+python3 - "$out/page.json" "$out/watch.jsonl" <<'PY'
+import json, sys
+page = json.load(open(sys.argv[1]))
+lines = {}
+for l in open(sys.argv[2]):
+    try:
+        v = json.loads(l)
+    except ValueError:
+        continue  # the last line, cut by the kill
+    lines[v["time_s"]] = v
+samples = page["samples"]
+assert len(samples) >= 5, f"the page drew {len(samples)} updates, not 5: {samples}"
+for s in samples:
+    v = lines.get(s["time"])
+    assert v is not None, f"the page drew an update at {s['time']} that the JSONL does not have"
+    want = (len(v["aircraft"]), len(v["alerts"]))
+    assert (s["aircraft"], s["alerts"]) == want, f"at {s['time']}: page drew {s}, JSONL has {want}"
+print(f"live map: {len(samples)} updates drawn as the JSONL has them "
+      f"({', '.join(str(s['aircraft']) + ' aircraft/' + str(s['alerts']) + ' alerts' for s in samples)}); "
+      f"{page['drawn']} pixels drawn")
+PY
+python3 - "$out/aircraft.json" "$out/forecast.geojson" <<'PY'
+import json, sys
+doc = json.load(open(sys.argv[1]))
+assert "now" in doc and isinstance(doc["aircraft"], list), doc
+for a in doc["aircraft"]:
+    assert len(a["hex"]) == 6, a
+    if "forecast" in a:
+        assert all(0 <= m["probability"] <= 1 for m in a["forecast"]["modes"]), a
+        assert len(a["forecast"]["t_s"]) == len(a["forecast"]["modes"][0]["path"]), a
+geo = json.load(open(sys.argv[2]))
+assert geo["type"] == "FeatureCollection", geo
+print(f"aircraft.json: {len(doc['aircraft'])} aircraft; forecast.geojson: {len(geo['features'])} features")
+PY
