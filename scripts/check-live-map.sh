@@ -32,11 +32,19 @@ shot=()
 if [ -n "${SCREENSHOT:-}" ]; then shot=(--screenshot "$SCREENSHOT"); fi
 timeout 200 node tests/browser/live-map.mjs --url "$url" --min-aircraft 3 --min-alerts 1 \
   --samples 5 --timeout-s 180 "${shot[@]}" >"$out/page.json"
-# The other routes, as a poller or another map sees them.
-curl -fsS "${url}aircraft.json" >"$out/aircraft.json"
-curl -fsS "${url}forecast.geojson" >"$out/forecast.geojson"
-code="$(curl -s -o /dev/null -w '%{http_code}' "${url}no-such-page")"
-[ "$code" = 404 ] || { echo "FAIL: /no-such-page answered $code, not 404"; exit 1; }
+# The other routes, as a poller or another map sees them (python3: curl is not on every machine).
+python3 - "$url" "$out" <<'PY'
+import sys, urllib.error, urllib.request
+url, out = sys.argv[1], sys.argv[2]
+for path in ["aircraft.json", "forecast.geojson"]:
+    with urllib.request.urlopen(url + path, timeout=10) as r, open(f"{out}/{path}", "wb") as f:
+        f.write(r.read())
+try:
+    urllib.request.urlopen(url + "no-such-page", timeout=10)
+    raise SystemExit("FAIL: /no-such-page was served")
+except urllib.error.HTTPError as e:
+    assert e.code == 404, f"FAIL: /no-such-page answered {e.code}, not 404"
+PY
 kill "$pid"
 wait "$pid" 2>/dev/null || true
 pid=""

@@ -35,6 +35,7 @@ import time
 
 PHASES = ["normal", "garbage", "clock", "dense", "flood", "storm"]
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from proc_stats import pct, rss_kb  # noqa: E402
 from sbs_lines import LAT0, LON0, msg3, stamp  # noqa: E402
 
 
@@ -151,24 +152,6 @@ class Server:
             pass
         finally:
             conn.close()
-
-
-def rss_kb(pid):
-    try:
-        with open(f"/proc/{pid}/status") as f:
-            for line in f:
-                if line.startswith("VmRSS:"):
-                    return int(line.split()[1])
-    except OSError:
-        pass
-    return 0
-
-
-def pct(v, q):
-    if not v:
-        return float("nan")
-    v = sorted(v)
-    return v[min(len(v) - 1, int(q * len(v)))]
 
 
 def main():

@@ -14,6 +14,7 @@
 # - every shader module, and per module the pipelines whose code differs, compiled by Chromium's
 #   WebGPU (a second WGSL compiler; needs chromium, node and npm);
 # - the web page's forecast in Chromium against the native CPU backend (builds for wasm32);
+# - the live map of `watch --http` in Chromium on a replay, its counts against the JSONL;
 # - the Python trainer's quick tests when present (its packages download while Rust compiles).
 #
 # ASCENT_REQUIRE_GPU=1 turns a missing GPU adapter into a test failure (CI sets it); without it,
@@ -129,6 +130,8 @@ stage "variant: lavapipe, gpu kernels, subgroup reductions" \
   with ASCENT_REDUCTIONS=subgroup ASCENT_KERNELS=gpu WGPU_BACKEND=vulkan variant_tests
 stage "every WGSL module on Chromium's WebGPU (Dawn/Tint)" bash scripts/check-wgsl-chromium.sh
 stage "the web page (WebAssembly + WebGPU) against the native CPU backend" bash scripts/check-web.sh
+stage "the live map of watch --http in Chromium, against the JSONL of the same updates" \
+  bash scripts/check-live-map.sh
 if [ -n "$python_install" ]; then
   stage "the trainer's quick tests (Python), against this build's CLI" python_tests
 fi

@@ -15,25 +15,11 @@
 
 mod common;
 
-use ::gdl90::datalink::Gdl90DatalinkMessage as M;
 use ::gdl90::types::report::{Altitude, TrafficAlert, VelocityType};
 use ascent::output::gdl90 as ours;
 use ascent::rng::Rng;
-use ours::{frame, id, Emitter, Heartbeat, Report};
-
-/// Whether the frame's CRC bytes were stuffed (the crate cannot read those).
-fn crc_stuffed(message: &[u8]) -> bool {
-    ours::crc(message)
-        .to_le_bytes()
-        .iter()
-        .any(|b| *b == ours::FLAG || *b == ours::ESCAPE)
-}
-
-fn decode(message: &[u8]) -> M {
-    ::gdl90::read_raw(&frame(message))
-        .unwrap_or_else(|e| panic!("{message:02X?}: {e}"))
-        .message_data
-}
+use common::cockpit_check::{crc_stuffed, decode, messages, nmea_ok, M};
+use ours::{id, Emitter, Heartbeat, Report};
 
 #[test]
 fn heartbeats_decode_with_their_status_and_time() {
@@ -137,29 +123,6 @@ fn traffic_and_ownship_reports_decode_with_every_field() {
         checked > 1900 && stuffed > 0,
         "{checked} checked, {stuffed} stuffed"
     );
-}
-
-/// The messages (unstuffed, CRC checked) of one datagram.
-fn messages(datagram: &[u8]) -> Vec<Vec<u8>> {
-    let mut out = Vec::new();
-    for f in datagram
-        .split(|&b| b == ours::FLAG)
-        .filter(|f| !f.is_empty())
-    {
-        let mut body = Vec::new();
-        let mut it = f.iter();
-        while let Some(&b) = it.next() {
-            body.push(if b == ours::ESCAPE {
-                it.next().expect("an escape ends a frame") ^ 0x20
-            } else {
-                b
-            });
-        }
-        let (m, c) = body.split_at(body.len() - 2);
-        assert_eq!(u16::from_le_bytes([c[0], c[1]]), ours::crc(m), "{m:02X?}");
-        out.push(m.to_vec());
-    }
-    out
 }
 
 /// Two aircraft head-on at the same altitude from 8 km, closing at 100 m/s, and a third 5 km
@@ -288,17 +251,6 @@ fn watch_sends_gdl90_with_ownship_never_as_traffic_and_the_alert_bit_on_the_intr
 }
 
 /// Whether an NMEA line's checksum is right.
-fn nmea_ok(line: &str) -> bool {
-    let Some(body) = line.strip_prefix('$') else {
-        return false;
-    };
-    let Some((body, sum)) = body.split_once('*') else {
-        return false;
-    };
-    let want = body.bytes().fold(0u8, |a, b| a ^ b);
-    u8::from_str_radix(sum.trim_end(), 16) == Ok(want)
-}
-
 #[test]
 fn watch_serves_flarm_to_three_clients_with_the_intruder_alarmed_and_never_ownship() {
     use std::io::BufRead;

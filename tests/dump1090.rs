@@ -1,9 +1,13 @@
 //! `ascent watch` against a real decoder no one here wrote: Debian's `dump1090-mutability` in
 //! `--net-only` mode is fed REAL recorded ADS-B frames (tests/fixtures/adsb, 10 aircraft near
 //! KLAX) on its raw-input port at their recorded pace, and two watchers read its real SBS-1 TCP
-//! output and its real aircraft.json at the same time. Everything on 127.0.0.1, bounded in time,
-//! every process stopped by its id. Without the decoder the test fails under
+//! output and its real aircraft.json at the same time. The SBS-1 watcher also sends every cockpit
+//! output and serves the live map: GDL90 decoded by the `gdl90` crate, FLARM sentences with their
+//! checksums, `/aircraft.json` and `/forecast.geojson`, with the most heard aircraft as ownship
+//! (never traffic). Everything on 127.0.0.1, bounded in time, every process stopped by its id. Without the decoder the test fails under
 //! `ASCENT_REQUIRE_DUMP1090=1` (CI) and is skipped otherwise.
+
+mod common;
 
 use std::collections::BTreeSet;
 use std::io::Write;
@@ -178,11 +182,39 @@ fn watch_tracks_and_predicts_real_frames_decoded_by_dump1090() {
     let _ = connect(sbs, Duration::from_secs(10));
     let (from_sbs, from_json) = (dir.join("sbs.jsonl"), dir.join("json.jsonl"));
     let sbs_addr = format!("127.0.0.1:{sbs}");
-    let w1 = watch(&["--sbs", &sbs_addr], &from_sbs);
+    let frames = frames();
+    let ownship = most_heard(&frames);
+    let efb = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    efb.set_read_timeout(Some(Duration::from_millis(100)))
+        .unwrap();
+    let (gdl90_addr, flarm_port, http_port) = (
+        efb.local_addr().unwrap().to_string(),
+        free_port(),
+        free_port(),
+    );
+    let (flarm_addr, http_addr) = (
+        format!("127.0.0.1:{flarm_port}"),
+        format!("127.0.0.1:{http_port}"),
+    );
+    let w1 = watch(
+        &[
+            "--sbs",
+            &sbs_addr,
+            "--ownship",
+            &ownship,
+            "--gdl90",
+            &gdl90_addr,
+            "--flarm-listen",
+            &flarm_addr,
+            "--http",
+            &http_addr,
+        ],
+        &from_sbs,
+    );
+    let outputs = std::thread::spawn(move || cockpit_and_map(efb, flarm_port, http_port));
     let json = dir.join("aircraft.json");
     let w2 = watch(&["--aircraft-json", json.to_str().unwrap()], &from_json);
     // The recording at its own pace.
-    let frames = frames();
     let start = Instant::now();
     for (t, hex) in &frames {
         if let Some(wait) = Duration::from_secs_f64(*t).checked_sub(start.elapsed()) {
@@ -190,6 +222,7 @@ fn watch_tracks_and_predicts_real_frames_decoded_by_dump1090() {
         }
         feed.write_all(format!("*{hex};\n").as_bytes()).unwrap();
     }
+    let heard = outputs.join().unwrap();
     let e1 = finish(w1, Duration::from_secs(30));
     let e2 = finish(w2, Duration::from_secs(30));
     let recorded: BTreeSet<String> = frames
@@ -212,5 +245,137 @@ fn watch_tracks_and_predicts_real_frames_decoded_by_dump1090() {
             recorded.len()
         );
     }
+    heard.check(&ownship);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The address heard in the most frames (the ownship of the cockpit outputs), lower case.
+fn most_heard(frames: &[(f64, String)]) -> String {
+    let mut n = std::collections::BTreeMap::<String, usize>::new();
+    for (_, hex) in frames {
+        *n.entry(hex[2..8].to_ascii_lowercase()).or_default() += 1;
+    }
+    n.into_iter().max_by_key(|(_, k)| *k).unwrap().0
+}
+
+/// What the cockpit outputs and the map sent while the recording played.
+#[derive(Default, Debug)]
+struct Heard {
+    heartbeats: usize,
+    ownship_reports: Vec<u32>,
+    traffic: Vec<u32>,
+    flarm_lines: Vec<String>,
+    map_aircraft: usize,
+    map_forecasts: usize,
+    geojson_features: usize,
+}
+
+impl Heard {
+    fn check(&self, ownship: &str) {
+        let own = u32::from_str_radix(ownship, 16).unwrap();
+        eprintln!(
+            "cockpit: {} heartbeats, {} ownship reports, {} traffic reports, {} FLARM sentences; map: {} aircraft ({} with forecasts), {} GeoJSON features",
+            self.heartbeats,
+            self.ownship_reports.len(),
+            self.traffic.len(),
+            self.flarm_lines.len(),
+            self.map_aircraft,
+            self.map_forecasts,
+            self.geojson_features
+        );
+        assert!(self.heartbeats > 5, "{self:?}");
+        assert!(!self.traffic.is_empty(), "no GDL90 traffic: {self:?}");
+        assert!(
+            !self.traffic.contains(&own),
+            "ownship {ownship} sent as traffic"
+        );
+        assert!(
+            self.ownship_reports.iter().all(|a| *a == own) && !self.ownship_reports.is_empty(),
+            "ownship reports {:?}",
+            self.ownship_reports
+        );
+        for l in &self.flarm_lines {
+            assert!(common::cockpit_check::nmea_ok(l), "bad checksum: {l}");
+            assert!(
+                !l.to_ascii_lowercase().contains(ownship),
+                "ownship as a target: {l}"
+            );
+        }
+        for kind in ["$GPRMC", "$GPGGA", "$PFLAU", "$PFLAA"] {
+            assert!(
+                self.flarm_lines.iter().any(|l| l.starts_with(kind)),
+                "no {kind}"
+            );
+        }
+        assert!(
+            self.map_forecasts > 0 && self.geojson_features > 0,
+            "{self:?}"
+        );
+    }
+}
+
+/// Listens to GDL90, reads FLARM and polls the map for the length of the feed.
+fn cockpit_and_map(efb: std::net::UdpSocket, flarm_port: u16, http_port: u16) -> Heard {
+    use common::cockpit_check::{decode, messages, M};
+    use std::io::{BufRead, Read};
+    let mut h = Heard::default();
+    let flarm = connect(flarm_port, Duration::from_secs(20));
+    flarm
+        .set_read_timeout(Some(Duration::from_millis(50)))
+        .unwrap();
+    let mut flarm = std::io::BufReader::new(flarm);
+    let start = Instant::now();
+    let mut buf = [0u8; 2048];
+    let mut polled = false;
+    while start.elapsed() < Duration::from_secs_f64(FEED_S) {
+        if let Ok(n) = efb.recv(&mut buf) {
+            for m in messages(&buf[..n]) {
+                match (m[0], common::cockpit_check::crc_stuffed(&m)) {
+                    (0x00, false) => {
+                        assert!(matches!(decode(&m), M::Heartbeat { .. }));
+                        h.heartbeats += 1;
+                    }
+                    (0x0A, _) => h
+                        .ownship_reports
+                        .push(u32::from_be_bytes([0, m[2], m[3], m[4]])),
+                    (0x14, stuffed) => {
+                        if !stuffed {
+                            assert!(matches!(decode(&m), M::TrafficReport { .. }));
+                        }
+                        h.traffic.push(u32::from_be_bytes([0, m[2], m[3], m[4]]));
+                    }
+                    _ => {}
+                }
+            }
+        }
+        let mut line = String::new();
+        while flarm.read_line(&mut line).is_ok_and(|n| n > 0) {
+            h.flarm_lines.push(line.trim_end().to_string());
+            line.clear();
+        }
+        if !polled && h.traffic.len() > 20 {
+            polled = true;
+            let get = |path: &str| {
+                let mut s = TcpStream::connect(("127.0.0.1", http_port)).unwrap();
+                s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+                write!(s, "GET {path} HTTP/1.1\r\nHost: x\r\n\r\n").unwrap();
+                let mut r = String::new();
+                s.read_to_string(&mut r).unwrap();
+                let body = r.split_once("\r\n\r\n").unwrap().1.to_string();
+                serde_json::from_str::<serde_json::Value>(&body).unwrap()
+            };
+            let doc = get("/aircraft.json");
+            let aircraft = doc["aircraft"].as_array().unwrap();
+            h.map_aircraft = aircraft.len();
+            h.map_forecasts = aircraft
+                .iter()
+                .filter(|a| a["forecast"].is_object())
+                .count();
+            h.geojson_features = get("/forecast.geojson")["features"]
+                .as_array()
+                .unwrap()
+                .len();
+        }
+    }
+    h
 }

@@ -3,11 +3,12 @@
 // "live", then at least --min-aircraft aircraft and --min-alerts alerts drawn), checks that the
 // canvas holds more than the background, and prints what the page drew as one JSON line
 // ({"samples": [{time, aircraft, alerts}, ...]}), for the script to compare with the JSONL of
-// the same updates. --screenshot PATH saves the page once an alert is drawn.
+// the same updates. --screenshot PATH saves the page once an alert is drawn; --hold-s N keeps
+// it open N s more, reading its state every 10 s.
 import { withChromium } from "./harness.mjs";
 
 function parseArgs(argv) {
-  const a = { chromium: "/usr/bin/chromium", timeoutS: 120, minAircraft: 1, minAlerts: 0, samples: 5 };
+  const a = { chromium: "/usr/bin/chromium", timeoutS: 120, minAircraft: 1, minAlerts: 0, samples: 5, holdS: 0 };
   for (let i = 0; i < argv.length; i++) {
     const k = argv[i];
     if (k === "--url") a.url = argv[++i];
@@ -17,6 +18,7 @@ function parseArgs(argv) {
     else if (k === "--min-aircraft") a.minAircraft = Number(argv[++i]);
     else if (k === "--min-alerts") a.minAlerts = Number(argv[++i]);
     else if (k === "--samples") a.samples = Number(argv[++i]);
+    else if (k === "--hold-s") a.holdS = Number(argv[++i]);
     else throw new Error(`unexpected argument ${k}`);
   }
   if (!a.url) throw new Error("--url http://HOST:PORT/ is required");
@@ -67,6 +69,19 @@ const result = await withChromium({ chromium: a.chromium, timeoutS: a.timeoutS, 
       }
       await new Promise((r) => setTimeout(r, 150));
     }
-    return { drawn, samples };
+    // --hold-s: the page stays open (scripts/soak-cockpit.py), its state read every 10 s.
+    const hold = { reads: 0, live: 0, statuses: {}, maxAircraft: 0, maxAlerts: 0, lastTime: null };
+    const until = Date.now() + a.holdS * 1000;
+    while (Date.now() < until) {
+      await new Promise((r) => setTimeout(r, Math.min(10000, Math.max(0, until - Date.now()))));
+      const s = await page.evaluate(() => ({ ...document.body.dataset }));
+      hold.reads++;
+      hold.statuses[s.status] = (hold.statuses[s.status] || 0) + 1;
+      if (s.status === "live") hold.live++;
+      hold.maxAircraft = Math.max(hold.maxAircraft, Number(s.aircraft));
+      hold.maxAlerts = Math.max(hold.maxAlerts, Number(s.alerts));
+      hold.lastTime = Number(s.time);
+    }
+    return { drawn, samples, hold };
   });
 console.log(JSON.stringify(result));

@@ -3,6 +3,8 @@
 
 use ascent::Config;
 
+pub mod cockpit_check;
+
 // Not every test binary uses them (the same reason as the `dead_code` allowance above).
 #[allow(unused_imports)]
 pub use ascent::bench::{random_track, random_tracks};
