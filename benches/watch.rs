@@ -1,8 +1,9 @@
 //! `ascent watch` update latency for 50, 200 and 1000 simultaneous aircraft: parse one second of
 //! SBS-1 lines, track, resample, forward pass, conflict probe, and write the JSONL line and the
 //! GeoJSON file (atomically, synced), per backend; then the cockpit outputs (GDL90 datagrams sent
-//! to a UDP socket on 127.0.0.1, FLARM sentences around the first aircraft as ownship). SIMULATED traffic: aircraft on random circles
-//! within 30 km of KBTP.
+//! to a UDP socket on 127.0.0.1, FLARM sentences around the first aircraft as ownship) and the
+//! live map (its event and `/aircraft.json` written and published to a server with one event
+//! stream open). SIMULATED traffic: aircraft on random circles within 30 km of KBTP.
 //!
 //! Run: `cargo bench --bench watch` (native CPU backend), `ASCENT_BENCH_GPU=1 cargo bench --bench
 //! watch` adds the GPU engine on whatever adapter wgpu picks (`WGPU_BACKEND` selects one).
@@ -19,6 +20,8 @@ use ascent::live::tracker::{Tracker, TrackerOptions};
 use ascent::live::update;
 use ascent::output::{feature_collection, geojson::MapAircraft, jsonl::update_record};
 use ascent::rng::Rng;
+use ascent::serve::frame::{Frame, FrameView, MapContext};
+use ascent::serve::map::Snapshot;
 use ascent::{Backend, Predictor, Scene};
 
 const T0: f64 = 1_797_360_000.0;
@@ -89,7 +92,27 @@ fn main() {
     std::fs::create_dir_all(&dir).unwrap();
     let udp_rx = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
     let udp_tx = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
-    println!("aircraft  backend                                   parse+track  forward   probe   write   update  cockpit (median of {TIMED}, ms)");
+    // The live map's server, one client reading its event stream all along.
+    let server = ascent::serve::map::MapServer::bind("127.0.0.1:0", Default::default()).unwrap();
+    let mut stream = std::net::TcpStream::connect(server.local_addr()).unwrap();
+    stream.write_all(b"GET /events HTTP/1.1\r\n\r\n").unwrap();
+    std::thread::spawn(move || std::io::copy(&mut stream, &mut std::io::sink()));
+    let context = std::sync::Arc::new(MapContext {
+        field: ascent::output::map_feed::Field {
+            name: scene.name.clone(),
+            lat: scene.origin_lat_deg,
+            lon: scene.origin_lon_deg,
+            runway: None,
+            radius_km: 50.0,
+        },
+        tiles: None,
+        every_s: 1.0,
+        proj: proj.clone(),
+        x_bearing_deg: scene.x_bearing_deg,
+        hist_dt_s: 1.0,
+    });
+    let mut seq = 0;
+    println!("aircraft  backend                                   parse+track  forward   probe   write   update  cockpit      map  map docs (median of {TIMED}, ms)");
     for backend in backends {
         let mut predictor =
             Predictor::new(&weights, backend, &Default::default()).expect("backend");
@@ -104,6 +127,7 @@ fn main() {
                 std::io::BufWriter::new(std::fs::File::create(dir.join("out.jsonl")).unwrap());
             let (mut ingest, mut forward, mut probe, mut write, mut total, mut cockpit) =
                 (vec![], vec![], vec![], vec![], vec![], vec![]);
+            let (mut map_cost, mut docs) = (vec![], vec![]);
             let mut alerts = 0;
             for s in 0..WARM_UP_S + TIMED {
                 let t = T0 + s as f64;
@@ -153,10 +177,11 @@ fn main() {
                     .unwrap();
                 jsonl.flush().unwrap();
                 let fc = feature_collection(&proj, &map, &u.predictions, &u.alerts, Some(t));
+                let geojson = serde_json::to_string(&fc).unwrap();
                 // As `watch` writes it: atomic for readers, not synced.
                 ascent::files::replace(
                     &dir.join("map.geojson"),
-                    serde_json::to_string(&fc).unwrap().as_bytes(),
+                    geojson.as_bytes(),
                     ascent::files::Durability::Unsynced,
                 )
                 .unwrap();
@@ -183,19 +208,44 @@ fn main() {
                 }
                 std::hint::black_box(nmea);
                 let cockpit_ms = c.elapsed().as_secs_f64() * 1e3;
+                // The live map, as `watch --http` does it: a copy handed to the server (the
+                // GeoJSON shared with the file's); the documents are written on its threads,
+                // timed apart (once per update, whoever asks).
+                let m = Instant::now();
+                seq += 1;
+                let tiers = vec![ascent::conflict::tier::Tier::None; u.alerts.len()];
+                let view = || FrameView {
+                    time_s: t,
+                    aircraft: &map,
+                    seen_pos_s: u.aircraft.iter().map(|a| t - a.last_position_s).collect(),
+                    predictions: &u.predictions,
+                    alerts: &u.alerts,
+                    tiers: &tiers,
+                    not_forecast: vec![],
+                    messages: 0,
+                    geojson: Some(geojson.clone()),
+                };
+                server.publish(Frame::new(context.clone(), seq, view()));
+                let map_ms = m.elapsed().as_secs_f64() * 1e3;
+                let d = Instant::now();
+                let frame = Frame::new(context.clone(), seq, view());
+                std::hint::black_box((frame.event(), frame.aircraft_json()));
+                let docs_ms = d.elapsed().as_secs_f64() * 1e3;
                 if s >= WARM_UP_S {
                     assert_eq!(u.aircraft.len(), n, "every aircraft predicted");
                     ingest.push(parsed + u.timings.histories_ms);
                     forward.push(u.timings.forward_ms);
                     probe.push(u.timings.probe_ms);
                     write.push(written);
-                    total.push(start.elapsed().as_secs_f64() * 1e3 - cockpit_ms);
+                    total.push(start.elapsed().as_secs_f64() * 1e3 - cockpit_ms - map_ms);
                     cockpit.push(cockpit_ms);
+                    map_cost.push(map_ms);
+                    docs.push(docs_ms);
                     alerts += u.alerts.len();
                 }
             }
             println!(
-                "{n:>8}  {:<40} {:>11.2} {:>8.2} {:>7.2} {:>7.2} {:>8.2} {:>8.3}   ({} alerts in {TIMED} updates)",
+                "{n:>8}  {:<40} {:>11.2} {:>8.2} {:>7.2} {:>7.2} {:>8.2} {:>8.3} {:>8.3} {:>9.2}   ({} alerts in {TIMED} updates)",
                 predictor.describe(),
                 median(ingest),
                 median(forward),
@@ -203,6 +253,8 @@ fn main() {
                 median(write),
                 median(total),
                 median(cockpit),
+                median(map_cost),
+                median(docs),
                 alerts
             );
         }

@@ -1,18 +1,17 @@
 //! `watch --http ADDR:PORT [--tiles URL]`: the live map (docs/LIVE.md, "The live map"). Each
-//! update's event, `/aircraft.json` and `/forecast.geojson` are written here (by `output/`) and
-//! handed to the server (`serve::map`), which sends them to whoever is connected.
+//! update is handed to the server (`serve::map`) as an owned `serve::frame::Frame`, from which its event,
+//! `/aircraft.json` and `/forecast.geojson` are written (by `output/`) on the server's threads
+//! when a client asks: the update loop pays for a copy, not for the documents.
 
 use std::path::Path;
+use std::sync::Arc;
 
 use anyhow::Context;
-use ascent::conflict::tier::Tier;
-use ascent::conflict::Alert;
 use ascent::data::scene_json;
-use ascent::forecast::Predictions;
 use ascent::geo::Projection;
-use ascent::output::geojson::MapAircraft;
-use ascent::output::{aircraft_json, map_feed};
-use ascent::serve::map::{MapServer, Published, ServerOptions, ServerStats};
+use ascent::output::map_feed;
+use ascent::serve::frame::{Frame, FrameView, MapContext};
+use ascent::serve::map::{MapServer, ServerOptions, ServerStats};
 use ascent::Scene;
 
 /// The longest `--tiles` URL template.
@@ -21,29 +20,8 @@ pub const MAX_TILES_URL: usize = 2048;
 /// The map server and what every event repeats.
 pub struct LiveMap {
     server: MapServer,
-    field: map_feed::Field,
-    tiles: Option<String>,
-    every_s: f64,
+    context: Arc<MapContext>,
     seq: u64,
-}
-
-/// One update, as the map needs it.
-pub struct MapFrame<'a> {
-    pub time_s: f64,
-    pub proj: &'a Projection,
-    pub x_bearing_deg: f64,
-    pub hist_dt_s: f64,
-    pub aircraft: &'a [MapAircraft<'a>],
-    /// How old each aircraft's last position is, s.
-    pub seen_pos_s: &'a [f64],
-    pub predictions: &'a Predictions,
-    pub alerts: &'a [Alert],
-    pub tiers: &'a [Tier],
-    /// (id, reason) of each tracked aircraft not forecast.
-    pub not_forecast: &'a [(String, String)],
-    pub messages: u64,
-    /// The update's GeoJSON, when `--out-geojson` made it already.
-    pub geojson: Option<&'a str>,
 }
 
 /// `--tiles URL`: a slippy-map template with `{z}`, `{x}` and `{y}`, over http(s).
@@ -77,7 +55,7 @@ fn runway(scene: &Scene, scene_file: Option<&Path>) -> Option<[[f64; 2]; 2]> {
 }
 
 impl LiveMap {
-    /// Checks the flags and starts serving on `addr`.
+    /// Checks the flags and starts serving on `addr`; forecasts come `hist_dt_s` apart.
     pub fn start(
         addr: &str,
         tiles: Option<&str>,
@@ -85,6 +63,7 @@ impl LiveMap {
         scene_file: Option<&Path>,
         radius_km: f64,
         every_s: f64,
+        hist_dt_s: f64,
     ) -> anyhow::Result<LiveMap> {
         if let Some(t) = tiles {
             check_tiles(t)?;
@@ -99,54 +78,29 @@ impl LiveMap {
         eprintln!("watch: the live map is on http://{}/", server.local_addr());
         Ok(LiveMap {
             server,
-            field: map_feed::Field {
-                name: scene.name.clone(),
-                lat: scene.origin_lat_deg,
-                lon: scene.origin_lon_deg,
-                runway: runway(scene, scene_file),
-                radius_km,
-            },
-            tiles: tiles.map(str::to_string),
-            every_s,
+            context: Arc::new(MapContext {
+                field: map_feed::Field {
+                    name: scene.name.clone(),
+                    lat: scene.origin_lat_deg,
+                    lon: scene.origin_lon_deg,
+                    runway: runway(scene, scene_file),
+                    radius_km,
+                },
+                tiles: tiles.map(str::to_string),
+                every_s,
+                proj: Projection::new(scene),
+                x_bearing_deg: scene.x_bearing_deg,
+                hist_dt_s,
+            }),
             seq: 0,
         })
     }
 
-    /// Sends one update to every client.
-    pub fn publish(&mut self, f: &MapFrame) -> anyhow::Result<()> {
+    /// Hands one update to the server (a copy; the documents are written when asked for).
+    pub fn publish(&mut self, f: FrameView) {
         self.seq += 1;
-        let update = map_feed::update(
-            self.seq,
-            f.time_s,
-            self.every_s,
-            &self.field,
-            self.tiles.as_deref(),
-            f.proj,
-            f.x_bearing_deg,
-            f.hist_dt_s,
-            f.aircraft,
-            f.predictions,
-            f.alerts,
-            f.tiers,
-            f.not_forecast.len(),
-        );
-        let doc = aircraft_json::document(&update, f.seen_pos_s, f.not_forecast, f.messages);
-        let geojson = match f.geojson {
-            Some(g) => g.to_string(),
-            None => serde_json::to_string(&ascent::output::feature_collection(
-                f.proj,
-                f.aircraft,
-                f.predictions,
-                f.alerts,
-                Some(f.time_s),
-            ))?,
-        };
-        self.server.publish(Published {
-            event: serde_json::to_string(&update)?,
-            aircraft_json: serde_json::to_string(&doc)?,
-            geojson,
-        });
-        Ok(())
+        self.server
+            .publish(Frame::new(self.context.clone(), self.seq, f));
     }
 
     /// What the server has done (for the status block).

@@ -272,6 +272,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             a.scene.as_deref(),
             a.radius_km,
             a.every,
+            config.hist_dt_s,
         )?),
         None => None,
     };
@@ -345,20 +346,17 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 .iter()
                 .map(|s| (s.id.clone(), s.reason.clone()))
                 .collect();
-            m.publish(&super::live_map::MapFrame {
+            m.publish(ascent::serve::frame::FrameView {
                 time_s: t,
-                proj: &proj,
-                x_bearing_deg: scene.x_bearing_deg,
-                hist_dt_s: config.hist_dt_s,
                 aircraft: &map,
-                seen_pos_s: &seen,
+                seen_pos_s: seen,
                 predictions: &u.predictions,
                 alerts: &u.alerts,
                 tiers: &step.tiers,
-                not_forecast: &not_forecast,
+                not_forecast,
                 messages: session.feed_stats().messages,
-                geojson: geojson.as_deref(),
-            })?;
+                geojson,
+            });
         }
         let latency_ms = step.ingest_ms
             + u.timings.histories_ms

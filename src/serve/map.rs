@@ -1,14 +1,15 @@
 //! The live map's server (`watch --http ADDR:PORT`, docs/LIVE.md "The live map"): the page
 //! (`/`, `/map.js`), each update as a Server-Sent Event (`/events`), the latest update as
-//! dump1090's `/aircraft.json` and as `/forecast.geojson`. The update loop only swaps in the
-//! latest texts ([`MapServer::publish`]); every client has its own thread and socket time
-//! bounds, so a slow or stalled client costs the loop nothing and is dropped, and at most
-//! [`ServerOptions::max_clients`] are served at once.
+//! dump1090's `/aircraft.json` and as `/forecast.geojson`. The update loop only hands over a
+//! [`Snapshot`] of the update ([`MapServer::publish`]): each document is written from it when a
+//! client first asks for it, on that client's thread, once per update whoever else asks. Every
+//! client has its own thread and socket time bounds, so a slow or stalled client costs the loop
+//! nothing and is dropped, and at most [`ServerOptions::max_clients`] are served at once.
 
 use std::io::Write;
 use std::net::{SocketAddr, TcpListener, TcpStream, ToSocketAddrs};
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
-use std::sync::{Arc, Condvar, Mutex};
+use std::sync::{Arc, Condvar, Mutex, OnceLock};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
@@ -44,15 +45,63 @@ impl Default for ServerOptions {
     }
 }
 
-/// What the map serves after one update.
+/// One update, as the map serves it: each document written on demand (`output::map_feed`,
+/// `output::aircraft_json`, `output::geojson`).
+pub trait Snapshot: Send + Sync {
+    /// The page's event: one line of JSON.
+    fn event(&self) -> String;
+    /// dump1090's schema with the forecasts.
+    fn aircraft_json(&self) -> String;
+    /// The update's GeoJSON FeatureCollection.
+    fn geojson(&self) -> String;
+}
+
+/// A snapshot of documents already written (tests, hosts that have the texts).
 #[derive(Clone, Debug, Default)]
 pub struct Published {
-    /// The page's event (`output::map_feed`), one line of JSON.
     pub event: String,
-    /// dump1090's schema with the forecasts (`output::aircraft_json`).
     pub aircraft_json: String,
-    /// The update's GeoJSON FeatureCollection (`output::geojson`).
     pub geojson: String,
+}
+
+impl Snapshot for Published {
+    fn event(&self) -> String {
+        self.event.clone()
+    }
+    fn aircraft_json(&self) -> String {
+        self.aircraft_json.clone()
+    }
+    fn geojson(&self) -> String {
+        self.geojson.clone()
+    }
+}
+
+/// The documents of one update, each written the first time a client asks.
+struct Entry {
+    snap: Box<dyn Snapshot>,
+    event: OnceLock<Arc<str>>,
+    aircraft_json: OnceLock<Arc<str>>,
+    geojson: OnceLock<Arc<str>>,
+}
+
+/// Which document of an [`Entry`].
+#[derive(Clone, Copy)]
+enum Doc {
+    Event,
+    AircraftJson,
+    Geojson,
+}
+
+impl Entry {
+    fn get(&self, d: Doc) -> Arc<str> {
+        let (cell, write): (_, fn(&dyn Snapshot) -> String) = match d {
+            Doc::Event => (&self.event, |s| s.event()),
+            Doc::AircraftJson => (&self.aircraft_json, |s| s.aircraft_json()),
+            Doc::Geojson => (&self.geojson, |s| s.geojson()),
+        };
+        cell.get_or_init(|| write(self.snap.as_ref()).into())
+            .clone()
+    }
 }
 
 /// What the server has done (the status block of every update).
@@ -84,9 +133,7 @@ struct Counters {
 #[derive(Default)]
 struct Latest {
     seq: u64,
-    event: Arc<str>,
-    aircraft_json: Arc<str>,
-    geojson: Arc<str>,
+    entry: Option<Arc<Entry>>,
 }
 
 struct Shared {
@@ -144,15 +191,21 @@ impl MapServer {
         self.addr
     }
 
-    /// Serves `p` from now on, and sends its event to every open stream.
-    pub fn publish(&self, p: Published) {
+    /// Serves `snap` from now on, and sends its event to every open stream.
+    pub fn publish(&self, snap: impl Snapshot + 'static) {
+        let entry = Arc::new(Entry {
+            snap: Box::new(snap),
+            event: OnceLock::new(),
+            aircraft_json: OnceLock::new(),
+            geojson: OnceLock::new(),
+        });
         let mut l = lock(&self.shared.latest);
         l.seq += 1;
-        l.event = p.event.into();
-        l.aircraft_json = p.aircraft_json.into();
-        l.geojson = p.geojson.into();
+        let old = l.entry.replace(entry);
         drop(l);
         self.shared.changed.notify_all();
+        // The last reference to the old update may be this one: freed after the lock.
+        drop(old);
     }
 
     /// What it has done so far.
@@ -232,12 +285,12 @@ const EMPTY_AIRCRAFT: &str = r#"{"now":null,"messages":0,"aircraft":[]}"#;
 const EMPTY_GEOJSON: &str = r#"{"type":"FeatureCollection","features":[]}"#;
 
 /// The latest of one document, or `empty` before the first update.
-fn latest_or(shared: &Shared, doc: impl Fn(&Latest) -> &Arc<str>, empty: &str) -> Arc<str> {
-    let l = lock(&shared.latest);
-    if l.seq == 0 {
-        empty.into()
-    } else {
-        doc(&l).clone()
+fn latest_or(shared: &Shared, doc: Doc, empty: &str) -> Arc<str> {
+    // Written outside the lock: the publisher never waits for a document being written.
+    let entry = lock(&shared.latest).entry.clone();
+    match entry {
+        Some(e) => e.get(doc),
+        None => empty.into(),
     }
 }
 
@@ -277,11 +330,11 @@ fn serve(stream: &mut TcpStream, shared: &Shared) {
         "/map.js" => ("text/javascript; charset=utf-8", PAGE_JS.into()),
         "/aircraft.json" => (
             "application/json",
-            latest_or(shared, |l| &l.aircraft_json, EMPTY_AIRCRAFT),
+            latest_or(shared, Doc::AircraftJson, EMPTY_AIRCRAFT),
         ),
         "/forecast.geojson" => (
             "application/geo+json",
-            latest_or(shared, |l| &l.geojson, EMPTY_GEOJSON),
+            latest_or(shared, Doc::Geojson, EMPTY_GEOJSON),
         ),
         _ => {
             c.not_found.fetch_add(1, Ordering::Relaxed);
@@ -319,7 +372,7 @@ fn stream_events(stream: &mut TcpStream, shared: &Shared) {
     c.streams_open.fetch_add(1, Ordering::Relaxed);
     let mut sent = 0u64;
     loop {
-        let (seq, event) = {
+        let (seq, entry) = {
             let l = lock(&shared.latest);
             let (l, _) = shared
                 .changed
@@ -327,18 +380,19 @@ fn stream_events(stream: &mut TcpStream, shared: &Shared) {
                     l.seq == sent && !shared.stop.load(Ordering::SeqCst)
                 })
                 .unwrap_or_else(|e| e.into_inner());
-            (l.seq, l.event.clone())
+            (l.seq, l.entry.clone())
         };
         if shared.stop.load(Ordering::SeqCst) {
             break;
         }
-        let is_event = seq != sent;
-        let wrote = if !is_event {
-            stream.write_all(b": keepalive\n\n")
-        } else {
-            sent = seq;
-            let msg = format!("id: {seq}\nevent: update\ndata: {event}\n\n");
-            stream.write_all(msg.as_bytes())
+        let is_event = seq != sent && entry.is_some();
+        let wrote = match (is_event, entry) {
+            (true, Some(e)) => {
+                sent = seq;
+                let msg = format!("id: {seq}\nevent: update\ndata: {}\n\n", e.get(Doc::Event));
+                stream.write_all(msg.as_bytes())
+            }
+            _ => stream.write_all(b": keepalive\n\n"),
         };
         if wrote.and_then(|_| stream.flush()).is_err() {
             c.dropped.fetch_add(1, Ordering::Relaxed);
