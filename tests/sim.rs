@@ -454,3 +454,87 @@ fn operation_rates_from_the_scene_shape_the_traffic() {
     let e = bad.validate().unwrap_err().to_string();
     assert!(e.contains("outside 0 to 60"), "{e}");
 }
+
+/// KBTP's frame and runway with gliding instead of powered traffic.
+fn gliding_field() -> Airfield {
+    let mut def = shipped("kbtp.json");
+    def.operations_per_hour = Some(ascent::data::scene_json::OperationsPerHour {
+        straight_out: 0.0,
+        crosswind_departure: 0.0,
+        downwind_departure: 0.0,
+        forty_five_entry: 0.0,
+        straight_in: 0.0,
+        base_entry: 0.0,
+        touch_and_go: 0.0,
+        transient: 0.0,
+        aerotow: 8.0,
+        winch_launch: 6.0,
+    });
+    Airfield::from_scene(&def).unwrap()
+}
+
+#[test]
+fn a_gliding_field_has_aerotows_winch_launches_and_thermals_sampled_as_flarm_does() {
+    let field = gliding_field();
+    let ground = field.field_km();
+    let mut climbs = 0;
+    let mut circling = 0;
+    let mut ids = std::collections::BTreeSet::new();
+    let mut unquantized = 0;
+    for hour in 0..3 {
+        let s = simulate_hour(&field, derive_seed(&[SEED, 7]), hour, 3600, 12, true);
+        assert!(!s.is_empty(), "hour {hour}: nothing flew");
+        for (id, t) in tracks(&s) {
+            ids.insert(id);
+            let top = t.iter().map(|p| p.truth[2]).fold(f64::MIN, f64::max);
+            if top - ground > 0.35 {
+                climbs += 1;
+            }
+            // Turning at 10°/s or more for a minute on end: circling in a thermal.
+            let mut run = 0;
+            for w in t.windows(3) {
+                let d = |p: &Sample, q: &Sample| [q.truth[0] - p.truth[0], q.truth[1] - p.truth[1]];
+                let (u, v) = (d(w[0], w[1]), d(w[1], w[2]));
+                let turn = (u[0] * v[1] - u[1] * v[0]).atan2(u[0] * v[0] + u[1] * v[1]);
+                run = if turn.to_degrees().abs() > 10.0 {
+                    run + 1
+                } else {
+                    0
+                };
+                if run == 60 {
+                    circling += 1;
+                }
+            }
+        }
+        // FLARM heights are to the metre, not in ADS-B's 25 ft steps.
+        unquantized += s
+            .iter()
+            .filter(|p| {
+                let steps = p.measured[2] / (25.0 * FT_KM);
+                (steps - steps.round()).abs() > 0.05
+            })
+            .count();
+    }
+    assert!(ids.len() >= 15, "{} aircraft in 3 hours", ids.len());
+    assert!(
+        climbs >= 10,
+        "{climbs} aircraft climbed 350 m above the field"
+    );
+    assert!(circling >= 5, "{circling} minutes-long circles");
+    assert!(
+        unquantized > 1000,
+        "{unquantized} heights off the 25 ft grid"
+    );
+}
+
+#[test]
+fn a_scene_without_gliding_writes_no_glider_rates() {
+    let def = shipped("kbtp.json");
+    let text = serde_json::to_string(&def).unwrap();
+    assert!(
+        !text.contains("aerotow") && !text.contains("winch"),
+        "{text}"
+    );
+    let f = gliding_field();
+    assert_eq!(f.rates.gliding(), [8.0, 6.0]);
+}

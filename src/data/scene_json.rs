@@ -73,6 +73,17 @@ pub struct OperationsPerHour {
     pub touch_and_go: f64,
     /// Overflights across the area.
     pub transient: f64,
+    /// Gliders launched behind a towplane (each also a towplane's climb, descent and landing).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub aerotow: f64,
+    /// Gliders launched by winch.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub winch_launch: f64,
+}
+
+/// Rates a field does not have are left out of the file it is written to.
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 impl OperationsPerHour {
@@ -86,11 +97,19 @@ impl OperationsPerHour {
         base_entry: 1.5,
         touch_and_go: 2.0,
         transient: 6.0,
+        aerotow: 0.0,
+        winch_launch: 0.0,
     };
     /// The most of one kind per hour (a pattern does not hold more).
     pub const MAX_PER_HOUR: f64 = 60.0;
 
-    /// The rates in the simulator's fixed draw order.
+    /// The glider launches, aerotow then winch (drawn after the powered operations, and only at
+    /// a field that has them: KBTP's traffic is drawn as it always was).
+    pub fn gliding(&self) -> [f64; 2] {
+        [self.aerotow, self.winch_launch]
+    }
+
+    /// The powered operations' rates in the simulator's fixed draw order.
     pub fn in_order(&self) -> [f64; 8] {
         [
             self.straight_out,

@@ -172,7 +172,12 @@ impl Airfield {
         }
         crate::data::scene_json::check_elevation(self.field_ft)?;
         crate::data::scene_json::check_pattern_altitude(self.pattern_agl_ft)?;
-        for (kind, r) in self.rates.in_order().into_iter().enumerate() {
+        let all = self
+            .rates
+            .in_order()
+            .into_iter()
+            .chain(self.rates.gliding());
+        for (kind, r) in all.enumerate() {
             if !(0.0..=Rates::MAX_PER_HOUR).contains(&r) {
                 return Err(Error::Config(format!(
                     "scene `{}`: operation rate #{kind} = {r} per hour is outside 0 to {}",

@@ -9,6 +9,7 @@
 
 pub mod airport;
 pub mod flight;
+pub mod glider;
 pub mod noise;
 pub mod pilot;
 pub mod routes;
@@ -99,6 +100,7 @@ pub fn simulate_hour(
     let intensity = rng.range(0.3, 1.6);
     let mut flying: Vec<(Aircraft, Measurement)> = Vec::new();
     let mut pending: Vec<(Operation, i64)> = Vec::new();
+    let mut launches: Vec<(glider::Launch, i64)> = Vec::new();
     let mut next_id = hour * 1000;
     let mut out = Vec::new();
     let t_base = hour as i64 * 3600;
@@ -114,6 +116,30 @@ pub fn simulate_hour(
                     o => o,
                 };
                 pending.push((op, t));
+            }
+        }
+        // Glider launches, only at a field that has them (no draws otherwise).
+        for (launch, rate) in [glider::Launch::Aerotow, glider::Launch::Winch]
+            .into_iter()
+            .zip(field.rates.gliding())
+        {
+            if rate > 0.0 && rng.chance(rate * intensity / 3600.0) {
+                launches.push((launch, t));
+            }
+        }
+        launches.retain(|&(_, since)| t - since < 600);
+        if let Some(&(launch, _)) = launches.first() {
+            if flying.len() + 2 <= max_aircraft
+                && clear_to_spawn(Operation::StraightOut, field, runway, &flying)
+                && next_id + 2 < hour * 1000 + 999
+            {
+                let (g, towplane) = glider::launch(next_id, launch, field, runway, &mut rng);
+                next_id += 2;
+                flying.push((g, Measurement::flarm(&mut rng)));
+                if let Some(tp) = towplane {
+                    flying.push((tp, Measurement::flarm(&mut rng)));
+                }
+                launches.remove(0);
             }
         }
         // Spawn what is clear to go; requests wait up to 10 minutes, then are given up.

@@ -13,6 +13,8 @@ pub struct Measurement {
     rho: f64,
     err: [f64; 2],
     bad: bool,
+    /// Altitude in 25 ft steps (ADS-B's pressure altitude); FLARM reports GNSS height to 1 m.
+    quantized: bool,
 }
 
 /// Probability per second of entering and leaving the dropout state.
@@ -29,6 +31,21 @@ impl Measurement {
             rho: (-1.0 / tau_s).exp(),
             err: [sigma_km * rng.normal(), sigma_km * rng.normal()],
             bad: false,
+            quantized: true,
+        }
+    }
+
+    /// A FLARM device's path (gliders and towplanes): GNSS positions once a second with 3-8 m of
+    /// error, heights to the metre, the same dropout channel.
+    pub fn flarm(rng: &mut Rng) -> Self {
+        let sigma_km = rng.range(0.003, 0.008);
+        let tau_s = rng.range(3.0, 10.0);
+        Measurement {
+            sigma_km,
+            rho: (-1.0 / tau_s).exp(),
+            err: [sigma_km * rng.normal(), sigma_km * rng.normal()],
+            bad: false,
+            quantized: false,
         }
     }
 
@@ -47,11 +64,12 @@ impl Measurement {
         if self.bad {
             return None;
         }
-        Some([
-            p[0] + self.err[0],
-            p[1] + self.err[1],
-            quantize_altitude(p[2]),
-        ])
+        let z = if self.quantized {
+            quantize_altitude(p[2])
+        } else {
+            (p[2] * 1000.0).round() / 1000.0
+        };
+        Some([p[0] + self.err[0], p[1] + self.err[1], z])
     }
 }
 

@@ -41,6 +41,7 @@ impl Builder<'_> {
             speed,
             leg,
             arrive,
+            lift: 0.0,
         });
     }
 
@@ -141,6 +142,8 @@ fn aircraft(
         entered: false,
         done: false,
         extension: 0.0,
+        glider: None,
+        circling: false,
     }
 }
 
@@ -310,6 +313,7 @@ pub fn build(id: u64, op: Operation, field: &Airfield, rwy: Runway, rng: &mut Rn
                 speed: pilot.cruise,
                 leg: Leg::Enroute,
                 arrive: true,
+                lift: 0.0,
             });
             let heading = (end[1] - start[1]).atan2(end[0] - start[0]);
             aircraft(
