@@ -469,6 +469,8 @@ fn gliding_field() -> Airfield {
         transient: 0.0,
         aerotow: 8.0,
         winch_launch: 6.0,
+        helicopter: 0.0,
+        instrument: 0.0,
     });
     Airfield::from_scene(&def).unwrap()
 }
@@ -536,5 +538,107 @@ fn a_scene_without_gliding_writes_no_glider_rates() {
         "{text}"
     );
     let f = gliding_field();
-    assert_eq!(f.rates.gliding(), [8.0, 6.0]);
+    assert_eq!(f.rates.other_kinds(), [8.0, 6.0, 0.0, 0.0]);
+}
+
+/// KBTP's frame and runway with only `helicopter` and `instrument` traffic, per hour.
+fn field_with(helicopter: f64, instrument: f64) -> Airfield {
+    let mut def = shipped("kbtp.json");
+    def.operations_per_hour = Some(ascent::data::scene_json::OperationsPerHour {
+        straight_out: 0.0,
+        crosswind_departure: 0.0,
+        downwind_departure: 0.0,
+        forty_five_entry: 0.0,
+        straight_in: 0.0,
+        base_entry: 0.0,
+        touch_and_go: 0.0,
+        transient: 0.0,
+        aerotow: 0.0,
+        winch_launch: 0.0,
+        helicopter,
+        instrument,
+    });
+    Airfield::from_scene(&def).unwrap()
+}
+
+/// Ground speeds between consecutive seconds, kt, with the height above `ground` (km).
+fn speeds(t: &[&Sample], ground: f64) -> Vec<(f64, f64)> {
+    t.windows(2)
+        .filter(|w| w[1].frame == w[0].frame + 1)
+        .map(|w| {
+            let v = (w[1].truth[0] - w[0].truth[0]).hypot(w[1].truth[1] - w[0].truth[1]) / KT;
+            (v, w[0].truth[2] - ground)
+        })
+        .collect()
+}
+
+#[test]
+fn helicopters_keep_below_125_kt_and_come_down_at_their_pad_beside_the_runway() {
+    let field = field_with(12.0, 0.0);
+    let ground = field.field_km();
+    let mut landed_or_left = 0;
+    for hour in 0..3 {
+        let s = simulate_hour(&field, derive_seed(&[SEED, 9]), hour, 3600, 12, false);
+        for (id, t) in tracks(&s) {
+            for (v, _) in speeds(&t, ground) {
+                // 120 kt at most through the air, plus the wind.
+                assert!(v <= 140.0, "helicopter {id}: {v:.0} kt");
+            }
+            for w in t.windows(2).filter(|w| w[1].frame == w[0].frame + 1) {
+                let fpm = (w[1].truth[2] - w[0].truth[2]) / FT_KM * 60.0;
+                assert!(fpm.abs() <= 1300.0, "helicopter {id}: {fpm:.0} fpm");
+            }
+            // Down low only at the pad, 300 m to the side of the runway, never over it.
+            for p in t.iter().filter(|p| p.truth[2] - ground < 0.03) {
+                assert!(
+                    p.truth[1].abs() > 0.2,
+                    "helicopter {id} low over the runway: {:?}",
+                    p.truth
+                );
+                landed_or_left += 1;
+            }
+        }
+    }
+    assert!(landed_or_left > 20, "{landed_or_left} seconds near the pad");
+}
+
+#[test]
+fn instrument_traffic_flies_fast_and_arrives_on_a_three_degree_path() {
+    let field = field_with(0.0, 10.0);
+    let ground = field.field_km();
+    let (mut n, mut on_glide_path) = (0, 0);
+    for hour in 0..3 {
+        let s = simulate_hour(&field, derive_seed(&[SEED, 11]), hour, 3600, 12, false);
+        for (id, t) in tracks(&s) {
+            n += 1;
+            for (v, agl) in speeds(&t, ground) {
+                assert!(v <= 190.0, "instrument {id}: {v:.0} kt");
+                if agl > 0.05 {
+                    assert!(v >= 90.0, "instrument {id}: {v:.0} kt airborne");
+                }
+            }
+            // Arrivals (they end on the runway): 4 km before the threshold they landed from
+            // (the recorded area ends at 5 km), about 3° up (225 m above the touchdown point
+            // 0.3 km past it), within 60 m.
+            let last = t.last().unwrap().truth;
+            if last[2] - ground > 0.05 {
+                continue;
+            }
+            let l = field.runway_km;
+            let out = if last[0] < l / 2.0 { -4.0 } else { l + 4.0 };
+            for p in t
+                .iter()
+                .filter(|p| (p.truth[0] - out).abs() < 0.05 && p.truth[1].abs() < 0.1)
+            {
+                let agl = p.truth[2] - ground;
+                assert!(
+                    (agl - 0.225).abs() < 0.06,
+                    "instrument {id}: {agl} km up 4 km out"
+                );
+                on_glide_path += 1;
+            }
+        }
+    }
+    assert!(n >= 8, "{n} instrument flights in 3 hours");
+    assert!(on_glide_path >= 1, "no instrument arrival passed 4 km out");
 }

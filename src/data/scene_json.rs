@@ -79,6 +79,12 @@ pub struct OperationsPerHour {
     /// Gliders launched by winch.
     #[serde(skip_serializing_if = "is_zero")]
     pub winch_launch: f64,
+    /// Helicopters, half arriving at a pad beside the runway and half leaving it.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub helicopter: f64,
+    /// Turboprops and light jets, half on a straight-in instrument approach, half departing.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub instrument: f64,
 }
 
 /// Rates a field does not have are left out of the file it is written to.
@@ -99,14 +105,22 @@ impl OperationsPerHour {
         transient: 6.0,
         aerotow: 0.0,
         winch_launch: 0.0,
+        helicopter: 0.0,
+        instrument: 0.0,
     };
     /// The most of one kind per hour (a pattern does not hold more).
     pub const MAX_PER_HOUR: f64 = 60.0;
 
-    /// The glider launches, aerotow then winch (drawn after the powered operations, and only at
-    /// a field that has them: KBTP's traffic is drawn as it always was).
-    pub fn gliding(&self) -> [f64; 2] {
-        [self.aerotow, self.winch_launch]
+    /// The other kinds of traffic: aerotows, winch launches, helicopters, instrument traffic
+    /// (drawn after the powered operations, and only at a field that has them: KBTP's traffic is
+    /// drawn as it always was).
+    pub fn other_kinds(&self) -> [f64; 4] {
+        [
+            self.aerotow,
+            self.winch_launch,
+            self.helicopter,
+            self.instrument,
+        ]
     }
 
     /// The powered operations' rates in the simulator's fixed draw order.

@@ -176,7 +176,7 @@ impl Airfield {
             .rates
             .in_order()
             .into_iter()
-            .chain(self.rates.gliding());
+            .chain(self.rates.other_kinds());
         for (kind, r) in all.enumerate() {
             if !(0.0..=Rates::MAX_PER_HOUR).contains(&r) {
                 return Err(Error::Config(format!(

@@ -10,6 +10,8 @@
 pub mod airport;
 pub mod flight;
 pub mod glider;
+pub mod helicopter;
+pub mod instrument;
 pub mod noise;
 pub mod pilot;
 pub mod routes;
@@ -80,6 +82,63 @@ const OPERATIONS: [Operation; 8] = [
     Operation::Transient,
 ];
 
+/// The kinds a field has only when its scene gives their rates ([`airport::Rates::other_kinds`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum OtherKind {
+    Aerotow,
+    Winch,
+    Helicopter,
+    Instrument,
+}
+
+const OTHER_KINDS: [OtherKind; 4] = [
+    OtherKind::Aerotow,
+    OtherKind::Winch,
+    OtherKind::Helicopter,
+    OtherKind::Instrument,
+];
+
+/// The aircraft of one `kind` (an aerotow is two), each with whether it carries FLARM (gliders
+/// and towplanes) rather than only ADS-B. Ids `id` and `id + 1`.
+fn spawn_other(
+    kind: OtherKind,
+    id: u64,
+    field: &Airfield,
+    runway: Runway,
+    rng: &mut Rng,
+) -> Vec<(Aircraft, bool)> {
+    match kind {
+        OtherKind::Aerotow | OtherKind::Winch => {
+            let launch = if kind == OtherKind::Aerotow {
+                glider::Launch::Aerotow
+            } else {
+                glider::Launch::Winch
+            };
+            let (g, towplane) = glider::launch(id, launch, field, runway, rng);
+            std::iter::once(g)
+                .chain(towplane)
+                .map(|a| (a, true))
+                .collect()
+        }
+        OtherKind::Helicopter => {
+            let dir = if rng.chance(0.5) {
+                helicopter::Direction::Arrival
+            } else {
+                helicopter::Direction::Departure
+            };
+            vec![(helicopter::build(id, dir, runway, rng), false)]
+        }
+        OtherKind::Instrument => {
+            let dir = if rng.chance(0.5) {
+                instrument::Direction::Arrival
+            } else {
+                instrument::Direction::Departure
+            };
+            vec![(instrument::build(id, dir, field, runway, rng), false)]
+        }
+    }
+}
+
 const WARM_UP_S: i64 = 900;
 /// Pattern aircraft closer than this to a spawn point (horizontally, with < 300 m height
 /// difference) hold the spawn back, km.
@@ -100,7 +159,7 @@ pub fn simulate_hour(
     let intensity = rng.range(0.3, 1.6);
     let mut flying: Vec<(Aircraft, Measurement)> = Vec::new();
     let mut pending: Vec<(Operation, i64)> = Vec::new();
-    let mut launches: Vec<(glider::Launch, i64)> = Vec::new();
+    let mut others: Vec<(OtherKind, i64)> = Vec::new();
     let mut next_id = hour * 1000;
     let mut out = Vec::new();
     let t_base = hour as i64 * 3600;
@@ -118,28 +177,29 @@ pub fn simulate_hour(
                 pending.push((op, t));
             }
         }
-        // Glider launches, only at a field that has them (no draws otherwise).
-        for (launch, rate) in [glider::Launch::Aerotow, glider::Launch::Winch]
-            .into_iter()
-            .zip(field.rates.gliding())
-        {
+        // The other kinds, only at a field that has them (no draws otherwise).
+        for (kind, rate) in OTHER_KINDS.into_iter().zip(field.rates.other_kinds()) {
             if rate > 0.0 && rng.chance(rate * intensity / 3600.0) {
-                launches.push((launch, t));
+                others.push((kind, t));
             }
         }
-        launches.retain(|&(_, since)| t - since < 600);
-        if let Some(&(launch, _)) = launches.first() {
+        others.retain(|&(_, since)| t - since < 600);
+        if let Some(&(kind, _)) = others.first() {
+            let uses_runway = kind != OtherKind::Helicopter;
             if flying.len() + 2 <= max_aircraft
-                && clear_to_spawn(Operation::StraightOut, field, runway, &flying)
+                && (!uses_runway || clear_to_spawn(Operation::StraightOut, field, runway, &flying))
                 && next_id + 2 < hour * 1000 + 999
             {
-                let (g, towplane) = glider::launch(next_id, launch, field, runway, &mut rng);
-                next_id += 2;
-                flying.push((g, Measurement::flarm(&mut rng)));
-                if let Some(tp) = towplane {
-                    flying.push((tp, Measurement::flarm(&mut rng)));
+                for (a, flarm) in spawn_other(kind, next_id, field, runway, &mut rng) {
+                    let m = if flarm {
+                        Measurement::flarm(&mut rng)
+                    } else {
+                        Measurement::random(&mut rng)
+                    };
+                    flying.push((a, m));
                 }
-                launches.remove(0);
+                next_id += 2;
+                others.remove(0);
             }
         }
         // Spawn what is clear to go; requests wait up to 10 minutes, then are given up.
