@@ -3,6 +3,7 @@
 
 use std::collections::BTreeMap;
 
+use ascent::data::scene_json::OperationsPerHour;
 use ascent::data::SceneFile;
 use ascent::geo::FT_KM;
 use ascent::sim::airport::{Airfield, End, Side};
@@ -455,10 +456,9 @@ fn operation_rates_from_the_scene_shape_the_traffic() {
     assert!(e.contains("outside 0 to 60"), "{e}");
 }
 
-/// KBTP's frame and runway with gliding instead of powered traffic.
-fn gliding_field() -> Airfield {
-    let mut def = shipped("kbtp.json");
-    def.operations_per_hour = Some(ascent::data::scene_json::OperationsPerHour {
+/// No traffic of any kind: what a test adds to it is all there is.
+fn no_traffic() -> OperationsPerHour {
+    OperationsPerHour {
         straight_out: 0.0,
         crosswind_departure: 0.0,
         downwind_departure: 0.0,
@@ -467,10 +467,21 @@ fn gliding_field() -> Airfield {
         base_entry: 0.0,
         touch_and_go: 0.0,
         transient: 0.0,
-        aerotow: 8.0,
-        winch_launch: 6.0,
+        aerotow: 0.0,
+        winch_launch: 0.0,
         helicopter: 0.0,
         instrument: 0.0,
+        go_around: 0.0,
+    }
+}
+
+/// KBTP's frame and runway with gliding instead of powered traffic.
+fn gliding_field() -> Airfield {
+    let mut def = shipped("kbtp.json");
+    def.operations_per_hour = Some(OperationsPerHour {
+        aerotow: 8.0,
+        winch_launch: 6.0,
+        ..no_traffic()
     });
     Airfield::from_scene(&def).unwrap()
 }
@@ -544,19 +555,10 @@ fn a_scene_without_gliding_writes_no_glider_rates() {
 /// KBTP's frame and runway with only `helicopter` and `instrument` traffic, per hour.
 fn field_with(helicopter: f64, instrument: f64) -> Airfield {
     let mut def = shipped("kbtp.json");
-    def.operations_per_hour = Some(ascent::data::scene_json::OperationsPerHour {
-        straight_out: 0.0,
-        crosswind_departure: 0.0,
-        downwind_departure: 0.0,
-        forty_five_entry: 0.0,
-        straight_in: 0.0,
-        base_entry: 0.0,
-        touch_and_go: 0.0,
-        transient: 0.0,
-        aerotow: 0.0,
-        winch_launch: 0.0,
+    def.operations_per_hour = Some(OperationsPerHour {
         helicopter,
         instrument,
+        ..no_traffic()
     });
     Airfield::from_scene(&def).unwrap()
 }
@@ -641,4 +643,43 @@ fn instrument_traffic_flies_fast_and_arrives_on_a_three_degree_path() {
     }
     assert!(n >= 8, "{n} instrument flights in 3 hours");
     assert!(on_glide_path >= 1, "no instrument arrival passed 4 km out");
+}
+
+#[test]
+fn go_arounds_climb_away_from_a_low_final_and_fly_the_circuit_again() {
+    let mut def = shipped("kbtp.json");
+    def.operations_per_hour = Some(OperationsPerHour {
+        go_around: 50.0, // per cent of finals
+        ..OperationsPerHour::KBTP
+    });
+    let field = Airfield::from_scene(&def).unwrap();
+    let ground = field.field_km();
+    let mut went_around = 0;
+    for hour in 0..8 {
+        let s = simulate_hour(&field, derive_seed(&[SEED, 13]), hour, 3600, 8, false);
+        check_dynamics(&s, ground);
+        for (_, t) in tracks(&s) {
+            // Descending below 400 ft on the extended centre line, then back up to 700 ft
+            // without touching the runway (a touch-and-go touches it, a departure never
+            // descends there).
+            let z = |k: usize| t[k].truth[2] - ground;
+            let low = |k: usize| {
+                z(k) < 400.0 * FT_KM
+                    && z(k) > 0.01
+                    && z(k - 10) > z(k) + 0.015
+                    && t[k].truth[1].abs() < 0.2
+            };
+            let climbs_away = |i: usize| {
+                let up = (i..t.len()).find(|&k| z(k) > 700.0 * FT_KM);
+                up.is_some_and(|u| (i..u).all(|k| z(k) > 0.005))
+            };
+            if (10..t.len()).any(|k| low(k) && climbs_away(k)) {
+                went_around += 1;
+            }
+        }
+    }
+    assert!(
+        went_around >= 6,
+        "{went_around} go-arounds in 8 hours, 50 % of finals"
+    );
 }

@@ -85,6 +85,10 @@ pub struct OperationsPerHour {
     /// Turboprops and light jets, half on a straight-in instrument approach, half departing.
     #[serde(skip_serializing_if = "is_zero")]
     pub instrument: f64,
+    /// Go-arounds, as a percentage (not per hour) of the circuit flyers' finals: abandoned more
+    /// than 0.5 km out, climbing away to fly the circuit again.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub go_around: f64,
 }
 
 /// Rates a field does not have are left out of the file it is written to.
@@ -107,6 +111,7 @@ impl OperationsPerHour {
         winch_launch: 0.0,
         helicopter: 0.0,
         instrument: 0.0,
+        go_around: 0.0,
     };
     /// The most of one kind per hour (a pattern does not hold more).
     pub const MAX_PER_HOUR: f64 = 60.0;
@@ -121,6 +126,14 @@ impl OperationsPerHour {
             self.helicopter,
             self.instrument,
         ]
+    }
+
+    /// Every rate, for checking.
+    pub fn all(&self) -> impl Iterator<Item = f64> {
+        self.in_order()
+            .into_iter()
+            .chain(self.other_kinds())
+            .chain([self.go_around])
     }
 
     /// The powered operations' rates in the simulator's fixed draw order.

@@ -118,6 +118,8 @@ pub struct Aircraft {
     pub glider: Option<Glider>,
     /// Circling in the thermal of the current waypoint.
     pub circling: bool,
+    /// Has gone around once (no second go-around is drawn for it).
+    pub went_around: bool,
 }
 
 fn wrap(a: f64) -> f64 {

@@ -188,6 +188,7 @@ fn airborne(
         extension: 0.0,
         glider,
         circling: false,
+        went_around: false,
     }
 }
 

@@ -116,5 +116,6 @@ pub fn build(id: u64, dir: Direction, rwy: Runway, rng: &mut Rng) -> Aircraft {
         extension: 0.0,
         glider: None,
         circling: false,
+        went_around: false,
     }
 }

@@ -113,5 +113,6 @@ pub fn build(id: u64, dir: Direction, field: &Airfield, rwy: Runway, rng: &mut R
         extension: 0.0,
         glider: None,
         circling: false,
+        went_around: false,
     }
 }

@@ -219,6 +219,23 @@ pub fn simulate_hour(
                 i += 1;
             }
         }
+        // Go-arounds, only at a field that has them: about `go_around` % of the circuit flyers'
+        // finals (not gliders, nor instrument traffic, which has no circuit) are abandoned
+        // between 3 and 0.5 km out (some 40 s of final at pattern speeds).
+        if field.rates.go_around > 0.0 {
+            let per_second = 1.0 - (1.0 - field.rates.go_around / 100.0).powf(1.0 / 40.0);
+            for (a, _) in flying.iter_mut() {
+                let thr = a.runway.threshold();
+                let candidate = a.glider.is_none()
+                    && a.pilot.downwind_offset > 0.0
+                    && !a.went_around
+                    && a.leg() == Leg::Final
+                    && (0.5..3.0).contains(&(a.pos[0] - thr[0]).hypot(a.pos[1] - thr[1]));
+                if candidate && rng.chance(per_second) {
+                    routes::go_around(a, field, &mut rng);
+                }
+            }
+        }
         let air = wind.velocity(t_abs).map(|v| v / 1000.0);
         let components = wind.components(t_abs, end);
         for k in 0..flying.len() {

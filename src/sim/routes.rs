@@ -144,7 +144,25 @@ fn aircraft(
         extension: 0.0,
         glider: None,
         circling: false,
+        went_around: false,
     }
+}
+
+/// A go-around for `a`, on final: full power from where it is, climbing straight ahead over the
+/// runway, then the circuit again (upwind, crosswind, downwind, base, final) to a full stop.
+pub fn go_around(a: &mut Aircraft, field: &Airfield, rng: &mut Rng) {
+    let mut b = Builder {
+        field,
+        rwy: a.runway,
+        pilot: a.pilot.clone(),
+        route: Vec::new(),
+    };
+    b.climb_out(rng);
+    b.downwind_to_touchdown(rng);
+    a.route = b.route;
+    a.next = 0;
+    a.extension = 0.0;
+    a.went_around = true;
 }
 
 /// Cruising band of aircraft outside the pattern, ft above the field (KBTP: 2500-5500 ft MSL).
