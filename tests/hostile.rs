@@ -117,6 +117,8 @@ fn unbounded_numbers_are_refused_before_they_drive_a_loop_or_an_allocation() {
         ("--hours", "inf"),
         ("--max-aircraft", "0"),
         ("--max-aircraft", "100000"),
+        ("--fields", "0"),
+        ("--fields", "100000"),
     ] {
         let r = ascent(&["simulate", "--out", sim.to_str().unwrap(), flag, value]);
         refused(&r, &["LIMITS.md"]);

@@ -683,3 +683,76 @@ fn go_arounds_climb_away_from_a_low_final_and_fly_the_circuit_again() {
         "{went_around} go-arounds in 8 hours, 50 % of finals"
     );
 }
+
+#[test]
+fn made_up_fields_differ_in_runway_elevation_and_traffic_and_each_flies() {
+    use ascent::sim::fields::{synthetic, Profile};
+    let mut bearings = Vec::new();
+    for k in 0..8 {
+        let def = synthetic(k, 1).unwrap();
+        assert!(
+            def.frame.name.starts_with(&format!("SYN-{k:03}-")),
+            "{}",
+            def.frame.name
+        );
+        assert_eq!(
+            def,
+            synthetic(k, 1).unwrap(),
+            "field {k} is not the same for a seed"
+        );
+        bearings.push(def.frame.x_bearing_deg);
+        let field = Airfield::from_scene(&def).unwrap();
+        let rates = field.rates;
+        match Profile::of(k) {
+            Profile::Gliding => assert!(rates.aerotow > 0.0),
+            Profile::Helicopters => assert!(rates.helicopter > 0.0),
+            Profile::Regional => assert!(rates.instrument > 0.0),
+            Profile::GeneralAviation => assert!(rates.go_around > 0.0),
+        }
+        let s = simulate_hour(&field, derive_seed(&[SEED, k as u64]), 0, 3600, 10, true);
+        assert!(
+            tracks(&s).len() >= 3,
+            "field {k}: {} aircraft in an hour",
+            tracks(&s).len()
+        );
+    }
+    bearings.sort_by(f64::total_cmp);
+    bearings.dedup();
+    assert_eq!(bearings.len(), 8, "{bearings:?}");
+}
+
+#[test]
+fn simulate_fields_writes_one_data_set_per_made_up_field_with_its_scene() {
+    let out = std::env::temp_dir().join(format!("ascent-fields-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_ascent"))
+        .args([
+            "simulate",
+            "--fields",
+            "3",
+            "--hours",
+            "0.2",
+            "--test-hours",
+            "0.1",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["SYN-000-ga", "SYN-001-gliding", "SYN-002-heli"]);
+    for n in &names {
+        let def = ascent::data::scene_json::read_def(&out.join(n).join("scene.json")).unwrap();
+        assert_eq!(&def.frame.name, n);
+        for split in ["train", "test"] {
+            let files = std::fs::read_dir(out.join(n).join(split)).unwrap().count();
+            assert!(files >= 1, "{n}/{split}: {files} files");
+        }
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+}

@@ -40,8 +40,13 @@ pub struct Args {
     no_noise: bool,
     /// The field to simulate: a scene file with its runway and elevation (`ascent scene`,
     /// `scenes/*.json`); default KBTP.
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", conflicts_with = "fields")]
     scene: Option<PathBuf>,
+    /// Instead of one field, N made-up ones (1 to 256) for pretraining a generalist, each with
+    /// its own runway, elevation, circuit and traffic mix (GA, gliding, helicopters, regional
+    /// in turn): OUT/SYN-000-ga/{train,test,scene.json}, ... (--hours each).
+    #[arg(long, value_name = "N", conflicts_with = "sbs")]
+    fields: Option<usize>,
 }
 
 /// The field and its frame: KBTP, or those of `--scene`.
@@ -66,6 +71,9 @@ fn write_scene(out: &Path, def: &SceneDef) -> anyhow::Result<()> {
 pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(path) = &a.sbs {
         return sbs(&a, path);
+    }
+    if let Some(n) = a.fields {
+        return fields(&a, n);
     }
     let test_hours = a.test_hours.unwrap_or((a.hours / 4.0).max(1.0));
     let start = Instant::now();
@@ -93,6 +101,44 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         r.files,
         r.aircraft,
         r.rows,
+        out.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// `--fields N`: N made-up fields, each a data set of its own in its own frame.
+fn fields(a: &Args, n: usize) -> anyhow::Result<()> {
+    use ascent::sim::fields::{synthetic, MAX_FIELDS};
+    anyhow::ensure!(
+        (1..=MAX_FIELDS).contains(&n),
+        "--fields {n}: give 1 to {MAX_FIELDS} (docs/LIMITS.md)"
+    );
+    let out = a.out.as_ref().expect("clap requires --out or --sbs");
+    let test_hours = a.test_hours.unwrap_or((a.hours / 4.0).max(1.0));
+    let start = Instant::now();
+    let (mut rows, mut aircraft) = (0, 0);
+    for k in 0..n {
+        let def = synthetic(k, a.seed)?;
+        let opts = SimOptions {
+            train_hours: a.hours,
+            test_hours,
+            seed: ascent::sim::derive_seed(&[a.seed, k as u64]),
+            max_aircraft: a.max_aircraft,
+            noise: !a.no_noise,
+            airfield: Airfield::from_scene(&def)?,
+        };
+        opts.validate()
+            .map_err(|e| anyhow::anyhow!("{e} (--hours, --test-hours, --max-aircraft)"))?;
+        let dir = out.join(&def.frame.name);
+        let r = write_dataset(&dir, &opts)?;
+        write_scene(&dir, &def)?;
+        rows += r.rows;
+        aircraft += r.aircraft;
+    }
+    eprintln!(
+        "simulated {n} made-up fields, {} h train + {test_hours} h test each: {aircraft} aircraft, {rows} rows in {}/SYN-* ({:.1} s; simulated data)",
+        a.hours,
         out.display(),
         start.elapsed().as_secs_f64()
     );

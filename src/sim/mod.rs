@@ -8,6 +8,7 @@
 //! same for a seed however many threads write it.
 
 pub mod airport;
+pub mod fields;
 pub mod flight;
 pub mod glider;
 pub mod helicopter;
