@@ -29,6 +29,7 @@ pub mod output;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod predictor;
 pub mod rng;
+pub mod scoring;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod serve;
 pub mod sim;

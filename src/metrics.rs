@@ -101,6 +101,11 @@ impl Metrics {
         }
     }
 
+    /// How the windows are averaged.
+    pub fn protocol(&self) -> Protocol {
+        self.protocol
+    }
+
     /// Adds one window: `truth` is `aircraft × fut_len` points, `pred` `aircraft × k × fut_len`
     /// (the layout of [`crate::Predictions::positions`]).
     pub fn add_window<T: Copy + Into<f64>>(&mut self, truth: &[[f64; 3]], pred: &[[T; 3]]) {

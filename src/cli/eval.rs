@@ -4,16 +4,12 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use indicatif::{ProgressBar, ProgressStyle};
-use serde_json::json;
-
-use ascent::baseline::constant_velocity;
 use ascent::calibration::{AtTemperature, Calibration};
 use ascent::data::dataset::scene_files;
-use ascent::data::windows::{for_each_window, Window, WindowSpec};
-use ascent::data::Envelope;
-use ascent::metrics::{Metrics, Protocol};
+use ascent::data::windows::{for_each_window, WindowSpec};
+use ascent::metrics::Protocol;
 use ascent::{Config, History, Predictions};
+use indicatif::{ProgressBar, ProgressStyle};
 
 /// A forecaster that can be scored.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -66,17 +62,7 @@ pub struct Args {
     dir: PathBuf,
 }
 
-/// The most aircraft `eval` sends through one forward pass.
-const MAX_BATCH: usize = 65_536;
-
-fn frames(seconds: f64, name: &str) -> anyhow::Result<usize> {
-    let f = seconds.round();
-    anyhow::ensure!(
-        (seconds - f).abs() < 1e-9 && f >= 1.0,
-        "{name} = {seconds} s is not a whole number of 1 s frames"
-    );
-    Ok(f as usize)
-}
+use ascent::scoring::{whole_frames as frames, Scorer, MAX_BATCH};
 
 /// The window shape: flags over the config's values. The model only takes its own shape.
 fn spec(a: &Args, config: &Config, model: bool) -> anyhow::Result<WindowSpec> {
@@ -92,11 +78,6 @@ fn spec(a: &Args, config: &Config, model: bool) -> anyhow::Result<WindowSpec> {
         stride: a.stride,
     };
     s.validate()?;
-    anyhow::ensure!(
-        (1..=MAX_BATCH).contains(&a.batch),
-        "--batch {}: it must be between 1 and {MAX_BATCH} (docs/LIMITS.md)",
-        a.batch
-    );
     if model {
         let want = (
             config.hist_len,
@@ -114,83 +95,12 @@ fn spec(a: &Args, config: &Config, model: bool) -> anyhow::Result<WindowSpec> {
     Ok(s)
 }
 
-/// Scores buffered windows in one forward pass.
-struct Scorer {
-    runner: Option<ascent::Predictor>,
-    spec: WindowSpec,
-    metrics: Metrics,
-    buffer: Vec<Window>,
-    buffered_aircraft: usize,
-    envelope: Envelope,
-    /// Aircraft-windows left out because a point lies outside the envelope.
-    outside: usize,
-    calibration: Option<Calibration>,
-}
-
-impl Scorer {
-    fn push(&mut self, mut w: Window, batch: usize) -> anyhow::Result<()> {
-        let e = &self.envelope;
-        let dt = self.spec.hist_step as f64;
-        let before = w.agents.len();
-        w.agents.retain(|a| {
-            e.check_history(&a.history, dt).is_none()
-                && a.future.iter().all(|p| e.check_point(*p).is_none())
-        });
-        self.outside += before - w.agents.len();
-        if w.agents.is_empty() {
-            return Ok(());
-        }
-        self.buffered_aircraft += w.agents.len();
-        self.buffer.push(w);
-        if self.buffered_aircraft >= batch {
-            self.flush()?;
-        }
-        Ok(())
-    }
-
-    fn flush(&mut self) -> anyhow::Result<()> {
-        let histories: Vec<History> = self
-            .buffer
-            .iter()
-            .flat_map(|w| &w.agents)
-            .map(|a| History::new(a.history.iter().map(|p| p.map(|v| v as f32)).collect()))
-            .collect();
-        if histories.is_empty() {
-            return Ok(());
-        }
-        let s = &self.spec;
-        let p: Predictions = match &mut self.runner {
-            Some(r) => r.predict(&histories)?,
-            None => constant_velocity(&histories, s.hist_step as f64, s.fut_len, s.fut_step as f64),
-        };
-        let per = p.modes * p.fut_len;
-        if let Some(c) = &mut self.calibration {
-            let truth: Vec<[f64; 3]> = self
-                .buffer
-                .iter()
-                .flat_map(|w| &w.agents)
-                .flat_map(|a| a.future.iter().copied())
-                .collect();
-            c.add(&truth, &p.positions, &p.probabilities);
-        }
-        let mut first = 0;
-        for w in self.buffer.drain(..) {
-            let truth: Vec<[f64; 3]> = w
-                .agents
-                .iter()
-                .flat_map(|a| a.future.iter().copied())
-                .collect();
-            let n = w.agents.len();
-            self.metrics
-                .add_window(&truth, &p.positions[first * per..(first + n) * per]);
-            first += n;
-        }
-        self.buffered_aircraft = 0;
-        Ok(())
-    }
-}
-
 pub fn run(a: Args) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        (1..=MAX_BATCH).contains(&a.batch),
+        "--batch {}: it must be between 1 and {MAX_BATCH} (docs/LIMITS.md)",
+        a.batch
+    );
     let weights = match a.baseline {
         Some(_) => None,
         None => Some(a.model.load()?),
@@ -209,30 +119,28 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             .context("progress bar template")?
             .progress_chars("=> "),
     );
-    let runner = match &weights {
+    let mut runner = match &weights {
         Some(w) => Some(super::runner::open(w, a.backend, &Default::default())?),
         None => None,
     };
     let ran = runner.as_ref().map_or("none".to_string(), |r| r.describe());
-    let mut scorer = Scorer {
-        runner,
-        spec,
-        metrics: Metrics::new(a.protocol, k, spec.fut_len),
-        buffer: Vec::new(),
-        buffered_aircraft: 0,
-        envelope,
-        outside: 0,
-        calibration: a.calibration.then(|| Calibration::new(k, spec.fut_len)),
+    let mut scorer = Scorer::new(spec, a.protocol, k, envelope, a.batch, a.calibration)?;
+    let mut cv = ascent::scoring::constant_velocity_for::<ascent::Error>(spec);
+    let mut forward = |h: &[History]| -> ascent::Result<Predictions> {
+        match &mut runner {
+            Some(r) => r.predict(h),
+            None => cv(h),
+        }
     };
     for path in &files {
         let scene = a.input_args.read(path, &frame)?.scene;
         // Windows stream into the scorer's batch: memory stays at one file plus one batch.
-        for_each_window(&scene, &spec, |w| scorer.push(w, a.batch))?;
+        for_each_window(&scene, &spec, |w| scorer.push(w, &mut forward))?;
         bar.inc(1);
         let s = scorer.metrics.summary();
         bar.set_message(format!("{} windows, {} aircraft", s.windows, s.aircraft));
     }
-    scorer.flush()?;
+    scorer.flush(&mut forward)?;
     bar.finish_and_clear();
     if scorer.outside > 0 {
         eprintln!(
@@ -260,23 +168,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     let calibration = scorer.calibration.as_ref().and_then(Calibration::report);
     if a.json {
-        let mut v = json!({
-            "model": model,
-            "backend": ran,
-            "protocol": a.protocol,
-            "k": k,
-            "files": files.len(),
-            "windows": s.windows,
-            "aircraft": s.aircraft,
-            "outside_envelope": scorer.outside,
-            "window": {"hist_len": spec.hist_len, "hist_step": spec.hist_step, "fut_len": spec.fut_len, "fut_step": spec.fut_step, "stride": spec.stride},
-            "min_ade_km": s.min_ade_km,
-            "min_fde_km": s.min_fde_km,
-            "per_step_km": s.per_step_km,
-        });
-        if let Some(c) = &calibration {
-            v["calibration"] = serde_json::to_value(c)?;
-        }
+        let v = scorer.json(&model, &ran, k, files.len());
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         println!("model      {model}");
