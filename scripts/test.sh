@@ -15,7 +15,9 @@
 #   WebGPU (a second WGSL compiler; needs chromium, node and npm);
 # - the web page's forecast in Chromium against the native CPU backend (builds for wasm32);
 # - the live map of `watch --http` in Chromium on a replay, its counts against the JSONL;
-# - the Python trainer's quick tests when present (its packages download while Rust compiles).
+# - the Python trainer's quick tests when present (its packages download while Rust compiles);
+# - the Python bindings: `pip install bindings/python` (dev profile, sharing the test build's
+#   artifacts), then their pytest suite against the CLI.
 #
 # ASCENT_REQUIRE_GPU=1 turns a missing GPU adapter into a test failure (CI sets it); without it,
 # GPU tests print SKIPPED and pass. ASCENT_REQUIRE_DUMP1090=1 does the same for the live-feed
@@ -36,6 +38,7 @@ print_table() {
   local rc=$? row secs status name
   # A download still running after a failure is not left behind.
   if [ -n "${python_install:-}" ]; then kill "$python_install" 2>/dev/null || true; fi
+  if [ -n "${bindings_install:-}" ]; then kill "$bindings_install" 2>/dev/null || true; fi
   echo
   echo "== stage wall times (scripts/test.sh; $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'))"
   printf '%8s  %-6s  %s\n' seconds status stage
@@ -65,6 +68,11 @@ if [ -x scripts/ci-python.sh ]; then
   bash scripts/ci-python.sh --install-only >"$python_log" 2>&1 &
   python_install=$!
 fi
+
+# The Python bindings' build tools (maturin, numpy, pandas, pytest), also in the background.
+bindings_log="$(mktemp "${TMPDIR:-/tmp}/ascent-bindings-pip.XXXXXX")"
+bash scripts/ci-python-bindings.sh --install-only >"$bindings_log" 2>&1 &
+bindings_install=$!
 
 # with VAR=VALUE... COMMAND...: COMMAND (a function too) with those variables, in a subshell.
 with() {
@@ -114,8 +122,21 @@ python_tests() {
   ASCENT_BIN="$PWD/target/debug/ascent" bash scripts/ci-python.sh
 }
 
-stage "format (cargo fmt --check)" cargo fmt --check
-stage "lint (cargo clippy --all-targets)" cargo clippy --all-targets -- -D warnings
+python_bindings() {
+  local rc=0
+  wait "$bindings_install" || rc=$?
+  bindings_install=""
+  if [ "$rc" != 0 ]; then
+    cat "$bindings_log" >&2
+    echo "the bindings' packages did not install (exit $rc)" >&2
+    return "$rc"
+  fi
+  ASCENT_BIN="$PWD/target/debug/ascent" bash scripts/ci-python-bindings.sh
+}
+
+stage "format (cargo fmt --all --check)" cargo fmt --all --check
+stage "lint (cargo clippy --all-targets; the bindings' crate too)" \
+  bash -c 'cargo clippy --all-targets -- -D warnings && cargo clippy -p ascent-python --all-targets -- -D warnings'
 stage "build every test, example and binary (one profile)" build_all
 stage "all tests, GPU tests on lavapipe (Vulkan): the default variant, full matrix" \
   with WGPU_BACKEND=vulkan cargo test
@@ -135,3 +156,4 @@ stage "the live map of watch --http in Chromium, against the JSONL of the same u
 if [ -n "$python_install" ]; then
   stage "the trainer's quick tests (Python), against this build's CLI" python_tests
 fi
+stage "the Python bindings: pip install bindings/python, pytest against the CLI" python_bindings
