@@ -46,7 +46,8 @@ impl Profile {
 
 /// The point `km` from `(lat, lon)` on bearing `deg` (clockwise from north), on a sphere.
 fn destination(from: [f64; 2], deg: f64, km: f64) -> [f64; 2] {
-    let r = km / 6371.0;
+    // The sphere `geo::great_circle_km` measures on.
+    let r = km / 6371.0088;
     let (lat, lon, b) = (from[0].to_radians(), from[1].to_radians(), deg.to_radians());
     let lat2 = (lat.sin() * r.cos() + lat.cos() * r.sin() * b.cos()).asin();
     let lon2 = lon + (b.sin() * r.sin() * lat.cos()).atan2(r.cos() - lat.sin() * lat2.sin());
