@@ -230,6 +230,8 @@ def flarm_client(port, name, counts, done):
                     chunk = s.recv(65536)
                 except socket.timeout:
                     continue
+                except OSError:
+                    break  # reset: dropped by watch, or watch stopped; connect again
                 if not chunk:
                     break
                 buf += chunk
