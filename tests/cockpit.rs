@@ -148,6 +148,21 @@ fn encounter_log() -> String {
     s
 }
 
+/// `ascent watch` replaying `log` at `speed` times real time on the CPU backend, with `extra`.
+fn watch_replay(log: &std::path::Path, speed: &str, extra: &[&str]) -> std::process::Command {
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_ascent"));
+    c.args([
+        "watch",
+        "--sbs-file",
+        log.to_str().unwrap(),
+        "--speed",
+        speed,
+    ])
+    .args(["--backend", "cpu"])
+    .args(extra);
+    c
+}
+
 /// A folder of this test's own with [`encounter_log`] in it: (folder, log).
 fn encounter_file(test: &str) -> (std::path::PathBuf, std::path::PathBuf) {
     let dir = std::env::temp_dir().join(format!("ascent-{test}-{}", std::process::id()));
@@ -164,20 +179,7 @@ fn watch_sends_gdl90_with_ownship_never_as_traffic_and_the_alert_bit_on_the_intr
     rx.set_read_timeout(Some(std::time::Duration::from_millis(200)))
         .unwrap();
     let addr = rx.local_addr().unwrap().to_string();
-    let child = std::process::Command::new(env!("CARGO_BIN_EXE_ascent"))
-        .args([
-            "watch",
-            "--sbs-file",
-            log.to_str().unwrap(),
-            "--speed",
-            "20",
-            "--backend",
-            "cpu",
-            "--ownship",
-            "a00001",
-            "--gdl90",
-            &addr,
-        ])
+    let child = watch_replay(&log, "20", &["--ownship", "a00001", "--gdl90", &addr])
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
@@ -261,23 +263,14 @@ fn watch_serves_flarm_to_three_clients_with_the_intruder_alarmed_and_never_ownsh
         .unwrap()
         .port();
     let addr = format!("127.0.0.1:{port}");
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_ascent"))
-        .args([
-            "watch",
-            "--sbs-file",
-            log.to_str().unwrap(),
-            "--speed",
-            "10",
-            "--backend",
-            "cpu",
-            "--ownship",
-            "a00001",
-            "--flarm-listen",
-            &addr,
-        ])
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child = watch_replay(
+        &log,
+        "10",
+        &["--ownship", "a00001", "--flarm-listen", &addr],
+    )
+    .stderr(std::process::Stdio::null())
+    .spawn()
+    .unwrap();
     let start = std::time::Instant::now();
     let mut clients = Vec::new();
     while clients.len() < 3 {
@@ -360,18 +353,7 @@ fn an_efb_announcing_itself_as_foreflight_does_gets_gdl90_on_the_port_it_names()
         .unwrap()
         .local_addr()
         .unwrap();
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_ascent"))
-        .args([
-            "watch",
-            "--sbs-file",
-            log.to_str().unwrap(),
-            "--speed",
-            "10",
-            "--backend",
-            "cpu",
-            "--gdl90-discover",
-            &listen.to_string(),
-        ])
+    let mut child = watch_replay(&log, "10", &["--gdl90-discover", &listen.to_string()])
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();

@@ -127,7 +127,48 @@ fn wrap(a: f64) -> f64 {
     (a + std::f64::consts::PI).rem_euclid(t) - std::f64::consts::PI
 }
 
+/// Which way an aircraft that only comes or goes flies (helicopters, instrument traffic).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Direction {
+    Arrival,
+    Departure,
+}
+
 impl Aircraft {
+    /// A powered aircraft at `pos` on `heading` (rad) at `speed` (km/s), level and wings level,
+    /// about to fly `route`; `in_pattern` if it takes part in the circuit's sequencing.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        id: u64,
+        pos: [f64; 3],
+        heading: f64,
+        speed: f64,
+        route: Vec<Waypoint>,
+        pilot: Pilot,
+        runway: Runway,
+        in_pattern: bool,
+    ) -> Aircraft {
+        Aircraft {
+            id,
+            pos,
+            heading,
+            speed,
+            bank: 0.0,
+            vz: 0.0,
+            route,
+            next: 0,
+            pilot,
+            runway,
+            in_pattern,
+            entered: false,
+            done: false,
+            extension: 0.0,
+            glider: None,
+            circling: false,
+            went_around: false,
+        }
+    }
+
     /// The leg being flown (towards `route[next]`).
     pub fn leg(&self) -> Leg {
         self.route.get(self.next).map_or(Leg::Enroute, |w| w.leg)

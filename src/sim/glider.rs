@@ -170,26 +170,12 @@ fn airborne(
 ) -> Aircraft {
     let d = rwy.dir();
     let start = rwy.point(0.05, 0.0);
-    Aircraft {
-        id,
-        pos: [start[0], start[1], rwy.elevation_km],
-        heading: d[1].atan2(d[0]),
-        speed: route[0].speed,
-        bank: 0.0,
-        vz: 0.0,
-        route,
-        next: 0,
-        pilot,
-        runway: rwy,
-        // Gliders and tows do not take part in the powered traffic's sequencing.
-        in_pattern: false,
-        entered: false,
-        done: false,
-        extension: 0.0,
-        glider,
-        circling: false,
-        went_around: false,
-    }
+    let speed = route[0].speed;
+    let pos = [start[0], start[1], rwy.elevation_km];
+    // Gliders and tows do not take part in the powered traffic's sequencing.
+    let mut a = Aircraft::new(id, pos, d[1].atan2(d[0]), speed, route, pilot, rwy, false);
+    a.glider = glider;
+    a
 }
 
 /// A glider launched by `launch` on `rwy`, with id `id`; for an aerotow also its towplane

@@ -7,15 +7,8 @@
 use crate::geo::FT_KM;
 use crate::rng::Rng;
 use crate::sim::airport::Runway;
-use crate::sim::flight::{Aircraft, Leg, Waypoint};
+use crate::sim::flight::{Aircraft, Direction, Leg, Waypoint};
 use crate::sim::pilot::{Pilot, FPM_KM_S, KT_KM_S};
-
-/// Which way a helicopter flies.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Direction {
-    Arrival,
-    Departure,
-}
 
 /// How a helicopter pilot flies: 90-120 kt en route, 60-75 kt climbing, 25-40 kt at the end of
 /// the approach, turns at 3-6°/s up to 30° of bank, climbs at 700-1,200 ft/min and descends at
@@ -99,23 +92,5 @@ pub fn build(id: u64, dir: Direction, rwy: Runway, rng: &mut Rng) -> Aircraft {
             )
         }
     };
-    Aircraft {
-        id,
-        pos,
-        heading,
-        speed,
-        bank: 0.0,
-        vz: 0.0,
-        route,
-        next: 0,
-        pilot: p,
-        runway: rwy,
-        in_pattern: false,
-        entered: false,
-        done: false,
-        extension: 0.0,
-        glider: None,
-        circling: false,
-        went_around: false,
-    }
+    Aircraft::new(id, pos, heading, speed, route, p, rwy, false)
 }

@@ -6,15 +6,8 @@
 
 use crate::rng::Rng;
 use crate::sim::airport::{Airfield, Runway};
-use crate::sim::flight::{Aircraft, Leg, Waypoint};
+use crate::sim::flight::{Aircraft, Direction, Leg, Waypoint};
 use crate::sim::pilot::{Pilot, FPM_KM_S, KT_KM_S};
-
-/// Which way it flies.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Direction {
-    Arrival,
-    Departure,
-}
 
 fn pilot(rng: &mut Rng) -> Pilot {
     Pilot {
@@ -96,23 +89,5 @@ pub fn build(id: u64, dir: Direction, field: &Airfield, rwy: Runway, rng: &mut R
             (route, [s[0], s[1], ground], p.approach)
         }
     };
-    Aircraft {
-        id,
-        pos,
-        heading,
-        speed,
-        bank: 0.0,
-        vz: 0.0,
-        route,
-        next: 0,
-        pilot: p,
-        runway: rwy,
-        in_pattern: true,
-        entered: false,
-        done: false,
-        extension: 0.0,
-        glider: None,
-        circling: false,
-        went_around: false,
-    }
+    Aircraft::new(id, pos, heading, speed, route, p, rwy, true)
 }

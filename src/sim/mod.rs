@@ -121,21 +121,18 @@ fn spawn_other(
                 .map(|a| (a, true))
                 .collect()
         }
-        OtherKind::Helicopter => {
+        OtherKind::Helicopter | OtherKind::Instrument => {
             let dir = if rng.chance(0.5) {
-                helicopter::Direction::Arrival
+                flight::Direction::Arrival
             } else {
-                helicopter::Direction::Departure
+                flight::Direction::Departure
             };
-            vec![(helicopter::build(id, dir, runway, rng), false)]
-        }
-        OtherKind::Instrument => {
-            let dir = if rng.chance(0.5) {
-                instrument::Direction::Arrival
+            let a = if kind == OtherKind::Helicopter {
+                helicopter::build(id, dir, runway, rng)
             } else {
-                instrument::Direction::Departure
+                instrument::build(id, dir, field, runway, rng)
             };
-            vec![(instrument::build(id, dir, field, runway, rng), false)]
+            vec![(a, false)]
         }
     }
 }

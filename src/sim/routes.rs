@@ -127,25 +127,7 @@ fn aircraft(
     speed: f64,
     in_pattern: bool,
 ) -> Aircraft {
-    Aircraft {
-        id,
-        pos,
-        heading,
-        speed,
-        bank: 0.0,
-        vz: 0.0,
-        route: b.route,
-        next: 0,
-        pilot: b.pilot,
-        runway: b.rwy,
-        in_pattern,
-        entered: false,
-        done: false,
-        extension: 0.0,
-        glider: None,
-        circling: false,
-        went_around: false,
-    }
+    Aircraft::new(id, pos, heading, speed, b.route, b.pilot, b.rwy, in_pattern)
 }
 
 /// A go-around for `a`, on final: full power from where it is, climbing straight ahead over the
