@@ -353,10 +353,13 @@ fn cockpit_and_map(efb: std::net::UdpSocket, flarm_port: u16, http_port: u16) ->
             h.flarm_lines.push(line.trim_end().to_string());
             line.clear();
         }
-        if !polled && h.traffic.len() > 20 {
+        // As soon as a forecast exists (traffic is sent): watch stops after UPDATES updates,
+        // and under load the first forecasts come late.
+        if !polled && h.traffic.len() >= 3 {
             polled = true;
             let get = |path: &str| {
-                let mut s = TcpStream::connect(("127.0.0.1", http_port)).unwrap();
+                let mut s = TcpStream::connect(("127.0.0.1", http_port))
+                    .unwrap_or_else(|e| panic!("GET {path} from watch --http: {e}"));
                 s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
                 write!(s, "GET {path} HTTP/1.1\r\nHost: x\r\n\r\n").unwrap();
                 let mut r = String::new();
