@@ -34,13 +34,22 @@ if [ -n "${ASCENT_SETUP_S:-}" ]; then  # .ci/run's installs, before this script
   setup_s=$ASCENT_SETUP_S
   rows+=("$setup_s|ok|install (.ci/run: apt-get update, Mesa, Chromium, dump1090)")
 fi
+# Free disk, in GB, where the build writes: printed at the start and in the table, since a full
+# disk fails a stage with an error that names only the file being written.
+free_gb() { df -Pk . | awk 'NR == 2 { printf "%.1f", $4 / 1048576 }'; }
+free_at_start=$(free_gb)
+echo "== disk: ${free_at_start} GB free at the start (a clean run needs about 9 GB)"
+if awk -v f="$free_at_start" 'BEGIN { exit !(f < 10) }'; then
+  echo "warning: less than 10 GB free; a clean run may fail with 'No space left on device'" >&2
+fi
 print_table() {
   local rc=$? row secs status name
   # A download still running after a failure is not left behind.
   if [ -n "${python_install:-}" ]; then kill "$python_install" 2>/dev/null || true; fi
   if [ -n "${bindings_install:-}" ]; then kill "$bindings_install" 2>/dev/null || true; fi
+  rm -f "${python_log:-}" "${bindings_log:-}"  # printed above where a stage needed them
   echo
-  echo "== stage wall times (scripts/test.sh; $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'))"
+  echo "== stage wall times (scripts/test.sh; $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'); disk free: ${free_at_start} GB at the start, $(free_gb) GB now)"
   printf '%8s  %-6s  %s\n' seconds status stage
   for row in "${rows[@]}"; do
     IFS='|' read -r secs status name <<<"$row"

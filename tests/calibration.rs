@@ -4,6 +4,9 @@
 use ascent::calibration::Calibration;
 use ascent::rng::Rng;
 
+mod common;
+use common::Scratch;
+
 /// `n` aircraft, K = 2, one step: the top mode (probability `p`) is the closest with probability
 /// `hit`.
 fn feed(c: &mut Calibration, n: usize, p: f32, hit: f64, rng: &mut Rng) {
@@ -106,7 +109,7 @@ fn ascent(args: &[&str]) -> std::process::Output {
 
 #[test]
 fn eval_reports_the_calibration_of_every_scored_aircraft() {
-    let dir = std::env::temp_dir().join(format!("ascent-calib-{}", std::process::id()));
+    let dir = Scratch::new("calib");
     let out = ascent(&[
         "simulate",
         "--out",
@@ -176,5 +179,4 @@ fn eval_reports_the_calibration_of_every_scored_aircraft() {
         Some(2),
         "a baseline has no probabilities to calibrate"
     );
-    std::fs::remove_dir_all(dir).unwrap();
 }

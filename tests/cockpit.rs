@@ -163,10 +163,10 @@ fn watch_replay(log: &std::path::Path, speed: &str, extra: &[&str]) -> std::proc
     c
 }
 
-/// A folder of this test's own with [`encounter_log`] in it: (folder, log).
-fn encounter_file(test: &str) -> (std::path::PathBuf, std::path::PathBuf) {
-    let dir = std::env::temp_dir().join(format!("ascent-{test}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+/// A folder of this test's own with [`encounter_log`] in it: (folder, log). Hold the folder to
+/// the end of the test (`let (_dir, log)`, not `let (_, log)`): dropping it removes the log.
+fn encounter_file(test: &str) -> (common::Scratch, std::path::PathBuf) {
+    let dir = common::Scratch::new(test);
     let log = dir.join("encounter.sbs");
     std::fs::write(&log, encounter_log()).unwrap();
     (dir, log)
@@ -343,7 +343,7 @@ fn watch_serves_flarm_to_three_clients_with_the_intruder_alarmed_and_never_ownsh
 
 #[test]
 fn an_efb_announcing_itself_as_foreflight_does_gets_gdl90_on_the_port_it_names() {
-    let (dir, log) = encounter_file("discover");
+    let (_dir, log) = encounter_file("discover");
     let efb = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
     efb.set_read_timeout(Some(std::time::Duration::from_millis(100)))
         .unwrap();
@@ -377,7 +377,6 @@ fn an_efb_announcing_itself_as_foreflight_does_gets_gdl90_on_the_port_it_names()
     }
     let _ = child.kill();
     let _ = child.wait();
-    std::fs::remove_dir_all(&dir).ok();
     assert!(
         heartbeats > 0 && traffic > 0,
         "{heartbeats} heartbeats, {traffic} traffic reports"

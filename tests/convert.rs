@@ -1,12 +1,15 @@
 //! Geodetic projection, CSV conversion to 1 Hz scene files, and `ascent convert` / `predict`
 //! on CSV input.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use ascent::data::geodetic_csv::convert;
 use ascent::geo::{Projection, FT_KM};
 use ascent::Scene;
+
+mod common;
+use common::Scratch;
 
 #[test]
 fn kbtp_runway_ends_land_on_the_x_axis() {
@@ -84,15 +87,9 @@ fn bad_csv_names_the_file_and_line() {
     }
 }
 
-fn temp_dir() -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ascent-convert-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
 #[test]
 fn convert_and_predict_cli_take_a_csv() {
-    let dir = temp_dir();
+    let dir = Scratch::new("convert");
     // A 60 s straight track east of the field at 90 kt, every 2 s.
     let mut csv = String::from("time_s,id,lat,lon,alt_ft\n");
     for i in 0..30 {
@@ -135,5 +132,4 @@ fn convert_and_predict_cli_take_a_csv() {
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["aircraft"][0]["id"], "N9");
-    std::fs::remove_dir_all(dir).unwrap();
 }

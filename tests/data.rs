@@ -1,6 +1,6 @@
 //! Windows, metrics, the constant-velocity baseline and `ascent eval`, on hand-made inputs.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use ascent::baseline::constant_velocity;
@@ -10,11 +10,10 @@ use ascent::data::SceneFile;
 use ascent::metrics::{Metrics, Protocol};
 use ascent::History;
 
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ascent-data-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+mod common;
+
+fn temp_dir(name: &str) -> common::Scratch {
+    common::Scratch::new(&format!("data-{name}"))
 }
 
 /// Aircraft A at frames 0..=139, B at 5..=140 without frame 70, C at 0..=130; x = frame.
@@ -233,7 +232,6 @@ fn eval_cli_scores_cv_and_the_model() {
         out.status.success() && table.contains("minADE_1") && table.contains("130 windows"),
         "{table}"
     );
-    std::fs::remove_dir_all(dir).unwrap();
 }
 
 #[test]
@@ -250,7 +248,6 @@ fn bad_scene_files_name_the_file_and_line() {
     std::fs::write(dir.join("bad.txt"), "0 1 0 0 0\n").unwrap();
     let out = ascent(&["eval", "--baseline", "cv", dir.to_str().unwrap()]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("no window of 131 frames"));
-    std::fs::remove_dir_all(dir).unwrap();
 }
 
 #[test]
@@ -276,7 +273,6 @@ fn simulate_then_eval_end_to_end() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("simulated data"));
     let v = eval_json(&["--baseline", "cv", &format!("{d}/test")]);
     assert!(v["windows"].as_u64().unwrap() > 100);
-    std::fs::remove_dir_all(dir).unwrap();
 }
 
 /// The windows of the definition in `windows.rs`, by brute force over every start frame.

@@ -12,7 +12,7 @@ mod common;
 use std::collections::BTreeSet;
 use std::io::Write;
 use std::net::{TcpListener, TcpStream};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -144,9 +144,9 @@ fn watch_tracks_and_predicts_real_frames_decoded_by_dump1090() {
     if !decoder_present() {
         return;
     }
-    let dir: PathBuf = std::env::temp_dir().join(format!("ascent-dump1090-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    // Declared before the decoder that writes into it, so it is dropped (removed) after the
+    // decoder is killed.
+    let dir = common::Scratch::new("dump1090");
     let (raw_in, sbs) = (free_port(), free_port());
     let _decoder = Proc(
         Command::new(DECODER)
@@ -246,7 +246,6 @@ fn watch_tracks_and_predicts_real_frames_decoded_by_dump1090() {
         );
     }
     heard.check(&ownship);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The address heard in the most frames (the ownship of the cockpit outputs), lower case.

@@ -4,15 +4,13 @@
 //! file keeps its permissions, a failure leaves no temporary file.
 
 use std::os::unix::fs::{FileTypeExt, PermissionsExt};
-use std::path::PathBuf;
 
 use ascent::files::write_atomically;
 
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ascent-files-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+mod common;
+
+fn dir(name: &str) -> common::Scratch {
+    common::Scratch::new(&format!("files-{name}"))
 }
 
 #[test]

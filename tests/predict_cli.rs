@@ -1,7 +1,9 @@
 //! `ascent predict` end to end: output formats, skipped aircraft, and clear errors with exit 1.
 
-use std::path::PathBuf;
 use std::process::{Command, Output};
+
+mod common;
+use common::Scratch;
 
 const WEIGHTS: &str = "tests/fixtures/random-small.safetensors";
 const SAMPLE: &str = "examples/kbtp-sample.txt";
@@ -11,12 +13,6 @@ fn ascent(args: &[&str]) -> Output {
         .args(args)
         .output()
         .expect("run ascent")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ascent-predict-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
 }
 
 #[test]
@@ -68,7 +64,8 @@ fn json_lists_every_aircraft_predicted_or_skipped() {
 
 #[test]
 fn csv_has_one_row_per_aircraft_mode_and_step() {
-    let out = tmp("out.csv");
+    let d = Scratch::new("predict-csv");
+    let out = d.join("out.csv");
     let o = ascent(&[
         "predict",
         "--backend",
@@ -122,9 +119,10 @@ fn earlier_frame_and_unknown_frame() {
 
 #[test]
 fn malformed_input_names_file_and_line_and_writes_nothing() {
-    let bad = tmp("bad.txt");
+    let d = Scratch::new("predict-malformed");
+    let bad = d.join("bad.txt");
     std::fs::write(&bad, "0 1 0.1 0.2 0.6 2 1\n1 1 0.1 nan 0.6 2 1\n").unwrap();
-    let out = tmp("never.json");
+    let out = d.join("never.json");
     let o = ascent(&[
         "predict",
         "--weights",
@@ -148,7 +146,8 @@ fn malformed_input_names_file_and_line_and_writes_nothing() {
 
 #[test]
 fn weights_that_do_not_fit_name_the_tensor() {
-    let bad = tmp("bad.safetensors");
+    let d = Scratch::new("predict-weights");
+    let bad = d.join("bad.safetensors");
     std::fs::write(&bad, b"not a weights file at all").unwrap();
     let o = ascent(&["predict", "--weights", bad.to_str().unwrap(), SAMPLE]);
     assert_eq!(o.status.code(), Some(1));
@@ -341,8 +340,7 @@ fn bench_refuses_a_batch_beyond_its_limit() {
 /// blocking `open` forever.
 #[test]
 fn endless_and_oversized_inputs_are_refused_before_they_are_read() {
-    let d = std::env::temp_dir().join(format!("ascent-predict-large-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
+    let d = Scratch::new("predict-large");
     let big = |name: &str, len: u64| {
         let p = d.join(name);
         std::fs::File::create(&p).unwrap().set_len(len).unwrap();
@@ -406,7 +404,6 @@ fn endless_and_oversized_inputs_are_refused_before_they_are_read() {
             t0.elapsed()
         );
     }
-    std::fs::remove_dir_all(&d).unwrap();
 }
 
 /// Histories far outside the model's range (x = 1e30 and 3e38 km) never reach the output as
@@ -421,7 +418,8 @@ fn forecasts_that_overflow_are_skipped_with_a_reason_not_printed_as_null() {
         rows += &format!("{t} 2 {:e} 0 0.5\n", 1e30 + 1e29 * t as f64);
         rows += &format!("{t} 3 3e38 {:.3} 0.5\n", 0.01 * t as f64);
     }
-    let scene = tmp("far.txt");
+    let d = Scratch::new("predict-far");
+    let scene = d.join("far.txt");
     std::fs::write(&scene, rows).unwrap();
     for backend in ["cpu", "reference", "gpu"] {
         let o = ascent(&["predict", "--backend", backend, scene.to_str().unwrap()]);

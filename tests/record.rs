@@ -8,11 +8,8 @@ use std::time::{Duration, Instant};
 use ascent::data::time;
 use ascent::Scene;
 
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ascent-record-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn dir(name: &str) -> common::Scratch {
+    common::Scratch::new(&format!("record-{name}"))
 }
 
 mod common;

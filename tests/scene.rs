@@ -6,6 +6,9 @@ use ascent::data::scene_json::{from_runway, read};
 use ascent::geo::Projection;
 use ascent::Scene;
 
+mod common;
+use common::Scratch;
+
 #[test]
 fn kbtp_from_its_runway_is_the_shipped_frame() {
     let kbtp = Scene::kbtp();
@@ -41,8 +44,7 @@ fn the_second_threshold_lies_on_the_x_axis_for_any_heading() {
 
 #[test]
 fn the_cli_writes_a_scene_that_watch_and_predict_read_and_refuses_bad_runways() {
-    let dir = std::env::temp_dir().join(format!("ascent-scene-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = Scratch::new("scene");
     let out = dir.join("klax.json");
     let run = |args: &[&str]| {
         Command::new(env!("CARGO_BIN_EXE_ascent"))
@@ -155,7 +157,7 @@ fn files_under(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
 
 #[test]
 fn simulate_with_the_kbtp_scene_writes_what_simulate_writes() {
-    let root = std::env::temp_dir().join(format!("ascent-sim-scene-{}", std::process::id()));
+    let root = Scratch::new("sim-scene");
     let (a, b) = (root.join("default"), root.join("scene"));
     let kbtp = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/kbtp.json");
     let common = ["--hours", "1.5", "--test-hours", "0.5", "--seed", "11"];
@@ -203,7 +205,6 @@ fn simulate_with_the_kbtp_scene_writes_what_simulate_writes() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("at LFBO"));
     assert!(files_under(&c) != fa);
     assert_eq!(read(&c.join("scene.json")).unwrap().name, "LFBO");
-    std::fs::remove_dir_all(root).unwrap();
 }
 
 /// Thresholds far apart are measured along the Earth, not in the tangent plane where they fold
@@ -241,8 +242,7 @@ type Edit = fn(&mut serde_json::Value);
 /// Sydney with the origin at KBTP, a length the thresholds do not have, x_bearing_deg 1e308.
 #[test]
 fn simulate_refuses_a_scene_whose_parts_disagree() {
-    let root = std::env::temp_dir().join(format!("ascent-sim-disagree-{}", std::process::id()));
-    std::fs::create_dir_all(&root).unwrap();
+    let root = Scratch::new("sim-disagree");
     let lfbo: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/lfbo.json")).unwrap(),
     )
@@ -300,13 +300,11 @@ fn simulate_refuses_a_scene_whose_parts_disagree() {
     let path = root.join("lfbo.json");
     std::fs::write(&path, lfbo.to_string()).unwrap();
     assert!(ascent::data::scene_json::read_def(&path).is_ok());
-    std::fs::remove_dir_all(root).unwrap();
 }
 
 #[test]
 fn simulate_refuses_a_scene_without_what_the_simulator_needs() {
-    let root = std::env::temp_dir().join(format!("ascent-sim-bad-{}", std::process::id()));
-    std::fs::create_dir_all(&root).unwrap();
+    let root = Scratch::new("sim-bad");
     let frame_only = root.join("frame.json");
     std::fs::write(
         &frame_only,
@@ -348,13 +346,11 @@ fn simulate_refuses_a_scene_without_what_the_simulator_needs() {
         err.contains("typo.json") && err.contains("unknown field `side`"),
         "{err}"
     );
-    std::fs::remove_dir_all(root).unwrap();
 }
 
 #[test]
 fn the_cli_writes_the_pattern_the_simulator_then_flies() {
-    let dir = std::env::temp_dir().join(format!("ascent-scene-pattern-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = Scratch::new("scene-pattern");
     let out = dir.join("x.json");
     let o = Command::new(env!("CARGO_BIN_EXE_ascent"))
         .args([
@@ -399,5 +395,4 @@ fn the_cli_writes_the_pattern_the_simulator_then_flies() {
         .unwrap();
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("400 to 3000"));
-    std::fs::remove_dir_all(dir).unwrap();
 }

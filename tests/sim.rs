@@ -9,6 +9,9 @@ use ascent::geo::FT_KM;
 use ascent::sim::airport::{Airfield, End, Side};
 use ascent::sim::{derive_seed, simulate_hour, write_dataset, Sample, SimOptions};
 
+mod common;
+use common::Scratch;
+
 const KT: f64 = 0.000_514_444;
 const SEED: u64 = 20240611;
 
@@ -198,7 +201,7 @@ fn left_traffic_sides() {
 
 #[test]
 fn write_dataset_writes_train_and_test_scene_files() {
-    let dir = std::env::temp_dir().join(format!("ascent-sim-{}", std::process::id()));
+    let dir = Scratch::new("sim");
     let opts = SimOptions {
         train_hours: 1.5,
         test_hours: 0.25,
@@ -220,16 +223,13 @@ fn write_dataset_writes_train_and_test_scene_files() {
         train0.rows, test0.rows,
         "train and test use different seeds"
     );
-    let again = std::env::temp_dir().join(format!("ascent-sim-{}-b", std::process::id()));
+    let again = Scratch::new("sim-b");
     write_dataset(&again, &opts).unwrap();
     let same = std::fs::read(again.join("train/hour-0001.txt")).unwrap();
     assert_eq!(
         same,
         std::fs::read(dir.join("train/hour-0001.txt")).unwrap()
     );
-    for d in [dir, again] {
-        std::fs::remove_dir_all(d).unwrap();
-    }
 }
 
 /// FNV-1a, 64 bits: a fingerprint of the simulator's text output.
@@ -723,8 +723,7 @@ fn made_up_fields_differ_in_runway_elevation_and_traffic_and_each_flies() {
 
 #[test]
 fn simulate_fields_writes_one_data_set_per_made_up_field_with_its_scene() {
-    let out = std::env::temp_dir().join(format!("ascent-fields-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
+    let out = Scratch::new("fields");
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_ascent"))
         .args([
             "simulate",
@@ -736,7 +735,7 @@ fn simulate_fields_writes_one_data_set_per_made_up_field_with_its_scene() {
             "0.1",
             "--out",
         ])
-        .arg(&out)
+        .arg(out.path())
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -754,5 +753,4 @@ fn simulate_fields_writes_one_data_set_per_made_up_field_with_its_scene() {
             assert!(files >= 1, "{n}/{split}: {files} files");
         }
     }
-    std::fs::remove_dir_all(&out).unwrap();
 }

@@ -3,7 +3,7 @@
 
 use std::io::Write;
 use std::net::TcpListener;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -11,11 +11,8 @@ use ascent::data::time;
 use ascent::geo::Projection;
 use ascent::Scene;
 
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ascent-watch-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn dir(name: &str) -> common::Scratch {
+    common::Scratch::new(&format!("watch-{name}"))
 }
 
 mod common;

@@ -1,5 +1,8 @@
-//! Shared test helpers: realistic random tracks, small configs, and one tolerance rule.
+//! Shared test helpers: realistic random tracks, small configs, one tolerance rule, scratch dirs.
 #![allow(dead_code)]
+
+use std::ops::Deref;
+use std::path::{Path, PathBuf};
 
 use ascent::Config;
 
@@ -8,6 +11,54 @@ pub mod cockpit_check;
 // Not every test binary uses them (the same reason as the `dead_code` allowance above).
 #[allow(unused_imports)]
 pub use ascent::bench::{random_track, random_tracks};
+
+/// A scratch directory for one test, `ascent-NAME-PID` under the system's temp dir: emptied when
+/// created, removed when dropped. A failing (panicking) test keeps it and prints where, for a look.
+/// Hold it for as long as the test uses its files (and until any child writing there has ended).
+pub struct Scratch {
+    path: PathBuf,
+}
+
+impl Scratch {
+    /// `name` must be unique among the tests of one binary (they run in parallel).
+    pub fn new(name: &str) -> Scratch {
+        let path = std::env::temp_dir().join(format!("ascent-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&path);
+        std::fs::create_dir_all(&path).unwrap_or_else(|e| panic!("create {}: {e}", path.display()));
+        Scratch { path }
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    pub fn join(&self, p: impl AsRef<Path>) -> PathBuf {
+        self.path.join(p)
+    }
+}
+
+impl Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            eprintln!("scratch directory kept for a look: {}", self.path.display());
+        } else {
+            let _ = std::fs::remove_dir_all(&self.path);
+        }
+    }
+}
 
 /// Prints and returns a fixed seed, so a failure names the seed that reproduces it.
 pub fn seed(name: &str, s: u64) -> u64 {
