@@ -159,7 +159,15 @@ impl Predictor {
                     gpu::ExecPath::Fused => "fused",
                     gpu::ExecPath::Staged => "staged",
                 };
-                format!("gpu: {} ({:?}), {path} path", i.name, i.backend)
+                // Everything that decides which code ran, as `ascent info` prints it.
+                format!(
+                    "gpu: {} ({:?}), {} kernels, {} weights, {} reductions, {path} path",
+                    i.name,
+                    i.backend,
+                    e.kernels(),
+                    e.weight_format(),
+                    e.reductions()
+                )
             }
             Predictor::Cpu(e) => format!("cpu: native f32, {} threads, {:?}", e.threads(), e.isa()),
             Predictor::Reference(_) => "reference: f64".to_string(),

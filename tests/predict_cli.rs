@@ -270,7 +270,12 @@ fn gpu_and_reference_backends_agree_on_the_example_with_the_embedded_model() {
         return;
     };
     let r = json_of(&run("reference"));
-    assert!(g["backend"].as_str().unwrap().starts_with("gpu"));
+    // It names the adapter and everything that chose the code that ran, as `ascent info` does.
+    let backend = g["backend"].as_str().unwrap();
+    assert!(backend.starts_with("gpu: "), "{backend}");
+    for part in [" kernels, ", " weights, ", " reductions, ", " path"] {
+        assert!(backend.contains(part), "`{backend}` lacks `{part}`");
+    }
     let worst = max_point_diff(&g, &r);
     assert!(worst <= 1e-4, "GPU and reference differ by {worst} km");
 }
@@ -477,4 +482,23 @@ fn eval_refuses_window_flags_beyond_their_limits() {
             "{flag}: {err}"
         );
     }
+}
+
+/// On a server without a desktop session (no `XDG_RUNTIME_DIR`), the README's first command
+/// prints its forecast and nothing that reads as an error: Mesa's Vulkan device-select layer
+/// used to print `error: XDG_RUNTIME_DIR is invalid ...` twice from the `auto` adapter probe.
+#[test]
+fn no_session_environment_prints_no_error_lines() {
+    let o = Command::new(env!("CARGO_BIN_EXE_ascent"))
+        .args(["predict", SAMPLE])
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("NODEVICE_SELECT")
+        .output()
+        .expect("run ascent");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        !err.lines().any(|l| l.starts_with("error")),
+        "stderr has error lines:\n{err}"
+    );
 }

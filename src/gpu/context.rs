@@ -60,6 +60,23 @@ pub enum WaitError {
     Failed(crate::error::Error),
 }
 
+/// Keeps Mesa's Vulkan device-select layer quiet on a machine with no desktop session (a server,
+/// a container, a service): without `XDG_RUNTIME_DIR` it tries to reach a Wayland display at every
+/// adapter probe and prints `error: XDG_RUNTIME_DIR is invalid or not set in the environment.`,
+/// twice per command, which reads as a failure. With no session there is no display for it to
+/// choose a GPU by, so the layer is turned off (`NODEVICE_SELECT=1`, its documented switch) unless
+/// the user set that variable; the engine picks adapters itself either way. It changes this
+/// process's environment: call it at the start of `main`, before any thread starts.
+#[cfg(not(target_arch = "wasm32"))]
+pub fn quiet_headless_vulkan() {
+    let session = std::env::var_os("XDG_RUNTIME_DIR")
+        .map(std::path::PathBuf::from)
+        .is_some_and(|d| d.is_absolute() && d.is_dir());
+    if !session && std::env::var_os("NODEVICE_SELECT").is_none() {
+        std::env::set_var("NODEVICE_SELECT", "1");
+    }
+}
+
 #[cfg(not(target_arch = "wasm32"))]
 fn instance(backends: Option<wgpu::Backends>) -> wgpu::Instance {
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();

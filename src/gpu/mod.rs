@@ -33,7 +33,7 @@ pub mod variant;
 
 pub use capacity::MAX_BATCH;
 #[cfg(not(target_arch = "wasm32"))]
-pub use context::list_adapters;
+pub use context::{list_adapters, quiet_headless_vulkan};
 pub use context::{AdapterChoice, OPTIONAL_FEATURES};
 pub use engine::{Engine, Stats};
 pub use kernels::{BlockRows, KernelChoice, Kernels, BLOCK_ROWS_ENV, KERNELS_ENV};

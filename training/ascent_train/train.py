@@ -251,8 +251,10 @@ def main(argv=None) -> dict:
         steps = math.ceil(len(train) / a.batch)
         if a.max_steps:
             steps = min(steps, a.max_steps)
-        bar = tqdm(range(steps), desc=f"epoch {epoch}/{a.epochs}", disable=a.quiet, file=sys.stderr,
-                   mininterval=5.0)
+        # A bar only on a terminal: into a log its carriage-return frames are noise (the epoch's line
+        # below says the same once).
+        bar = tqdm(range(steps), desc=f"epoch {epoch}/{a.epochs}", disable=a.quiet or not sys.stderr.isatty(),
+                   file=sys.stderr, mininterval=5.0)
         tot, n = 0.0, 0
         t_epoch = time.time()
         for s in bar:

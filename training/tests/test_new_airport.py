@@ -33,6 +33,8 @@ def test_new_airport_runs_the_whole_path_and_reports_against_constant_velocity(t
     assert r.returncode == 0, r.stderr[-3000:]
     for step in range(1, 6):
         assert f"== [{step}/5]" in r.stderr
+    # stderr is a pipe here, as in a log: no progress-bar frames.
+    assert "\r" not in r.stderr, r.stderr.count("\r")
     with safe_open(str(out), framework="pt") as f:
         meta = f.metadata()
     assert '"name": "KLAX"' in meta["ascent.config"]
