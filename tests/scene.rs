@@ -2,7 +2,7 @@
 
 use std::process::Command;
 
-use ascent::data::scene_json::{from_runway, read};
+use ascent::data::scene_json::{from_runway, read, read_def, SceneDef};
 use ascent::geo::Projection;
 use ascent::Scene;
 
@@ -46,12 +46,7 @@ fn the_second_threshold_lies_on_the_x_axis_for_any_heading() {
 fn the_cli_writes_a_scene_that_watch_and_predict_read_and_refuses_bad_runways() {
     let dir = Scratch::new("scene");
     let out = dir.join("klax.json");
-    let run = |args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_ascent"))
-            .args(args)
-            .output()
-            .unwrap()
-    };
+    let run = ascent_cli;
     let o = run(&[
         "scene",
         "--runway",
@@ -127,6 +122,13 @@ fn the_cli_writes_a_scene_that_watch_and_predict_read_and_refuses_bad_runways() 
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("--elevation-ft"), "{err}");
     assert!(!no_elevation.exists());
+}
+
+fn ascent_cli(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_ascent"))
+        .args(args)
+        .output()
+        .unwrap()
 }
 
 fn simulate(args: &[&str]) -> std::process::Output {
@@ -395,4 +397,193 @@ fn the_cli_writes_the_pattern_the_simulator_then_flies() {
         .unwrap();
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("400 to 3000"));
+}
+
+// `ascent scene --icao`: the runway database (scenes/runways.csv, OurAirports' data of 2022).
+
+/// `ascent scene ARGS --out DIR/NAME.json`, its scene and its stderr; panics unless it succeeds.
+fn scene_from_db(dir: &Scratch, name: &str, args: &[&str]) -> (SceneDef, String) {
+    let out = dir.join(format!("{name}.json"));
+    let mut all = vec!["scene"];
+    all.extend(args);
+    all.extend(["--out", out.to_str().unwrap()]);
+    let o = ascent_cli(&all);
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(o.status.success(), "{args:?}: {err}");
+    (read_def(&out).unwrap(), err)
+}
+
+/// How far apart two points are, m.
+fn apart_m(a: [f64; 2], b: [f64; 2]) -> f64 {
+    ascent::geo::great_circle_km(a, b) * 1000.0
+}
+
+/// The signed difference of two bearings, degrees in (-180, 180].
+fn bearing_off(a: f64, b: f64) -> f64 {
+    180.0 - (180.0 - (a - b)).rem_euclid(360.0)
+}
+
+fn shipped(name: &str) -> SceneDef {
+    read_def(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenes")
+            .join(name),
+    )
+    .unwrap()
+}
+
+fn origin(def: &SceneDef) -> [f64; 2] {
+    [def.frame.origin_lat_deg, def.frame.origin_lon_deg]
+}
+
+#[test]
+fn icao_lfbo_is_the_shipped_scene_within_the_shipped_thresholds_accuracy() {
+    let dir = Scratch::new("scene-icao-lfbo");
+    let (def, err) = scene_from_db(&dir, "lfbo", &["--icao", "lfbo"]);
+    let want = shipped("lfbo.json");
+    // The shipped thresholds come from ILS records, good to ±300 m along the runway (the
+    // database's 14R end is 139 m from it) and far better across it (0.06° of bearing).
+    assert!(apart_m(origin(&def), origin(&want)) < 300.0, "{def:?}");
+    assert!(
+        bearing_off(def.frame.x_bearing_deg, want.frame.x_bearing_deg).abs() < 0.5,
+        "{def:?}"
+    );
+    // Its longest runway, the elevation and the name from the database.
+    assert_eq!(def.frame.name, "LFBO");
+    assert_eq!(def.field_elevation_ft, Some(499.0));
+    assert!(
+        err.contains("runway 14R/32L, the longest (also 14L/32R)"),
+        "{err}"
+    );
+}
+
+#[test]
+fn icao_kbtp_is_trajair_s_runway_though_not_its_origin() {
+    let dir = Scratch::new("scene-icao-kbtp");
+    let (def, _) = scene_from_db(&dir, "kbtp", &["--icao", "KBTP", "--runway-id", "8/26"]);
+    let want = shipped("kbtp.json");
+    let (got_rwy, want_rwy) = (def.runway.as_ref().unwrap(), want.runway.as_ref().unwrap());
+    // TrajAir's frame puts the origin 234 m west of OurAirports' 08 end, along the runway (its
+    // runway is 1460 m, the database's 1224 m); the 26 ends agree to 4 m.
+    assert!(apart_m(got_rwy.thresholds[1], want_rwy.thresholds[1]) < 100.0);
+    assert!(apart_m(origin(&def), origin(&want)) < 300.0);
+    assert!(bearing_off(def.frame.x_bearing_deg, want.frame.x_bearing_deg).abs() < 0.5);
+    assert_eq!(def.field_elevation_ft, want.field_elevation_ft);
+}
+
+#[test]
+fn icao_with_a_runway_id_takes_that_runway_either_way() {
+    let dir = Scratch::new("scene-icao-runway");
+    let (fwd, _) = scene_from_db(&dir, "fwd", &["--icao", "LFBO", "--runway-id", "14L/32R"]);
+    let (back, err) = scene_from_db(&dir, "back", &["--icao", "LFBO", "--runway-id", "32r"]);
+    assert!(err.contains("runway 32R/14L;"), "{err}");
+    let (f, b) = (fwd.runway.as_ref().unwrap(), back.runway.as_ref().unwrap());
+    assert_eq!(f.thresholds, [b.thresholds[1], b.thresholds[0]]);
+    // Opposite up to the meridians' convergence over 3 km (a few hundredths of a degree).
+    let off = bearing_off(fwd.frame.x_bearing_deg, back.frame.x_bearing_deg + 180.0);
+    assert!(off.abs() < 0.1, "{off}");
+    // 14L/32R is the shorter runway: not the default.
+    let (longest, _) = scene_from_db(&dir, "longest", &["--icao", "LFBO"]);
+    assert!(apart_m(origin(&longest), origin(&fwd)) > 500.0);
+}
+
+#[test]
+fn icao_flags_given_override_the_database() {
+    let dir = Scratch::new("scene-icao-override");
+    let (def, _) = scene_from_db(
+        &dir,
+        "x",
+        &[
+            "--icao",
+            "KBTP",
+            "--elevation-ft",
+            "1300",
+            "--name",
+            "BUTLER",
+            "--pattern",
+            "right,left",
+        ],
+    );
+    let (ekfr, _) = scene_from_db(&dir, "ekfr", &["--icao", "EKFR", "--elevation-ft", "100"]);
+    assert_eq!(
+        (ekfr.frame.name.as_str(), ekfr.field_elevation_ft),
+        ("EKFR", Some(100.0))
+    );
+    assert_eq!(def.frame.name, "BUTLER");
+    assert_eq!(def.field_elevation_ft, Some(1300.0));
+    assert_eq!(
+        def.pattern.unwrap().sides,
+        [
+            ascent::data::scene_json::PatternSide::Right,
+            ascent::data::scene_json::PatternSide::Left
+        ]
+    );
+}
+
+#[test]
+fn icao_refuses_unknown_fields_and_runways_saying_what_there_is() {
+    let dir = Scratch::new("scene-icao-unknown");
+    let out = dir.join("never.json");
+    let fails = |args: &[&str], code: i32, says: &[&str]| {
+        let mut all = vec!["scene"];
+        all.extend(args);
+        all.extend(["--out", out.to_str().unwrap()]);
+        let o = ascent_cli(&all);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(code), "{args:?}: {err}");
+        for s in says {
+            assert!(err.contains(s), "{args:?}: no `{s}` in {err}");
+        }
+        assert!(!out.exists(), "{args:?}");
+    };
+    // One letter too many: the field it was; BTP, KBTP without its K.
+    fails(
+        &["--icao", "LFBOX"],
+        1,
+        &[
+            "no field `LFBOX`",
+            "did you mean",
+            "LFBO",
+            "--runway LAT,LON",
+        ],
+    );
+    fails(&["--icao", "btp"], 1, &["KBTP"]);
+    fails(
+        &["--icao", "QXQX"],
+        1,
+        &["no field `QXQX`", "--runway LAT,LON LAT,LON"],
+    );
+    fails(&["--icao", "LF-BO"], 1, &["not a field code"]);
+    fails(
+        &["--icao", "LFBO", "--runway-id", "09/27"],
+        1,
+        &["LFBO has no runway `09/27`; its runways: 14L/32R, 14R/32L"],
+    );
+    fails(
+        &["--icao", "LFBO", "--runway-id", "14R/32R"],
+        1,
+        &["its runways"],
+    );
+    fails(
+        &["--icao", "LFBO", "--runway-id", "14R/32L/05"],
+        1,
+        &["not a runway"],
+    );
+    // EKFR (Freerslev) is one of the 11 fields the source gives no elevation.
+    fails(
+        &["--icao", "EKFR"],
+        1,
+        &["EKFR has no elevation in the runway database: give --elevation-ft"],
+    );
+    // Usage errors: a designator without a field, a field and coordinates both.
+    fails(
+        &["--runway-id", "14R", "--elevation-ft", "499", "--name", "X"],
+        2,
+        &["--icao"],
+    );
+    fails(
+        &["--icao", "LFBO", "--runway", "43.64,1.34", "43.61,1.37"],
+        2,
+        &["cannot be used with"],
+    );
 }

@@ -40,7 +40,8 @@ enum Command {
     Eval(eval::Args),
     /// Write a SIMULATED KBTP traffic data set (train/ and test/ scene files).
     Simulate(simulate::Args),
-    /// Write a scene definition for any airport from the two thresholds of a runway.
+    /// Write a scene definition for an airport: by its code (--icao) from the runway database
+    /// that ships with ascent, or from the two thresholds of a runway (--runway).
     Scene(scene::Args),
     /// Convert a geodetic track CSV (time_s,id,lat,lon,alt_ft) to a scene file.
     Convert(convert::Args),

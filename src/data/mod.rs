@@ -1,6 +1,7 @@
 //! Track data and every reader of it: TrajAir scene files and the per-aircraft histories taken
-//! from them, geodetic CSVs, scene definitions, and the receiver formats (SBS-1 lines and their
-//! times, dump1090's aircraft.json) parsed into [`Report`]s.
+//! from them, geodetic CSVs, scene definitions and the runway database they are built from, and
+//! the receiver formats (SBS-1 lines and their times, dump1090's aircraft.json) parsed into
+//! [`Report`]s.
 
 pub mod aircraft_json;
 pub mod dataset;
@@ -10,6 +11,7 @@ pub mod geodetic_csv;
 pub mod history;
 pub mod input;
 pub mod report;
+pub mod runways;
 pub mod sbs;
 pub mod scene_file;
 pub mod scene_json;
