@@ -18,7 +18,7 @@ use ascent::data::Envelope;
 use ascent::geo::Projection;
 use ascent::live::tracker::{Tracker, TrackerOptions};
 use ascent::live::update;
-use ascent::output::{feature_collection, geojson::MapAircraft, jsonl::update_record};
+use ascent::output::{feature_collection, geojson::MapAircraft, jsonl::UpdateRecord};
 use ascent::rng::Rng;
 use ascent::serve::frame::{Frame, FrameView, MapContext};
 use ascent::serve::map::Snapshot;
@@ -163,18 +163,19 @@ fn main() {
                         history: &a.history.points,
                     })
                     .collect();
-                let rec = update_record(
-                    t,
-                    &proj,
-                    &map,
-                    &u.predictions,
-                    &u.skipped,
-                    &u.alerts,
-                    serde_json::json!({}),
-                );
-                jsonl
-                    .write_all((serde_json::to_string(&rec).unwrap() + "\n").as_bytes())
-                    .unwrap();
+                let rec = UpdateRecord {
+                    time_s: t,
+                    proj: &proj,
+                    aircraft: &map,
+                    predictions: &u.predictions,
+                    skipped: &u.skipped,
+                    alerts: &u.alerts,
+                    tiers: None,
+                    status: &(),
+                };
+                let mut line = serde_json::to_vec(&rec).unwrap();
+                line.push(b'\n');
+                jsonl.write_all(&line).unwrap();
                 jsonl.flush().unwrap();
                 let fc = feature_collection(&proj, &map, &u.predictions, &u.alerts, Some(t));
                 let geojson = serde_json::to_string(&fc).unwrap();

@@ -87,6 +87,20 @@ fn replay_finds_the_head_on_conflict_and_counts_garbage() {
     let last = recs.last().unwrap();
     assert_eq!(last["status"]["feed"]["malformed"], 3, "{}", last["status"]);
     assert_eq!(last["status"]["tracked"], 3);
+    // Every stage of the update, in ms, and `update` is the sum from `track` to `write`.
+    let ms = &last["status"]["latency_ms"];
+    let stage = |k: &str| {
+        ms[k]
+            .as_f64()
+            .filter(|v| v.is_finite() && *v >= 0.0)
+            .unwrap_or_else(|| panic!("latency_ms.{k} in {ms}"))
+    };
+    let parts = ["track", "histories", "forward", "probe", "write"].map(stage);
+    stage("ingest");
+    assert!(
+        (stage("update") - parts.iter().sum::<f64>()).abs() < 1e-9,
+        "{ms}"
+    );
     // Full 11 s histories from the 11th second on.
     assert_eq!(recs[5]["aircraft"].as_array().unwrap().len(), 0);
     assert_eq!(last["aircraft"].as_array().unwrap().len(), 3);

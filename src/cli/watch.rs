@@ -5,7 +5,6 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use serde_json::json;
 
 use ascent::conflict::tier::TierPolicy;
 use ascent::conflict::ConflictOptions;
@@ -17,6 +16,8 @@ use ascent::live::tracker::TrackerOptions;
 use ascent::live::update;
 use ascent::output::geojson::MapAircraft;
 use ascent::output::{self as out};
+
+use super::watch_status::{Stages, Status};
 
 #[derive(clap::Args, Debug)]
 #[command(group(clap::ArgGroup::new("input").required(true).args(["sbs", "sbs_file", "aircraft_json"])))]
@@ -358,58 +359,59 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 geojson,
             });
         }
-        let latency_ms = step.ingest_ms
-            + u.timings.histories_ms
-            + u.timings.forward_ms
-            + u.timings.probe_ms
-            + write.elapsed().as_secs_f64() * 1e3;
-        let tracker = session.tracker();
-        let status = json!({
-            "feed": session.feed_stats(),
-            "tracked": tracker.len(),
-            "predicted": u.aircraft.len(),
-            "skipped": u.skipped.len(),
-            "alerts": u.alerts.len(),
-            "probe": u.probe,
-            "tracker": tracker.counts,
-            "clock": session.clock().counts,
-            "clock_warning": session.clock().describe(),
-            "record": recorder.as_ref().map(|r| &r.stats),
-            "gdl90": cockpit.gdl90.as_ref().map(|g| &g.stats),
-            "gdl90_discover": cockpit.gdl90.as_ref().and_then(|g| g.discovery.as_ref()).map(|d| &d.stats),
-            "flarm": cockpit.flarm.as_ref().map(|f| &f.stats),
-            "http": live_map.as_ref().map(|m| m.stats()),
-            "backend": predictor.describe(),
-            "latency_ms": {
-                "ingest": step.ingest_ms,
-                "histories": u.timings.histories_ms,
-                "forward": u.timings.forward_ms,
-                "probe": u.timings.probe_ms,
-                "update": latency_ms,
-                "waited_for_feed": step.read_ms,
-            },
-        });
+        let write_ms = write.elapsed().as_secs_f64() * 1e3;
+        let latency = Stages {
+            ingest: step.read_ms,
+            track: step.ingest_ms,
+            histories: u.timings.histories_ms,
+            forward: u.timings.forward_ms,
+            probe: u.timings.probe_ms,
+            write: write_ms,
+            update: step.ingest_ms
+                + u.timings.histories_ms
+                + u.timings.forward_ms
+                + u.timings.probe_ms
+                + write_ms,
+        };
         if let Some(w) = &mut outputs.jsonl {
-            let mut v = out::jsonl::update_record(
-                t,
-                &proj,
-                &map,
-                &u.predictions,
-                &u.skipped,
-                &u.alerts,
-                status,
-            );
-            for (a, tier) in v["alerts"]
-                .as_array_mut()
-                .into_iter()
-                .flatten()
-                .zip(&step.tiers)
-            {
-                a["tier"] = json!(tier);
-            }
+            let tracker = session.tracker();
+            let backend = predictor.describe();
+            let status = Status {
+                feed: session.feed_stats(),
+                tracked: tracker.len(),
+                predicted: u.aircraft.len(),
+                skipped: u.skipped.len(),
+                alerts: u.alerts.len(),
+                probe: &u.probe,
+                tracker: &tracker.counts,
+                clock: &session.clock().counts,
+                clock_warning: session.clock().describe(),
+                record: recorder.as_ref().map(|r| &r.stats),
+                gdl90: cockpit.gdl90.as_ref().map(|g| &g.stats),
+                gdl90_discover: cockpit
+                    .gdl90
+                    .as_ref()
+                    .and_then(|g| g.discovery.as_ref())
+                    .map(|d| &d.stats),
+                flarm: cockpit.flarm.as_ref().map(|f| &f.stats),
+                http: live_map.as_ref().map(|m| m.stats()),
+                backend: &backend,
+                latency_ms: latency,
+            };
+            let record = out::jsonl::UpdateRecord {
+                time_s: t,
+                proj: &proj,
+                aircraft: &map,
+                predictions: &u.predictions,
+                skipped: &u.skipped,
+                alerts: &u.alerts,
+                tiers: Some(&step.tiers),
+                status: &status,
+            };
             // One write per line, flushed: a reader never sees half an update.
-            let line = serde_json::to_string(&v)? + "\n";
-            w.write_all(line.as_bytes())
+            let mut line = serde_json::to_vec(&record)?;
+            line.push(b'\n');
+            w.write_all(&line)
                 .and_then(|_| w.flush())
                 .context("writing --out-jsonl")?;
         }

@@ -1,67 +1,142 @@
 //! The JSON document of `ascent predict --format json` (and of each `ascent watch` update's
 //! forecasts): config, frame, per aircraft its modes by probability, skipped aircraft.
 
-use serde_json::{json, Value};
+use serde::ser::{SerializeMap, SerializeSeq};
+use serde::{Serialize, Serializer};
+use serde_json::Value;
 
 use crate::config::Config;
 use crate::data::Selection;
 use crate::forecast::Predictions;
 
-/// An f32 as the f64 with the same shortest decimal form (JSON shows `0.58`, not
-/// `0.5799999833106995`); it reads back as the same f32.
-pub(crate) fn short(v: f32) -> f64 {
-    v.to_string().parse().unwrap_or(v as f64)
+/// One aircraft's forecast, serialized straight from the predictions (no JSON tree in
+/// between): `{"id", "position", "modes": [{"mode", "probability", "points": [[t_s, x, y, z],
+/// ...]}]}`, modes most probable first; `b` is its index in `predictions`. Numbers print in their
+/// shortest form (an f32 as the f32 it is: `0.58`, not `0.5799999833106995`).
+#[derive(Clone, Copy)]
+pub struct AircraftForecast<'a> {
+    pub id: &'a str,
+    pub position: Option<&'a [f32; 3]>,
+    pub b: usize,
+    pub predictions: &'a Predictions,
 }
 
-/// One aircraft's forecast: `{"id", "position", "modes": [{"mode", "probability", "points":
-/// [[t_s, x, y, z], ...]}]}`, modes most probable first; `b` is its index in `predictions`.
-pub fn aircraft_json(
-    id: &str,
-    position: Option<&[f32; 3]>,
+impl AircraftForecast<'_> {
+    /// The three fields of the object, for writers that add their own (`watch`'s callsign and
+    /// velocity).
+    pub(crate) fn serialize_fields<M: SerializeMap>(&self, map: &mut M) -> Result<(), M::Error> {
+        map.serialize_entry("id", self.id)?;
+        map.serialize_entry("position", &self.position)?;
+        map.serialize_entry(
+            "modes",
+            &Modes {
+                p: self.predictions,
+                b: self.b,
+            },
+        )
+    }
+}
+
+impl Serialize for AircraftForecast<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut map = s.serialize_map(Some(3))?;
+        self.serialize_fields(&mut map)?;
+        map.end()
+    }
+}
+
+/// Aircraft `b`'s modes, most probable first.
+struct Modes<'a> {
+    p: &'a Predictions,
     b: usize,
-    predictions: &Predictions,
-) -> Value {
-    let modes: Vec<Value> = predictions
-        .ranked(b)
-        .into_iter()
-        .map(|m| {
-            let points: Vec<Value> = predictions
-                .trajectory(b, m)
-                .iter()
-                .enumerate()
-                .map(|(j, p)| json!([predictions.time_s(j), short(p[0]), short(p[1]), short(p[2])]))
-                .collect();
-            json!({"mode": m, "probability": short(predictions.probability(b, m)), "points": points})
-        })
-        .collect();
-    json!({
-        "id": id,
-        "position": position,
-        "modes": modes,
-    })
+}
+
+impl Serialize for Modes<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let ranked = self.p.ranked(self.b);
+        let mut seq = s.serialize_seq(Some(ranked.len()))?;
+        for m in ranked {
+            seq.serialize_element(&Mode {
+                p: self.p,
+                b: self.b,
+                m,
+            })?;
+        }
+        seq.end()
+    }
+}
+
+/// One mode: `{"mode", "probability", "points": [[t_s, x, y, z], ...]}`.
+struct Mode<'a> {
+    p: &'a Predictions,
+    b: usize,
+    m: usize,
+}
+
+impl Serialize for Mode<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut map = s.serialize_map(Some(3))?;
+        map.serialize_entry("mode", &self.m)?;
+        map.serialize_entry("probability", &self.p.probability(self.b, self.m))?;
+        map.serialize_entry("points", &Points(self))?;
+        map.end()
+    }
+}
+
+struct Points<'a>(&'a Mode<'a>);
+
+impl Serialize for Points<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let Mode { p, b, m } = *self.0;
+        let path = p.trajectory(b, m);
+        let mut seq = s.serialize_seq(Some(path.len()))?;
+        for (j, q) in path.iter().enumerate() {
+            seq.serialize_element(&(p.time_s(j), q[0], q[1], q[2]))?;
+        }
+        seq.end()
+    }
+}
+
+/// The document of one prediction run (`ascent predict --format json`).
+#[derive(Serialize)]
+struct Run<'a> {
+    config: &'a Config,
+    frame: i64,
+    backend: &'a str,
+    aircraft: Vec<AircraftForecast<'a>>,
+    skipped: &'a [crate::data::Skipped],
 }
 
 /// The JSON document of one prediction run. `predictions` holds one entry per
-/// `selection.aircraft`, in the same order.
+/// `selection.aircraft`, in the same order. A tree (for [`to_pretty_json`] and the web page's
+/// document), made by reading back the typed writer's text, so its numbers keep their shortest
+/// form: a tree built from f32s would print them as the f64s they widen to.
 pub fn to_json(
     config: &Config,
     selection: &Selection,
     predictions: &Predictions,
     backend: &str,
 ) -> Value {
-    let aircraft: Vec<Value> = selection
+    let aircraft = selection
         .aircraft
         .iter()
         .enumerate()
-        .map(|(b, (id, history))| aircraft_json(id, history.points.last(), b, predictions))
+        .map(|(b, (id, history))| AircraftForecast {
+            id,
+            position: history.points.last(),
+            b,
+            predictions,
+        })
         .collect();
-    json!({
-        "config": config,
-        "frame": selection.frame,
-        "backend": backend,
-        "aircraft": aircraft,
-        "skipped": selection.skipped,
-    })
+    let run = Run {
+        config,
+        frame: selection.frame,
+        backend,
+        aircraft,
+        skipped: &selection.skipped,
+    };
+    let text = serde_json::to_string(&run).expect("forecasts serialize");
+    serde_json::from_str(&text).expect("serde_json reads what it wrote")
 }
 
 /// Pretty JSON with every array of plain numbers (a point, a position) kept on one line, so a
@@ -99,6 +174,7 @@ pub fn to_pretty_json(v: &Value) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use serde_json::json;
 
     #[test]
     fn number_arrays_stay_on_one_line_and_the_json_is_unchanged() {

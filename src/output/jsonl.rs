@@ -2,60 +2,133 @@
 //! `ascent predict --format json`, plus callsigns), the aircraft not predicted and why, the
 //! conflict alerts, and the status of the feed and the update.
 
-use serde_json::{json, Value};
+use serde::ser::{SerializeMap, SerializeSeq};
+use serde::{Serialize, Serializer};
 
+use crate::conflict::tier::Tier;
 use crate::conflict::Alert;
 use crate::forecast::Predictions;
 use crate::geo::{Projection, FT_KM};
 
 use super::geojson::MapAircraft;
-use super::json::aircraft_json;
+use super::json::AircraftForecast;
 
-/// The JSON object of one update; `aircraft[b]` is forecast `b`, alerts index into `aircraft`,
-/// `skipped` and `status` are serialized as given.
-pub fn update_record(
-    time_s: f64,
-    proj: &Projection,
-    aircraft: &[MapAircraft],
-    predictions: &Predictions,
-    skipped: &impl serde::Serialize,
-    alerts: &[Alert],
-    status: Value,
-) -> Value {
-    let forecasts: Vec<Value> = aircraft
-        .iter()
-        .enumerate()
-        .map(|(b, a)| {
-            let mut v = aircraft_json(a.id, a.history.last(), b, predictions);
-            v["callsign"] = json!(a.callsign);
-            v["velocity"] = json!(a.velocity);
-            v
-        })
-        .collect();
-    let alerts: Vec<Value> = alerts
-        .iter()
-        .map(|al| {
-            let (lat, lon, alt_ft) = proj.to_geodetic(al.likely.place_km);
-            json!({
-                "ids": [aircraft[al.a].id, aircraft[al.b].id],
-                "callsigns": [aircraft[al.a].callsign, aircraft[al.b].callsign],
-                "probability": al.probability,
-                "per_step": al.per_step,
-                "first_loss_s": al.likely.first_loss_s,
-                "place": {"lat": lat, "lon": lon, "alt_m": alt_ft * FT_KM * 1000.0, "scene_km": al.likely.place_km},
-                "modes": al.likely.modes,
-                "modes_probability": al.likely.probability,
-                "earliest_loss_s": al.earliest.first_loss_s,
-            })
-        })
-        .collect();
-    json!({
-        "time_s": time_s,
-        "aircraft": forecasts,
-        "skipped": skipped,
-        "alerts": alerts,
-        "status": status,
-    })
+/// One update, serialized straight from the forecasts (no JSON tree in between): `{"time_s",
+/// "aircraft", "skipped", "alerts", "status"}`; `aircraft[b]` is forecast `b`, alerts index into
+/// `aircraft` (and `tiers`, when given, is each alert's tier), `skipped` and `status` are
+/// serialized as given.
+pub struct UpdateRecord<'a, K, S> {
+    pub time_s: f64,
+    pub proj: &'a Projection,
+    pub aircraft: &'a [MapAircraft<'a>],
+    pub predictions: &'a Predictions,
+    pub skipped: &'a K,
+    pub alerts: &'a [Alert],
+    pub tiers: Option<&'a [Tier]>,
+    pub status: &'a S,
+}
+
+impl<K: Serialize, S: Serialize> Serialize for UpdateRecord<'_, K, S> {
+    fn serialize<Z: Serializer>(&self, z: Z) -> Result<Z::Ok, Z::Error> {
+        let mut map = z.serialize_map(Some(5))?;
+        map.serialize_entry("time_s", &self.time_s)?;
+        map.serialize_entry("aircraft", &Forecasts(self))?;
+        map.serialize_entry("skipped", self.skipped)?;
+        map.serialize_entry("alerts", &Alerts(self))?;
+        map.serialize_entry("status", self.status)?;
+        map.end()
+    }
+}
+
+/// Every forecast aircraft, with its callsign and velocity.
+struct Forecasts<'r, 'a, K, S>(&'r UpdateRecord<'a, K, S>);
+
+impl<K, S> Serialize for Forecasts<'_, '_, K, S> {
+    fn serialize<Z: Serializer>(&self, z: Z) -> Result<Z::Ok, Z::Error> {
+        let r = self.0;
+        let mut seq = z.serialize_seq(Some(r.aircraft.len()))?;
+        for (b, a) in r.aircraft.iter().enumerate() {
+            seq.serialize_element(&Forecast {
+                forecast: AircraftForecast {
+                    id: a.id,
+                    position: a.history.last(),
+                    b,
+                    predictions: r.predictions,
+                },
+                a,
+            })?;
+        }
+        seq.end()
+    }
+}
+
+struct Forecast<'r, 'a> {
+    forecast: AircraftForecast<'r>,
+    a: &'r MapAircraft<'a>,
+}
+
+impl Serialize for Forecast<'_, '_> {
+    fn serialize<Z: Serializer>(&self, z: Z) -> Result<Z::Ok, Z::Error> {
+        let mut map = z.serialize_map(Some(5))?;
+        self.forecast.serialize_fields(&mut map)?;
+        map.serialize_entry("callsign", &self.a.callsign)?;
+        map.serialize_entry("velocity", &self.a.velocity)?;
+        map.end()
+    }
+}
+
+struct Alerts<'r, 'a, K, S>(&'r UpdateRecord<'a, K, S>);
+
+impl<K, S> Serialize for Alerts<'_, '_, K, S> {
+    fn serialize<Z: Serializer>(&self, z: Z) -> Result<Z::Ok, Z::Error> {
+        let r = self.0;
+        let mut seq = z.serialize_seq(Some(r.alerts.len()))?;
+        for (i, al) in r.alerts.iter().enumerate() {
+            let (lat, lon, alt_ft) = r.proj.to_geodetic(al.likely.place_km);
+            let (a, b) = (&r.aircraft[al.a], &r.aircraft[al.b]);
+            seq.serialize_element(&AlertRecord {
+                ids: [a.id, b.id],
+                callsigns: [a.callsign, b.callsign],
+                probability: al.probability,
+                per_step: &al.per_step,
+                first_loss_s: al.likely.first_loss_s,
+                place: Place {
+                    lat,
+                    lon,
+                    alt_m: alt_ft * FT_KM * 1000.0,
+                    scene_km: al.likely.place_km,
+                },
+                modes: al.likely.modes,
+                modes_probability: al.likely.probability,
+                earliest_loss_s: al.earliest.first_loss_s,
+                tier: r.tiers.and_then(|t| t.get(i)),
+            })?;
+        }
+        seq.end()
+    }
+}
+
+#[derive(Serialize)]
+struct AlertRecord<'a> {
+    ids: [&'a str; 2],
+    callsigns: [Option<&'a str>; 2],
+    probability: f64,
+    per_step: &'a [f64],
+    first_loss_s: f64,
+    place: Place,
+    modes: [usize; 2],
+    modes_probability: f64,
+    earliest_loss_s: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    tier: Option<&'a Tier>,
+}
+
+#[derive(Serialize)]
+struct Place {
+    lat: f64,
+    lon: f64,
+    alt_m: f64,
+    scene_km: [f64; 3],
 }
 
 /// The most bytes one forecast aircraft adds to a line with `modes` trajectories of `fut_len`
@@ -71,7 +144,7 @@ pub fn max_alert_bytes(fut_len: usize) -> usize {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::data::report::Velocity;
     use crate::{Config, Scene};
@@ -124,24 +197,19 @@ mod tests {
             },
         };
         let proj = Projection::new(&Scene::kbtp());
-        let empty = update_record(
-            0.0,
-            &proj,
-            &[],
-            &Predictions::empty(&c),
-            &(),
-            &[],
-            json!({}),
-        );
-        let full = update_record(
-            -1.2345678901234567e-300,
-            &proj,
-            &map,
-            &p,
-            &(),
-            &[alert.clone(), alert],
-            json!({}),
-        );
+        let (none, two) = (Predictions::empty(&c), [alert.clone(), alert]);
+        let record = |time_s, aircraft, predictions, alerts| UpdateRecord {
+            time_s,
+            proj: &proj,
+            aircraft,
+            predictions,
+            skipped: &(),
+            alerts,
+            tiers: None,
+            status: &(),
+        };
+        let empty = record(0.0, &[], &none, &[]);
+        let full = record(-1.2345678901234567e-300, &map, &p, &two);
         let (e, f) = (
             serde_json::to_string(&empty).unwrap().len(),
             serde_json::to_string(&full).unwrap().len(),
@@ -150,5 +218,208 @@ mod tests {
         assert!(f - e <= bound, "{} bytes over a bound of {bound}", f - e);
         // And the bound is not loose by more than a third: it says something.
         assert!(3 * (f - e) >= 2 * bound, "{} bytes, bound {bound}", f - e);
+    }
+
+    /// Random realistic forecasts: positions within 30 km, probabilities that sum to one,
+    /// velocities and callsigns on some aircraft, alerts between random pairs.
+    pub(crate) fn random_update(
+        rng: &mut crate::rng::Rng,
+        n: usize,
+        c: &Config,
+    ) -> (Vec<String>, Vec<Vec<[f32; 3]>>, Predictions, Vec<Alert>) {
+        let ids: Vec<String> = (0..n)
+            .map(|i| format!("{:06x}", 0xa00000 + i * 37))
+            .collect();
+        let histories: Vec<Vec<[f32; 3]>> = (0..n)
+            .map(|_| {
+                (0..c.hist_len)
+                    .map(|_| {
+                        [
+                            rng.range(-30.0, 30.0) as f32,
+                            rng.range(-30.0, 30.0) as f32,
+                            rng.range(0.1, 3.0) as f32,
+                        ]
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut probabilities = Vec::new();
+        for _ in 0..n {
+            let raw: Vec<f64> = (0..c.modes).map(|_| rng.range(0.01, 1.0)).collect();
+            let sum: f64 = raw.iter().sum();
+            probabilities.extend(raw.iter().map(|p| (p / sum) as f32));
+        }
+        let positions = (0..n * c.modes * c.fut_len)
+            .map(|_| {
+                [
+                    rng.range(-30.0, 30.0) as f32,
+                    rng.range(-30.0, 30.0) as f32,
+                    rng.range(0.1, 3.0) as f32,
+                ]
+            })
+            .collect();
+        let p = Predictions {
+            modes: c.modes,
+            fut_len: c.fut_len,
+            fut_dt_s: c.fut_dt_s,
+            positions,
+            probabilities,
+        };
+        let pair = |rng: &mut crate::rng::Rng| crate::conflict::ModePair {
+            modes: [rng.below(c.modes), rng.below(c.modes)],
+            probability: rng.uniform(),
+            first_loss_s: rng.range(10.0, 120.0),
+            place_km: [
+                rng.range(-9.0, 9.0),
+                rng.range(-9.0, 9.0),
+                rng.range(0.2, 1.0),
+            ],
+        };
+        let alerts = (0..n / 2)
+            .map(|i| Alert {
+                a: i,
+                b: n - 1 - i,
+                probability: rng.uniform(),
+                per_step: (0..c.fut_len).map(|_| rng.uniform()).collect(),
+                earliest: pair(rng),
+                likely: pair(rng),
+            })
+            .collect();
+        (ids, histories, p, alerts)
+    }
+
+    /// Two JSON documents alike, numbers compared as the f32s or f64s they stand for (the tree
+    /// this writer replaced printed an f32 widened to f64, `0.10000000149011612`; the typed
+    /// writer prints it as `0.1`).
+    pub(crate) fn same_json(a: &serde_json::Value, b: &serde_json::Value, at: &str) {
+        use serde_json::Value::*;
+        match (a, b) {
+            (Number(x), Number(y)) => {
+                let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+                assert!(x == y || x as f32 == y as f32, "{at}: {x} against {y}");
+            }
+            (Array(x), Array(y)) => {
+                assert_eq!(x.len(), y.len(), "{at}: lengths");
+                for (i, (x, y)) in x.iter().zip(y).enumerate() {
+                    same_json(x, y, &format!("{at}[{i}]"));
+                }
+            }
+            (Object(x), Object(y)) => {
+                let keys = |m: &serde_json::Map<std::string::String, serde_json::Value>| {
+                    m.keys().cloned().collect::<Vec<_>>()
+                };
+                let (mut kx, mut ky) = (keys(x), keys(y));
+                kx.sort();
+                ky.sort();
+                assert_eq!(kx, ky, "{at}: keys");
+                for (k, v) in x {
+                    same_json(v, &y[k], &format!("{at}.{k}"));
+                }
+            }
+            _ => assert_eq!(a, b, "{at}"),
+        }
+    }
+
+    /// The tree the typed writer replaced (serde_json::Value built with `json!`), kept as the
+    /// oracle of what each line says.
+    fn tree(
+        time_s: f64,
+        proj: &Projection,
+        aircraft: &[MapAircraft],
+        predictions: &Predictions,
+        alerts: &[Alert],
+        tiers: &[Tier],
+    ) -> serde_json::Value {
+        use serde_json::json;
+        let short = |v: f32| -> f64 { v.to_string().parse().unwrap() };
+        let forecasts: Vec<serde_json::Value> = aircraft
+            .iter()
+            .enumerate()
+            .map(|(b, a)| {
+                let modes: Vec<serde_json::Value> = predictions
+                    .ranked(b)
+                    .into_iter()
+                    .map(|m| {
+                        let points: Vec<serde_json::Value> = predictions
+                            .trajectory(b, m)
+                            .iter()
+                            .enumerate()
+                            .map(|(j, p)| {
+                                json!([predictions.time_s(j), short(p[0]), short(p[1]), short(p[2])])
+                            })
+                            .collect();
+                        json!({"mode": m, "probability": short(predictions.probability(b, m)), "points": points})
+                    })
+                    .collect();
+                json!({"id": a.id, "position": a.history.last(), "modes": modes,
+                       "callsign": a.callsign, "velocity": a.velocity})
+            })
+            .collect();
+        let alerts: Vec<serde_json::Value> = alerts
+            .iter()
+            .zip(tiers)
+            .map(|(al, tier)| {
+                let (lat, lon, alt_ft) = proj.to_geodetic(al.likely.place_km);
+                json!({
+                    "ids": [aircraft[al.a].id, aircraft[al.b].id],
+                    "callsigns": [aircraft[al.a].callsign, aircraft[al.b].callsign],
+                    "probability": al.probability,
+                    "per_step": al.per_step,
+                    "first_loss_s": al.likely.first_loss_s,
+                    "place": {"lat": lat, "lon": lon, "alt_m": alt_ft * FT_KM * 1000.0, "scene_km": al.likely.place_km},
+                    "modes": al.likely.modes,
+                    "modes_probability": al.likely.probability,
+                    "earliest_loss_s": al.earliest.first_loss_s,
+                    "tier": tier,
+                })
+            })
+            .collect();
+        json!({"time_s": time_s, "aircraft": forecasts, "skipped": [], "alerts": alerts, "status": {}})
+    }
+
+    /// The typed line says what the tree said, number for number, at several sizes.
+    #[test]
+    fn the_typed_line_says_what_the_json_tree_said() {
+        let c = Config::default();
+        let proj = Projection::new(&Scene::kbtp());
+        let mut rng = crate::rng::Rng::new(crate::rng::Rng::new(7).next_u64());
+        for n in [0, 1, 3, 17] {
+            let (ids, histories, p, alerts) = random_update(&mut rng, n, &c);
+            let velocity = Velocity {
+                ground_speed_kt: Some(91.5),
+                track_deg: Some(271.25),
+                vertical_rate_fpm: None,
+            };
+            let map: Vec<MapAircraft> = (0..n)
+                .map(|i| MapAircraft {
+                    id: &ids[i],
+                    callsign: (i % 2 == 0).then_some("N123AB"),
+                    velocity: (i % 3 == 0).then_some(velocity),
+                    history: &histories[i],
+                })
+                .collect();
+            let tiers: Vec<Tier> = (0..alerts.len())
+                .map(|i| [Tier::Caution, Tier::Warning][i % 2])
+                .collect();
+            let empty: [crate::data::Skipped; 0] = [];
+            let record = UpdateRecord {
+                time_s: 1_781_000_000.5,
+                proj: &proj,
+                aircraft: &map,
+                predictions: &p,
+                skipped: &empty,
+                alerts: &alerts,
+                tiers: Some(&tiers),
+                status: &serde_json::json!({}),
+            };
+            let line = serde_json::to_string(&record).unwrap();
+            assert!(!line.contains('\n'));
+            let typed: serde_json::Value = serde_json::from_str(&line).unwrap();
+            same_json(
+                &typed,
+                &tree(1_781_000_000.5, &proj, &map, &p, &alerts, &tiers),
+                &format!("n={n}"),
+            );
+        }
     }
 }

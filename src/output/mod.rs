@@ -18,7 +18,7 @@ pub mod traffic;
 
 pub use self::csv::to_csv;
 pub use geojson::feature_collection;
-pub use json::{aircraft_json, to_json, to_pretty_json};
+pub use json::{to_json, to_pretty_json, AircraftForecast};
 
 use crate::data::{Selection, Skipped};
 use crate::forecast::Predictions;

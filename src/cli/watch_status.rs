@@ -1,0 +1,57 @@
+//! The `status` object of each `watch --out-jsonl` line: the feed, the tracker, every output's
+//! counters and what each stage of the update cost, typed (docs/LIVE.md, "The JSONL record").
+
+use ascent::conflict::Probe;
+use ascent::live::clock::ClockCounts;
+use ascent::live::feed::FeedStats;
+use ascent::live::tracker::Counts;
+use ascent::output::record::RecordStats;
+use ascent::serve::map::ServerStats;
+use serde::Serialize;
+
+use super::cockpit::{FlarmStats, Gdl90Stats};
+use super::gdl90_discover::DiscoveryStats;
+
+/// One update's status; `None` outputs are the ones not asked for (serialized as `null`).
+#[derive(Serialize)]
+pub struct Status<'a> {
+    pub feed: &'a FeedStats,
+    /// Aircraft with a track slot, forecast or not.
+    pub tracked: usize,
+    pub predicted: usize,
+    pub skipped: usize,
+    pub alerts: usize,
+    pub probe: &'a Probe,
+    pub tracker: &'a Counts,
+    pub clock: &'a ClockCounts,
+    pub clock_warning: Option<String>,
+    pub record: Option<&'a RecordStats>,
+    pub gdl90: Option<&'a Gdl90Stats>,
+    pub gdl90_discover: Option<&'a DiscoveryStats>,
+    pub flarm: Option<&'a FlarmStats>,
+    pub http: Option<ServerStats>,
+    pub backend: &'a str,
+    pub latency_ms: Stages,
+}
+
+/// What each stage of an update took, ms.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Stages {
+    /// Reading and parsing the feed up to the update time; on a live feed mostly waiting for
+    /// its data, so not part of `update`.
+    pub ingest: f64,
+    /// The clock policy, the tracker and expiry.
+    pub track: f64,
+    /// Resampling every track into the model's history.
+    pub histories: f64,
+    /// The forward pass.
+    pub forward: f64,
+    /// The conflict probe.
+    pub probe: f64,
+    /// The outputs before this line: the recording, the cockpit outputs, the GeoJSON file, the
+    /// live map's hand-over (writing this line itself is not in it: `cargo bench --bench watch`
+    /// measures it).
+    pub write: f64,
+    /// `track` to `write`: what the update cost, waiting excluded.
+    pub update: f64,
+}
