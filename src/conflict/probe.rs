@@ -187,6 +187,10 @@ struct Paths {
     prob: Vec<f64>,
     /// Per aircraft, the box holding every point of every mode.
     boxes: Vec<([f64; 3], [f64; 3])>,
+    /// Per aircraft and mode, the box holding that path: two paths whose boxes are a minimum
+    /// apart on one axis cannot lose separation (the segments stay inside their boxes), so
+    /// most mode pairs of a candidate pair are passed over without a segment test.
+    mode_boxes: Vec<([f64; 3], [f64; 3])>,
 }
 
 impl Paths {
@@ -194,21 +198,21 @@ impl Paths {
         let (modes, points) = (p.modes, p.fut_len + 1);
         let mut xyz = Vec::with_capacity(current.len() * modes * points);
         let mut boxes = Vec::with_capacity(current.len());
+        let mut mode_boxes = Vec::with_capacity(current.len() * modes);
         for (a, now) in current.iter().enumerate() {
-            let start = xyz.len();
+            let mut all = bounds(&[]);
             for m in 0..modes {
+                let start = xyz.len();
                 xyz.push(now.map(f64::from));
                 xyz.extend(p.trajectory(a, m).iter().map(|q| q.map(f64::from)));
-            }
-            let mut lo = [f64::INFINITY; 3];
-            let mut hi = [f64::NEG_INFINITY; 3];
-            for q in &xyz[start..] {
+                let b = bounds(&xyz[start..]);
                 for c in 0..3 {
-                    lo[c] = lo[c].min(q[c]);
-                    hi[c] = hi[c].max(q[c]);
+                    all.0[c] = all.0[c].min(b.0[c]);
+                    all.1[c] = all.1[c].max(b.1[c]);
                 }
+                mode_boxes.push(b);
             }
-            boxes.push((lo, hi));
+            boxes.push(all);
         }
         Paths {
             modes,
@@ -217,6 +221,7 @@ impl Paths {
             xyz,
             prob: mode_probabilities(&p.probabilities, modes),
             boxes,
+            mode_boxes,
         }
     }
 
@@ -224,19 +229,58 @@ impl Paths {
         let s = (a * self.modes + m) * self.points;
         &self.xyz[s..s + self.points]
     }
+
+    /// Whether mode `k` of `a` and mode `l` of `b` are a minimum apart on some axis all along
+    /// (then no segment of theirs can lose separation).
+    fn modes_apart(&self, a: usize, k: usize, b: usize, l: usize, h: f64, v: f64) -> bool {
+        let (p, q) = (
+            &self.mode_boxes[a * self.modes + k],
+            &self.mode_boxes[b * self.modes + l],
+        );
+        apart(p, q, [h, h, v])
+    }
+}
+
+/// The box around `points` (an empty one for none).
+fn bounds(points: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for q in points {
+        for c in 0..3 {
+            lo[c] = lo[c].min(q[c]);
+            hi[c] = hi[c].max(q[c]);
+        }
+    }
+    (lo, hi)
+}
+
+/// Whether two boxes are at least `min[c]` apart on some axis `c`: every point of one is then
+/// that far from every point of the other on that axis, so no separation below the minima.
+fn apart(p: &([f64; 3], [f64; 3]), q: &([f64; 3], [f64; 3]), min: [f64; 3]) -> bool {
+    (0..3).any(|c| q.0[c] >= p.1[c] + min[c] || p.0[c] >= q.1[c] + min[c])
+}
+
+/// Whether the separation `r0 → r1` of one segment stays a minimum apart on one axis (both ends
+/// beyond it on the same side): the cheap test before [`first_loss`]'s quadratic.
+fn segment_apart(r0: [f64; 3], r1: [f64; 3], h: f64, v: f64) -> bool {
+    (r0[2] >= v && r1[2] >= v)
+        || (r0[2] <= -v && r1[2] <= -v)
+        || (r0[0] >= h && r1[0] >= h)
+        || (r0[0] <= -h && r1[0] <= -h)
+        || (r0[1] >= h && r1[1] >= h)
+        || (r0[1] <= -h && r1[1] <= -h)
 }
 
 /// Pairs whose boxes, widened by the minima, overlap: sort by the boxes' low x and sweep, so the
 /// cost follows the pairs that are near each other, not n². At most `max` of them are kept, the
-/// closest now (a bounded max-heap on the current distance, so memory stays at `max` whatever
-/// the count); returns them in order and the count of all candidates.
+/// closest now (selected in batches on the current distance, so memory stays within 2 × `max`
+/// whatever the count); returns them in order and the count of all candidates.
 fn candidate_pairs(
     paths: &Paths,
     opts: &ConflictOptions,
     current: &[[f32; 3]],
     max: usize,
 ) -> (Vec<(usize, usize)>, usize) {
-    use std::collections::BinaryHeap;
     let (h, v) = (opts.horizontal_km, opts.vertical_km);
     let b = &paths.boxes;
     let mut order: Vec<usize> = (0..b.len()).collect();
@@ -250,7 +294,22 @@ fn candidate_pairs(
         let dz = f64::from(p[2] - q[2]) / v;
         dx * dx + dy * dy + dz * dz
     };
-    let mut kept: BinaryHeap<(OrdF64, usize, usize)> = BinaryHeap::new();
+    // The `max` closest candidates: pushed in a batch and cut back to the `max` smallest keys
+    // whenever it holds twice that (linear on average, where a heap pays a logarithm for every
+    // candidate), so memory stays within 2 × max whatever the count. Keys are distinct, so the
+    // set kept is the same as any exact selection's.
+    // After a cut, a key above the largest kept one can never be among the `max` smallest: it
+    // is passed over at once (as a full heap would refuse it).
+    let mut kept: Vec<Key> = Vec::new();
+    let mut bound: Key = (OrdF64(f64::INFINITY), usize::MAX, usize::MAX);
+    type Key = (OrdF64, usize, usize);
+    fn cut(kept: &mut Vec<Key>, max: usize, bound: &mut Key) {
+        if kept.len() > max {
+            kept.select_nth_unstable(max - 1);
+            kept.truncate(max);
+            *bound = kept[max - 1];
+        }
+    }
     let mut count = 0usize;
     for (n, &i) in order.iter().enumerate() {
         for &j in &order[n + 1..] {
@@ -269,20 +328,22 @@ fn candidate_pairs(
                 continue;
             }
             let key = (OrdF64(apart(i, j)), i.min(j), i.max(j));
-            if kept.len() < max {
-                kept.push(key);
-            } else if kept.peek().is_some_and(|top| key < *top) {
-                kept.pop();
-                kept.push(key);
+            if key > bound {
+                continue;
+            }
+            kept.push(key);
+            if kept.len() >= max.saturating_mul(2) {
+                cut(&mut kept, max, &mut bound);
             }
         }
     }
+    cut(&mut kept, max, &mut bound);
     let mut out: Vec<(usize, usize)> = kept.into_iter().map(|(_, i, j)| (i, j)).collect();
     out.sort_unstable();
     (out, count)
 }
 
-/// An f64 ordered by `total_cmp`, for the heap above.
+/// An f64 ordered by `total_cmp`, for the selection above.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct OrdF64(f64);
 
@@ -324,16 +385,23 @@ fn pair(paths: &Paths, a: usize, b: usize, opts: &ConflictOptions) -> Option<Ale
     let mut probability = 0.0;
     let mut earliest: Option<ModePair> = None;
     let mut likely: Option<ModePair> = None;
+    let (h, v) = (opts.horizontal_km, opts.vertical_km);
     for k in 0..paths.modes {
         let pa = paths.path(a, k);
         for l in 0..paths.modes {
+            if paths.modes_apart(a, k, b, l, h, v) {
+                continue;
+            }
             let pb = paths.path(b, l);
             let w = paths.prob[a * paths.modes + k] * paths.prob[b * paths.modes + l];
             let mut first = None;
             for j in 0..steps {
                 let r0 = sub(pb[j], pa[j]);
                 let r1 = sub(pb[j + 1], pa[j + 1]);
-                if let Some(tau) = first_loss(r0, r1, opts.horizontal_km, opts.vertical_km) {
+                if segment_apart(r0, r1, h, v) {
+                    continue;
+                }
+                if let Some(tau) = first_loss(r0, r1, h, v) {
                     per_step[j] += w;
                     if first.is_none() {
                         let at = |p: &[[f64; 3]]| lerp(p[j], p[j + 1], tau);
@@ -467,6 +535,119 @@ mod tests {
                     .fold(f64::INFINITY, f64::min);
                 assert!(worst_kept <= best_left, "{worst_kept} > {best_left}");
             }
+        }
+    }
+
+    /// [`pair`] as it was before the mode boxes and the per-segment test: every mode pair,
+    /// every segment through [`first_loss`]. The pruned one must say the same.
+    fn pair_unpruned(paths: &Paths, a: usize, b: usize, opts: &ConflictOptions) -> Option<Alert> {
+        let steps = paths.points - 1;
+        let (mut per_step, mut probability) = (vec![0.0; steps], 0.0);
+        let (mut earliest, mut likely): (Option<ModePair>, Option<ModePair>) = (None, None);
+        for k in 0..paths.modes {
+            for l in 0..paths.modes {
+                let (pa, pb) = (paths.path(a, k), paths.path(b, l));
+                let w = paths.prob[a * paths.modes + k] * paths.prob[b * paths.modes + l];
+                let mut first = None;
+                for j in 0..steps {
+                    let (r0, r1) = (sub(pb[j], pa[j]), sub(pb[j + 1], pa[j + 1]));
+                    if let Some(tau) = first_loss(r0, r1, opts.horizontal_km, opts.vertical_km) {
+                        per_step[j] += w;
+                        if first.is_none() {
+                            let at = |p: &[[f64; 3]]| lerp(p[j], p[j + 1], tau);
+                            first = Some(ModePair {
+                                modes: [k, l],
+                                probability: w,
+                                first_loss_s: (j as f64 + tau) * paths.dt_s,
+                                place_km: lerp(at(pa), at(pb), 0.5),
+                            });
+                        }
+                    }
+                }
+                let Some(mp) = first else { continue };
+                probability += w;
+                if earliest
+                    .as_ref()
+                    .is_none_or(|e| mp.first_loss_s < e.first_loss_s)
+                {
+                    earliest = Some(mp.clone());
+                }
+                if likely
+                    .as_ref()
+                    .is_none_or(|e| mp.probability > e.probability)
+                {
+                    likely = Some(mp);
+                }
+            }
+        }
+        for v in &mut per_step {
+            *v = v.clamp(0.0, 1.0);
+        }
+        Some(Alert {
+            a,
+            b,
+            probability: probability.clamp(0.0, 1.0),
+            per_step,
+            earliest: earliest?,
+            likely: likely?,
+        })
+    }
+
+    /// Dense random traffic, K = 5, curving paths: the mode boxes and the segment test skip
+    /// only what cannot lose separation, so every pair's alert is the unpruned one, bit for bit.
+    #[test]
+    fn skipping_mode_pairs_and_segments_changes_no_alert() {
+        let mut rng = crate::rng::Rng::new(23);
+        let (modes, fut_len) = (5, 12);
+        for (n, spread_km) in [(8, 2.0), (40, 5.0), (90, 12.0)] {
+            let mut p = Predictions {
+                modes,
+                fut_len,
+                fut_dt_s: 10.0,
+                positions: Vec::new(),
+                probabilities: Vec::new(),
+            };
+            let mut current = Vec::new();
+            for _ in 0..n {
+                let now = [
+                    rng.range(-spread_km, spread_km),
+                    rng.range(-spread_km, spread_km),
+                    rng.range(0.3, 1.0),
+                ];
+                current.push(now.map(|v| v as f32));
+                let raw: Vec<f64> = (0..modes).map(|_| rng.range(0.05, 1.0)).collect();
+                let sum: f64 = raw.iter().sum();
+                for r in &raw {
+                    let (speed, mut heading) = (rng.range(0.03, 0.07), rng.range(0.0, 6.3));
+                    let (turn, climb) = (rng.range(-0.3, 0.3), rng.range(-0.004, 0.004));
+                    let mut q = now;
+                    for _ in 0..fut_len {
+                        heading += turn;
+                        q = [
+                            q[0] + 10.0 * speed * heading.cos(),
+                            q[1] + 10.0 * speed * heading.sin(),
+                            q[2] + 10.0 * climb,
+                        ];
+                        p.positions.push(q.map(|v| v as f32));
+                    }
+                    p.probabilities.push((r / sum) as f32);
+                }
+            }
+            let opts = ConflictOptions {
+                threshold: 0.0,
+                ..Default::default()
+            };
+            let paths = Paths::new(&current, &p);
+            let mut found = 0;
+            for (a, b) in all_pairs(n) {
+                let (got, want) = (
+                    pair(&paths, a, b, &opts),
+                    pair_unpruned(&paths, a, b, &opts),
+                );
+                found += usize::from(want.is_some());
+                assert_eq!(got, want, "n = {n}, pair ({a}, {b})");
+            }
+            assert!(found > 0, "n = {n}: the traffic has conflicts to compare");
         }
     }
 }
