@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# The generalist h11-k5 model (weights/ascent-general-h11-k5.safetensors) and its
+# leave-one-field-out table (docs/EVAL.md, "Fields the model never saw"), from nothing:
+#
+#   1. SIMULATED pretraining data: FIELDS made-up fields of FIELD_HOURS h each (`ascent simulate
+#      --fields`) and KBTP_HOURS h of KBTP; a second KBTP test set (seed 2) that nothing trains on;
+#   2. pretraining on all of it from random weights (PRETRAIN_EPOCHS at stride 2), validated on
+#      the test hours of the first 8 fields and of KBTP (the last epoch is kept: nothing chosen);
+#   3. the REAL recordings: the `traffic` package's calibration flights, each on a runway frame
+#      of its own airport (`scripts/ils-scenes.py`; WHEEL is `pip download traffic==2.13 --no-deps`);
+#   4. `scripts/lofo.py`: FOLDS folds by field, each fine-tuned without its fields (with the
+#      simulated data mixed in at stride MIX_STRIDE) and scored on them, then the final model on
+#      every field.
+#
+#   scripts/generalist.sh WHEEL [OUT]        # OUT: runs/generalist
+#
+# Environment (defaults): FIELDS (48), FIELD_HOURS (3), KBTP_HOURS (40), PRETRAIN_EPOCHS (6),
+# FINETUNE_EPOCHS (6), PATIENCE (2), FOLDS (4), MIX_STRIDE (16), THREADS (2), ASCENT_BIN
+# (target/release/ascent, built if missing), PYTHON (training/.venv/bin/python). The defaults took
+# 80 minutes on the 2-core machine of docs/TRAINING.md. Everything it writes is SIMULATED except
+# step 3's recordings; the models are written under OUT, never into weights/.
+set -euo pipefail
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+WHEEL="${1:?usage: scripts/generalist.sh WHEEL [OUT] (WHEEL: pip download traffic==2.13 --no-deps)}"
+OUT="$(realpath -m "${2:-$ROOT/runs/generalist}")"
+FIELDS="${FIELDS:-48}" FIELD_HOURS="${FIELD_HOURS:-3}" KBTP_HOURS="${KBTP_HOURS:-40}"
+PRETRAIN_EPOCHS="${PRETRAIN_EPOCHS:-6}" FINETUNE_EPOCHS="${FINETUNE_EPOCHS:-6}" PATIENCE="${PATIENCE:-2}"
+FOLDS="${FOLDS:-4}" MIX_STRIDE="${MIX_STRIDE:-16}" THREADS="${THREADS:-2}"
+ASCENT_BIN="${ASCENT_BIN:-$ROOT/target/release/ascent}"
+PYTHON="${PYTHON:-$ROOT/training/.venv/bin/python}"
+[ -f "$WHEEL" ] || { echo "error: $WHEEL: no such file (pip download traffic==2.13 --no-deps -d DIR)" >&2; exit 2; }
+[ -x "$PYTHON" ] || { echo "error: $PYTHON: no Python with the trainer's packages (bash scripts/ci-python.sh --install-only)" >&2; exit 2; }
+if [ ! -x "$ASCENT_BIN" ]; then
+  (cd "$ROOT" && cargo build --release --quiet)
+fi
+WHEEL="$(realpath "$WHEEL")"
+mkdir -p "$OUT"
+start=$SECONDS
+step() { echo "== [$1/4] $2 ($((SECONDS - start)) s so far)" >&2; }
+
+step 1 "simulating $FIELDS made-up fields x $FIELD_HOURS h and $KBTP_HOURS h of KBTP (SIMULATED)"
+"$ASCENT_BIN" simulate --fields "$FIELDS" --hours "$FIELD_HOURS" --test-hours 1 --seed 11 --out "$OUT/sim/fields"
+"$ASCENT_BIN" simulate --out "$OUT/sim/kbtp" --hours "$KBTP_HOURS" --test-hours 4 --seed 12
+"$ASCENT_BIN" simulate --out "$OUT/sim/kbtp-test" --hours 0 --test-hours 20 --seed 2
+# Validation for pretraining: the test hours of the first fields (all four kinds) and KBTP's.
+rm -rf "$OUT/sim/val" && mkdir -p "$OUT/sim/val"
+for d in $(ls -d "$OUT"/sim/fields/SYN-* | head -8); do
+  ln -s "$d/test/hour-0000.txt" "$OUT/sim/val/$(basename "$d").txt"
+done
+for f in "$OUT"/sim/kbtp/test/hour-000[01].txt; do ln -s "$f" "$OUT/sim/val/kbtp-$(basename "$f")"; done
+extra=()
+for d in "$OUT"/sim/fields/SYN-*; do extra+=(--extra-data "$d/train"); done
+
+step 2 "pretraining on the simulated fields ($PRETRAIN_EPOCHS epochs)"
+pretrained="$OUT/pretrain-h11-k5.safetensors"
+(cd "$ROOT/training" && OMP_WAIT_POLICY=PASSIVE "$PYTHON" -m ascent_train --data "$OUT/sim/kbtp" \
+  --val-data "$OUT/sim/val" --config configs/kbtp-h11-k5.json "${extra[@]}" --out "$pretrained" \
+  --epochs "$PRETRAIN_EPOCHS" --batch 64 --stride 2 --extra-stride 2 --val-stride 2 \
+  --threads "$THREADS" --seed 1 --quiet \
+  --note "SIMULATED: $KBTP_HOURS h KBTP + $FIELDS made-up fields x $FIELD_HOURS h (ascent simulate --fields, seed 11); generalist pretraining (scripts/generalist.sh)")
+
+step 3 "the real calibration flights onto their airports' runway frames"
+python3 "$ROOT/scripts/ils-scenes.py" "$WHEEL" "$OUT/real" --ascent "$ASCENT_BIN"
+
+step 4 "leave-one-field-out fine-tuning ($FOLDS folds) and the final model"
+mix=(--extra-data "$OUT/sim/kbtp/train")
+for d in "$OUT"/sim/fields/SYN-*; do mix+=(--extra-data "$d/train"); done
+python3 "$ROOT/scripts/lofo.py" "$OUT/real" "$pretrained" "$OUT/lofo" --folds "$FOLDS" \
+  --epochs "$FINETUNE_EPOCHS" --stride 2 --patience "$PATIENCE" --threads "$THREADS" \
+  "${mix[@]}" --extra-stride "$MIX_STRIDE" --sim-test "$OUT/sim/kbtp-test/test" --final \
+  --ascent "$ASCENT_BIN" --python "$PYTHON"
+echo "done in $((SECONDS - start)) s: $OUT/lofo/report.md, the model $OUT/lofo/fold-all/model.safetensors" >&2

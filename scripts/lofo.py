@@ -1,0 +1,275 @@
+#!/usr/bin/env python3
+"""Leave-one-field-out evaluation on real recordings: each field scored by a model whose fine-tuning
+never saw that field (docs/EVAL.md, "Fields the model never saw").
+
+    python3 scripts/lofo.py REAL PRETRAINED OUT [--folds 4] [--epochs 6] [--stride 4] ...
+
+REAL is a folder as `scripts/ils-scenes.py` writes it: `scenes/NAME.json` (the field's frame;
+its `name` is the airport's code) and `train/NAME.txt` (the recording on that frame). Samples of
+one airport are one field. PRETRAINED is the weights to fine-tune from (trained on SIMULATED
+traffic only, so it holds no real field).
+
+The fields are dealt into `--folds` groups in the order of their codes (A, B, C, D, A, ...): the
+assignment looks at nothing but the names. For each group G:
+
+1. every recording of the other fields is cut in time: its first 75 % of frames trains, its last
+   25 % (after a gap of one window, history and future, so no two windows on either side share a
+   second or nearly do) validates: the validation chooses the epoch (early stopping) and the
+   temperature of the mode probabilities, and never comes from G;
+2. `python -m ascent_train --init PRETRAINED` fine-tunes on that (OUT/fold-G/);
+3. `ascent eval` scores each field of G, all of its windows, with that model, with PRETRAINED,
+   with the embedded default, and with constant velocity (`--baseline cv`), plus the fine-tuned
+   model's NLL and ECE (`--calibration`).
+
+Nothing in G chose anything. OUT/report.md gets the table per field, the median over fields, the
+error per horizon and the calibration, pooled over all windows; OUT/report.json the numbers.
+Fine-tuning runs one after another (each uses `--threads`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+#: The most fields and folds this script takes (a user's folder could hold anything).
+MAX_FIELDS = 256
+MAX_FOLDS = 64
+#: The most rows one recording may have (ils-scenes' recordings have about 50,000).
+MAX_ROWS = 5_000_000
+TRAIN_FRACTION = 0.75
+
+
+def read_rows(path: Path) -> list[tuple[int, str]]:
+    """The scene file's lines with their frame numbers (frame, id, x, y, z, wind x, wind y)."""
+    rows = []
+    with path.open() as f:
+        for n, line in enumerate(f, 1):
+            if n > MAX_ROWS:
+                raise SystemExit(f"error: {path}: more than {MAX_ROWS} rows")
+            parts = line.split()
+            if not parts:
+                continue
+            try:
+                rows.append((int(parts[0]), line if line.endswith("\n") else line + "\n"))
+            except ValueError:
+                raise SystemExit(f"error: {path}:{n}: the first column is not a frame number: {line.strip()!r}")
+    if not rows:
+        raise SystemExit(f"error: {path}: no rows")
+    return rows
+
+
+def write_whole(path: Path, text: str) -> None:
+    tmp = path.with_suffix(path.suffix + ".part")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def window_frames(weights: Path) -> int:
+    """History span plus future span, in frames (1 s each), of the weights' window (their config,
+    in the safetensors header's metadata)."""
+    with weights.open("rb") as f:
+        n = int.from_bytes(f.read(8), "little")
+        if not 0 < n <= 100 << 20:
+            raise SystemExit(f"error: {weights}: not a safetensors file (header of {n} bytes)")
+        header = json.loads(f.read(n))
+    cfg = json.loads(header.get("__metadata__", {}).get("ascent.config", "null") or "null")
+    if not cfg:
+        raise SystemExit(f"error: {weights}: no ascent.config in its metadata")
+    return int(round((cfg["hist_len"] - 1) * cfg["hist_dt_s"] + cfg["fut_len"] * cfg["fut_dt_s"])) + 1
+
+
+def eval_json(ascent: str, target: Path, *args: str) -> dict:
+    cmd = [ascent, "eval", "--json", "--backend", "cpu", *args, str(target)]
+    out = subprocess.run(cmd, capture_output=True, text=True)
+    if out.returncode != 0:
+        raise SystemExit(f"error: {' '.join(cmd)} failed:\n{out.stderr}")
+    return json.loads(out.stdout)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("real", type=Path, help="scripts/ils-scenes.py output (scenes/, train/)")
+    ap.add_argument("pretrained", type=Path, help="weights to fine-tune from (SIMULATED pretraining)")
+    ap.add_argument("out", type=Path)
+    ap.add_argument("--folds", type=int, default=4)
+    ap.add_argument("--epochs", type=int, default=6)
+    ap.add_argument("--lr", type=float, default=1e-3)
+    ap.add_argument("--batch", type=int, default=64)
+    ap.add_argument("--stride", type=int, default=4, help="training and validation stride")
+    ap.add_argument("--patience", type=int, default=2)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--ascent", default=str(ROOT / "target" / "release" / "ascent"))
+    ap.add_argument("--python", default=str(ROOT / "training" / ".venv" / "bin" / "python"))
+    ap.add_argument("--only-fold", type=int, default=None, help="run one fold (the report covers the folds done)")
+    ap.add_argument("--final", action="store_true",
+                    help="also fine-tune on every field (OUT/fold-all/model.safetensors, the model to ship: "
+                         "the folds measure its recipe on fields it never saw)")
+    ap.add_argument("--no-folds", action="store_true", help="with --final: only the final model")
+    ap.add_argument("--extra-data", action="append", default=[], type=Path, metavar="DIR",
+                    help="SIMULATED data mixed into every fold's fine-tuning (training only, never validation), "
+                         "so the model keeps what pretraining taught it: fine-tuned on calibration flights "
+                         "alone it forgets pattern traffic (docs/EVAL.md). Repeatable")
+    ap.add_argument("--extra-stride", type=int, default=16, help="stride of --extra-data")
+    ap.add_argument("--sim-test", type=Path, default=None, metavar="DIR",
+                    help="a SIMULATED test set (KBTP's, say) each fold's model is also scored on, against "
+                         "constant velocity: what fine-tuning on real flights costs on pattern traffic")
+    a = ap.parse_args(argv)
+    if not 2 <= a.folds <= MAX_FOLDS:
+        raise SystemExit(f"error: --folds must be 2 to {MAX_FOLDS}")
+    if not a.pretrained.is_file():
+        raise SystemExit(f"error: {a.pretrained}: no such weights file")
+
+    # Fields: airport code -> its recordings.
+    fields: dict[str, list[str]] = {}
+    scenes = sorted((a.real / "scenes").glob("*.json"))
+    if not scenes or len(scenes) > MAX_FIELDS:
+        raise SystemExit(f"error: {a.real}/scenes holds {len(scenes)} scene files (1 to {MAX_FIELDS})")
+    for s in scenes:
+        name = json.loads(s.read_text()).get("name") or s.stem
+        if not (a.real / "train" / f"{s.stem}.txt").is_file():
+            raise SystemExit(f"error: {s} has no recording {a.real}/train/{s.stem}.txt")
+        fields.setdefault(str(name), []).append(s.stem)
+    codes = sorted(fields)
+    if len(codes) < a.folds:
+        raise SystemExit(f"error: {len(codes)} fields cannot fill {a.folds} folds")
+    fold_of = {c: i % a.folds for i, c in enumerate(codes)}
+    gap = window_frames(a.pretrained)
+    a.out.mkdir(parents=True, exist_ok=True)
+    rows: list[dict] = []
+    timings = {}
+    sim: dict[int, tuple[float, float, float]] = {}
+
+    groups: list = [] if a.no_folds else [g for g in range(a.folds) if a.only_fold in (None, g)]
+    if a.final:
+        groups.append("all")  # no field held out
+    for g in groups:
+        fold = a.out / f"fold-{g}"
+        (fold / "train").mkdir(parents=True, exist_ok=True)
+        (fold / "val").mkdir(parents=True, exist_ok=True)
+        counts = {"train rows": 0, "val rows": 0}
+        for code in codes:
+            if fold_of[code] == g:
+                continue
+            for stem in fields[code]:
+                rec = read_rows(a.real / "train" / f"{stem}.txt")
+                lo, hi = min(r[0] for r in rec), max(r[0] for r in rec)
+                cut = lo + int(TRAIN_FRACTION * (hi - lo))
+                train = [line for fr, line in rec if fr < cut]
+                val = [line for fr, line in rec if fr >= cut + gap]
+                counts["train rows"] += len(train)
+                counts["val rows"] += len(val)
+                write_whole(fold / "train" / f"{stem}.txt", "".join(train))
+                write_whole(fold / "val" / f"{stem}.txt", "".join(val))
+        model = fold / "model.safetensors"
+        held = [c for c in codes if fold_of[c] == g]
+        t0 = time.time()
+        if not model.is_file():
+            cmd = [a.python, "-m", "ascent_train", "--data", str(fold.resolve()), "--val-data",
+                   str((fold / "val").resolve()), "--init", str(a.pretrained.resolve()),
+                   "--out", str(model.resolve()), "--epochs", str(a.epochs), "--lr", str(a.lr),
+                   "--batch", str(a.batch), "--stride", str(a.stride), "--val-stride", str(a.stride),
+                   "--patience", str(a.patience), "--calibrate", "--threads", str(a.threads),
+                   "--seed", str(a.seed), "--quiet",
+                   *[x for d in a.extra_data for x in ("--extra-data", str(d.resolve()))],
+                   *(["--extra-stride", str(a.extra_stride)] if a.extra_data else []),
+                   "--note", (f"leave-one-field-out fold {g}: fine-tuned on real recordings of every field "
+                              f"but {', '.join(held)} (scripts/lofo.py)") if held else
+                             ("fine-tuned on the real recordings of every field of scripts/ils-scenes.py "
+                              "(traffic 2.13 calibration samples) with SIMULATED data mixed in (scripts/lofo.py --final)")]
+            print(f"fold {g}: holds out {', '.join(held) or 'nothing'}; {counts['train rows']} training rows, "
+                  f"{counts['val rows']} validation rows; fine-tuning", file=sys.stderr, flush=True)
+            with (fold / "train.log").open("w") as log:
+                rc = subprocess.run(cmd, cwd=ROOT / "training", stdout=log, stderr=subprocess.STDOUT,
+                                    env={**os.environ, "OMP_WAIT_POLICY": "PASSIVE"}).returncode
+            if rc != 0:
+                raise SystemExit(f"error: fold {g}: the trainer failed (exit {rc}); see {fold / 'train.log'}")
+        timings[g] = round(time.time() - t0)
+        if a.sim_test is not None:
+            m = eval_json(a.ascent, a.sim_test, "--weights", str(model))
+            cv = eval_json(a.ascent, a.sim_test, "--baseline", "cv")
+            sim[g] = (m["min_ade_km"], m["min_fde_km"], m["min_fde_km"] / cv["min_fde_km"])
+
+        for code in held:
+            score = fold / "score" / code
+            score.mkdir(parents=True, exist_ok=True)
+            for stem in fields[code]:
+                link = score / f"{stem}.txt"
+                if not link.exists():
+                    link.symlink_to((a.real / "train" / f"{stem}.txt").resolve())
+            row = {"field": code, "fold": g, "recordings": fields[code],
+                   "tuned": eval_json(a.ascent, score, "--weights", str(model), "--calibration"),
+                   "pretrained": eval_json(a.ascent, score, "--weights", str(a.pretrained)),
+                   "default": eval_json(a.ascent, score),
+                   "cv": eval_json(a.ascent, score, "--baseline", "cv")}
+            row["tuned"]["calibration"].pop("best", None)  # a temperature chosen on the scored field
+            rows.append(row)
+            r = row
+            print(f"fold {g} {code}: {r['tuned']['windows']} windows; minFDE_5 {r['tuned']['min_fde_km']:.3f} km "
+                  f"= {r['tuned']['min_fde_km'] / r['cv']['min_fde_km']:.3f} x CV", file=sys.stderr, flush=True)
+
+    report(a, rows, timings, sim)
+    return 0
+
+
+def report(a, rows: list[dict], timings: dict, sim: dict) -> None:
+    rows.sort(key=lambda r: r["field"])
+    lines = ["| field | fold | windows | CV minADE / minFDE (km) | fine-tuned minADE / minFDE (km) | "
+             "ADE / CV | FDE / CV | pretrained FDE / CV | default FDE / CV |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    fde_ratio, ade_ratio, pre_ratio, def_ratio = [], [], [], []
+    for r in rows:
+        cv, t = r["cv"], r["tuned"]
+        fr, ar = t["min_fde_km"] / cv["min_fde_km"], t["min_ade_km"] / cv["min_ade_km"]
+        pr, dr = r["pretrained"]["min_fde_km"] / cv["min_fde_km"], r["default"]["min_fde_km"] / cv["min_fde_km"]
+        fde_ratio.append(fr), ade_ratio.append(ar), pre_ratio.append(pr), def_ratio.append(dr)
+        lines.append(f"| {r['field']} | {r['fold']} | {t['windows']} | {cv['min_ade_km']:.3f} / {cv['min_fde_km']:.3f} | "
+                     f"{t['min_ade_km']:.3f} / {t['min_fde_km']:.3f} | {ar:.3f} | {fr:.3f} | {pr:.3f} | {dr:.3f} |")
+    if rows:
+        med = statistics.median
+        lines.append(f"| **median over {len(rows)} fields** | | | | | **{med(ade_ratio):.3f}** | "
+                     f"**{med(fde_ratio):.3f}** | {med(pre_ratio):.3f} | {med(def_ratio):.3f} |")
+        n = sum(r["tuned"]["windows"] for r in rows)
+        steps = len(rows[0]["tuned"]["per_step_km"])
+        lines += ["", "Error per horizon, pooled over every field's windows (km):", "",
+                  "| s ahead | " + " | ".join(str(10 * (i + 1)) for i in range(steps)) + " |",
+                  "| --- |" + " --- |" * steps]
+        for v, label in (("tuned", "fine-tuned (min of 5)"), ("cv", "constant velocity")):
+            pooled = [sum(r[v]["per_step_km"][i] * r[v]["windows"] for r in rows) / n for i in range(steps)]
+            lines.append(f"| {label} | " + " | ".join(f"{x:.2f}" for x in pooled) + " |")
+        # Pooled reliability: the fields' bins added up (count, hits, sum of p), then the ECE of that.
+        bins = {}
+        nll = 0.0
+        for r in rows:
+            c = r["tuned"]["calibration"]["as_given"]
+            nll += c["nll"] * r["tuned"]["calibration"]["samples"]
+            for b in c["bins"]:
+                acc = bins.setdefault(b["lo"], [0, 0.0, 0.0])
+                acc[0] += b["count"]
+                acc[1] += b["hit_rate"] * b["count"]
+                acc[2] += b["mean_p"] * b["count"]
+        total = sum(v[0] for v in bins.values())
+        ece = sum(abs(h - p) for _, h, p in bins.values()) / total
+        lines += ["", f"Mode probabilities of the fine-tuned models (each with the temperature fitted on its "
+                      f"validation split), pooled over {total} windows: NLL of the closest mode "
+                      f"{nll / total:.3f} (uniform: ln 5 = 1.609), ECE {ece:.3f} (10 bins of the top mode's "
+                      f"probability)."]
+    if sim:
+        lines += ["", f"Each fold's model on the SIMULATED test set {a.sim_test} (minADE_5 / minFDE_5 km, "
+                      "minFDE / CV): " + "; ".join(f"fold {g}: {x:.3f} / {y:.3f}, {r:.3f}" for g, (x, y, r) in sorted(sim.items(), key=lambda kv: str(kv[0])))]
+    lines += ["", "Fine-tuning wall time per fold (s): " + ", ".join(f"{g}: {s}" for g, s in sorted(timings.items(), key=lambda kv: str(kv[0])))]
+    name = "report-final" if a.no_folds else "report"
+    write_whole(a.out / f"{name}.md", "\n".join(lines) + "\n")
+    write_whole(a.out / f"{name}.json", json.dumps(rows, indent=1))
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
