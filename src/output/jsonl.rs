@@ -220,13 +220,12 @@ pub(crate) mod tests {
         assert!(3 * (f - e) >= 2 * bound, "{} bytes, bound {bound}", f - e);
     }
 
+    /// Ids, histories, forecasts and alerts of one random update.
+    pub(crate) type RandomUpdate = (Vec<String>, Vec<Vec<[f32; 3]>>, Predictions, Vec<Alert>);
+
     /// Random realistic forecasts: positions within 30 km, probabilities that sum to one,
     /// velocities and callsigns on some aircraft, alerts between random pairs.
-    pub(crate) fn random_update(
-        rng: &mut crate::rng::Rng,
-        n: usize,
-        c: &Config,
-    ) -> (Vec<String>, Vec<Vec<[f32; 3]>>, Predictions, Vec<Alert>) {
+    pub(crate) fn random_update(rng: &mut crate::rng::Rng, n: usize, c: &Config) -> RandomUpdate {
         let ids: Vec<String> = (0..n)
             .map(|i| format!("{:06x}", 0xa00000 + i * 37))
             .collect();
