@@ -361,13 +361,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
         let write_ms = write.elapsed().as_secs_f64() * 1e3;
         let latency = Stages {
-            ingest: step.read_ms,
-            track: step.ingest_ms,
+            ingest: step.ingest_ms,
+            track: step.track_ms,
             histories: u.timings.histories_ms,
             forward: u.timings.forward_ms,
             probe: u.timings.probe_ms,
             write: write_ms,
-            update: step.ingest_ms
+            update: step.track_ms
                 + u.timings.histories_ms
                 + u.timings.forward_ms
                 + u.timings.probe_ms

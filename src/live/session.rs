@@ -42,10 +42,11 @@ pub struct Step {
     pub update: Update,
     /// The feed after this update: [`State::Ended`] at the end of a replay.
     pub state: State,
-    /// Time spent waiting for and reading the feed, ms (ingesting excluded).
-    pub read_ms: f64,
-    /// Time spent on the clock policy, the tracker and expiry, ms.
+    /// Time spent waiting for, reading and parsing the feed, ms (tracking excluded): the
+    /// `ingest` stage of `watch`'s status.
     pub ingest_ms: f64,
+    /// Time spent on the clock policy, the tracker and expiry, ms.
+    pub track_ms: f64,
     /// A replayed log's clock jumped: the message, and the next step starts afresh there.
     pub jumped: Option<String>,
     /// With [`SessionOptions::record_positions`], the positions tracked since the last step,
@@ -133,7 +134,7 @@ impl Session {
         let t = self.t;
         let live = self.feed.is_live();
         let started = Instant::now();
-        let mut ingest = std::time::Duration::ZERO;
+        let mut track = std::time::Duration::ZERO;
         let mut positions = Vec::new();
         let record = self.opts.record_positions;
         let (tracker, clock, recorded) = (&mut self.tracker, &mut self.clock, &mut self.recorded);
@@ -158,9 +159,9 @@ impl Session {
                     }
                 }
             }
-            ingest += at.elapsed();
+            track += at.elapsed();
         })?;
-        let read_ms = (started.elapsed().saturating_sub(ingest)).as_secs_f64() * 1e3;
+        let ingest_ms = (started.elapsed().saturating_sub(track)).as_secs_f64() * 1e3;
         let at = Instant::now();
         if live {
             self.clock.end_update();
@@ -171,7 +172,7 @@ impl Session {
             let tracker = &self.tracker;
             self.recorded.retain(|icao, _| tracker.is_tracked(*icao));
         }
-        let ingest_ms = (ingest + at.elapsed()).as_secs_f64() * 1e3;
+        let track_ms = (track + at.elapsed()).as_secs_f64() * 1e3;
         let update = update::run(
             &self.tracker,
             forward,
@@ -216,8 +217,8 @@ impl Session {
         Ok(Step {
             update,
             state,
-            read_ms,
             ingest_ms,
+            track_ms,
             jumped,
             positions,
             tiers,
