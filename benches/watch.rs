@@ -161,6 +161,7 @@ fn main() {
                         callsign: None,
                         velocity: None,
                         history: &a.history.points,
+                        field: None,
                     })
                     .collect();
                 let rec = UpdateRecord {
@@ -172,6 +173,7 @@ fn main() {
                     alerts: &u.alerts,
                     tiers: None,
                     status: &(),
+                    frame: None,
                 };
                 let mut line = serde_json::to_vec(&rec).unwrap();
                 line.push(b'\n');

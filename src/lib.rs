@@ -28,6 +28,7 @@ pub mod native;
 pub mod output;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod predictor;
+pub mod region;
 pub mod rng;
 pub mod scoring;
 #[cfg(not(target_arch = "wasm32"))]

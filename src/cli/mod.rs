@@ -15,6 +15,7 @@ mod runner;
 mod scene;
 mod simulate;
 mod watch;
+mod watch_fields;
 mod watch_status;
 
 use std::path::PathBuf;

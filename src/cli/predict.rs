@@ -80,6 +80,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                     callsign: None,
                     velocity: None,
                     history: &h.points,
+                    field: None,
                 })
                 .collect();
             let proj = ascent::geo::Projection::new(&frame);

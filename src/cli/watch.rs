@@ -13,10 +13,10 @@ use ascent::geo::{Projection, FT_KM};
 use ascent::live::feed::{self, AircraftJson, Feed, SbsFile, SbsTcp, Speed, State};
 use ascent::live::session::{Session, SessionOptions, MAX_EVERY_S, MIN_EVERY_S};
 use ascent::live::tracker::TrackerOptions;
-use ascent::live::update;
 use ascent::output::geojson::MapAircraft;
 use ascent::output::{self as out};
 
+use super::watch_fields;
 use super::watch_status::{Stages, Status};
 
 #[derive(clap::Args, Debug)]
@@ -38,8 +38,23 @@ pub struct Args {
     #[arg(long, default_value = "UTC", allow_hyphen_values = true)]
     sbs_timezone: String,
     /// Scene definition (JSON) to project onto; default: the scene of the weights.
-    #[arg(long)]
+    #[arg(long, conflicts_with_all = ["fields", "icao"])]
     scene: Option<PathBuf>,
+    /// Many fields: a folder of field files (scene files as `ascent scene` writes them, each
+    /// may name its "weights" and "radius_km"); each aircraft belongs to its nearest field.
+    /// Files added, changed or removed take effect within --fields-poll-s.
+    #[arg(long, value_name = "DIR", conflicts_with = "icao")]
+    fields: Option<PathBuf>,
+    /// Many fields by ICAO code, comma-separated (KBTP,KAGC,...), each on its longest runway in
+    /// the runway database, all with the watch's model.
+    #[arg(long, value_name = "CODES")]
+    icao: Option<String>,
+    /// An aircraft changes field once another field is this much nearer, km (0 to 50).
+    #[arg(long, default_value_t = ascent::region::DEFAULT_HYSTERESIS_KM, allow_negative_numbers = true)]
+    field_hysteresis_km: f64,
+    /// Seconds between two looks at the --fields folder (0.1 to 3600).
+    #[arg(long, default_value_t = super::watch_fields::POLL_S, allow_negative_numbers = true, requires = "fields")]
+    fields_poll_s: f64,
     #[command(flatten)]
     model: super::ModelArgs,
     #[arg(long, value_enum, default_value = "auto")]
@@ -172,6 +187,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         ("--sbs-file", a.sbs_file.as_deref()),
         ("--aircraft-json", a.aircraft_json.as_deref()),
         ("--scene", a.scene.as_deref()),
+        ("--fields", a.fields.as_deref()),
         ("--weights", a.model.weights.as_deref()),
     ]
     .into_iter()
@@ -215,6 +231,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     let weights = a.model.load()?;
     let config = weights.config.clone();
+    let source = match (&a.fields, &a.icao) {
+        (Some(d), _) => Some(watch_fields::Source::Dir(d.clone())),
+        (_, Some(c)) => Some(watch_fields::Source::Codes(c.clone())),
+        _ => None,
+    };
+    // Read before anything is opened: a bad field file is a start-up error.
+    let specs = source.as_ref().map(watch_fields::read).transpose()?;
     let scene = match &a.scene {
         Some(p) => {
             let s = ascent::data::scene_json::read(p)?;
@@ -254,7 +277,47 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         _ => unreachable!("clap requires one input"),
     };
     let popts = ascent::PredictorOptions::default();
-    let mut predictor = super::runner::open(&weights, a.backend, &popts)?;
+    let predictor = super::runner::open(&weights, a.backend, &popts)?;
+    let mut models = watch_fields::Models::new(weights, predictor, a.backend);
+    let region = match specs {
+        Some(specs) => Some(watch_fields::region(
+            specs,
+            &mut models,
+            a.radius_km,
+            a.field_hysteresis_km,
+            None,
+        )?),
+        None => None,
+    };
+    let mut watcher = match &a.fields {
+        Some(d) => Some(watch_fields::Watcher::new(d, a.fields_poll_s)?),
+        None => None,
+    };
+    // Outputs are in the region's frame (one field's own for one field).
+    let scene = region.as_ref().map_or(scene, |r| r.scene().clone());
+    let map_radius_km = region.as_ref().map_or(a.radius_km, |r| r.extent_km());
+    let envelope = match &region {
+        Some(r) => ascent::data::Envelope {
+            radius_km: r
+                .fields()
+                .iter()
+                .map(|f| f.radius_km)
+                .fold(envelope.radius_km, f64::max),
+            ..envelope
+        },
+        None => envelope,
+    };
+    if let Some(r) = &region {
+        eprintln!(
+            "fields: {} ({}), {} models; outputs in the region frame centred at {:.4}, {:.4} (the fields' maps into it at most {:.1} mm off)",
+            r.fields().len(),
+            field_names(r),
+            models.weights.len(),
+            scene.origin_lat_deg,
+            scene.origin_lon_deg,
+            r.max_map_error_km() * 1e6
+        );
+    }
     let proj = Projection::new(&scene);
     let opts = SessionOptions {
         every_s: a.every,
@@ -264,14 +327,17 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         record_positions: a.record.is_some(),
         tiers,
     };
-    let mut session = Session::start(feed, &scene, &config, opts)?;
+    let mut session = match region {
+        Some(r) => Session::start_region(feed, r, &config, opts)?,
+        None => Session::start(feed, &scene, &config, opts)?,
+    };
     let mut live_map = match &a.http {
         Some(addr) => Some(super::live_map::LiveMap::start(
             addr,
             a.tiles.as_deref(),
             &scene,
             a.scene.as_deref(),
-            a.radius_km,
+            map_radius_km,
             a.every,
             config.hist_dt_s,
         )?),
@@ -292,12 +358,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let mut done = 0u64;
     let mut clock_named = false;
     loop {
+        if let (Some(w), Some(source)) = (&mut watcher, &source) {
+            if w.changed() {
+                reload(&mut session, source, &mut models, &a);
+            }
+        }
         let t = session.next_time_s();
-        let forward = update::Forward {
-            predictor: &mut predictor,
-            fallback: (a.backend == super::Backend::Auto).then_some((&weights, &popts)),
-        };
-        let step = session.step(forward)?;
+        let step = session.step_models(&mut models.forwards())?;
         let u = &step.update;
         match session.clock().describe() {
             Some(why) if !clock_named => {
@@ -314,6 +381,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         if let Some(r) = &mut recorder {
             r.write(&step.positions).context("--record")?;
         }
+        let region = session.region().filter(|r| r.is_region());
         let map: Vec<MapAircraft> = u
             .aircraft
             .iter()
@@ -322,6 +390,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 callsign: x.callsign.as_deref(),
                 velocity: x.velocity,
                 history: &x.history.points,
+                field: region.map(|r| r.fields()[x.field as usize].name.as_str()),
             })
             .collect();
         if cockpit.is_on() {
@@ -375,7 +444,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         };
         if let Some(w) = &mut outputs.jsonl {
             let tracker = session.tracker();
-            let backend = predictor.describe();
+            let backend = models.predictors[0].describe();
             let status = Status {
                 feed: session.feed_stats(),
                 tracked: tracker.len(),
@@ -407,6 +476,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 alerts: &u.alerts,
                 tiers: Some(&step.tiers),
                 status: &status,
+                frame: region.map(|r| r.scene()),
             };
             // One write per line, flushed: a reader never sees half an update.
             let mut line = serde_json::to_vec(&record)?;
@@ -455,4 +525,48 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         session.tracker().len()
     );
     Ok(())
+}
+
+/// The fields' names for the start-up line: the first few, and how many more.
+fn field_names(r: &ascent::region::Region) -> String {
+    let names: Vec<&str> = r.fields().iter().map(|f| f.name.as_str()).collect();
+    match names.len() {
+        n if n <= 8 => names.join(", "),
+        n => format!("{}, and {} more", names[..8].join(", "), n - 8),
+    }
+}
+
+/// Reads the fields again and moves the session onto them; a folder that does not read as a
+/// region now (a file half written, a bad one) leaves the fields as they were, said on stderr.
+fn reload(
+    session: &mut Session,
+    source: &watch_fields::Source,
+    models: &mut watch_fields::Models,
+    a: &Args,
+) {
+    let frame = session.region().map(|r| r.scene().clone());
+    let region = watch_fields::read(source).and_then(|specs| {
+        watch_fields::region(
+            specs,
+            models,
+            a.radius_km,
+            a.field_hysteresis_km,
+            frame.as_ref(),
+        )
+    });
+    match region {
+        Ok(r) => {
+            let n = r.fields().len();
+            let before = session.region().map_or(0, |r| r.fields().len());
+            let kept = session.set_region(r);
+            eprintln!(
+                "fields: reloaded: {n} fields ({kept} of the {before} before kept, {} new)",
+                n - kept
+            );
+        }
+        Err(e) => eprintln!(
+            "warning: fields not reloaded, the previous {} kept: {e:#}",
+            session.region().map_or(0, |r| r.fields().len())
+        ),
+    }
 }

@@ -9,6 +9,7 @@ use crate::conflict::tier::{Tier, TierPolicy, Tiers};
 use crate::conflict::ConflictOptions;
 use crate::data::Envelope;
 use crate::error::{Error, Result};
+use crate::region::Region;
 
 use super::clock::Clock;
 use super::feed::{Feed, FeedStats, State};
@@ -70,6 +71,8 @@ pub struct Session {
     /// The whole second of each aircraft's latest recorded position.
     recorded: std::collections::HashMap<super::Icao, i64>,
     tiers: Tiers,
+    /// The fields of a region's watch (`None`: the one scene).
+    region: Option<Region>,
 }
 
 impl Session {
@@ -101,7 +104,51 @@ impl Session {
             t,
             recorded: Default::default(),
             tiers,
+            region: None,
         })
+    }
+
+    /// A session over a region's fields ([`Region`]): each aircraft tracked in the frame of
+    /// its field, forecast by its field's model, probed and written in the region frame.
+    /// `config` is the history and forecast shape every model shares.
+    pub fn start_region(
+        feed: Box<dyn Feed>,
+        region: Region,
+        config: &Config,
+        opts: SessionOptions,
+    ) -> Result<Session> {
+        let mut s = Session::start(feed, region.scene(), config, opts)?;
+        s.tracker = Tracker::with_router(region.router().clone(), config, s.opts.tracker)?;
+        s.region = Some(region);
+        Ok(s)
+    }
+
+    /// The region's fields, if this is a region's session.
+    pub fn region(&self) -> Option<&Region> {
+        self.region.as_ref()
+    }
+
+    /// Moves a region's session onto new fields (its folder changed): tracks of fields that
+    /// are still there (same name, same frame) stay theirs; the others go to the field their
+    /// last position is in now, or are dropped. Returns how many fields were kept.
+    pub fn set_region(&mut self, region: Region) -> usize {
+        let remap: Vec<Option<u32>> = match &self.region {
+            Some(old) => old
+                .fields()
+                .iter()
+                .map(|f| {
+                    region
+                        .index_of(&f.name)
+                        .filter(|&n| region.fields()[n as usize].scene == f.scene)
+                })
+                .collect(),
+            None => vec![],
+        };
+        let kept = remap.iter().flatten().count();
+        self.tracker.set_router(region.router().clone(), &remap);
+        self.scene = region.scene().clone();
+        self.region = Some(region);
+        kept
     }
 
     /// Feed time of the next update, s since the epoch.
@@ -130,7 +177,12 @@ impl Session {
     /// update, and moves the clock on: by `every_s`, to the wall clock when a live update ran
     /// late, or to a replay's new time after a jump (with a fresh tracker: the tracks before it
     /// are from another time).
-    pub fn step(&mut self, forward: Forward) -> Result<Step> {
+    pub fn step(&mut self, mut forward: Forward) -> Result<Step> {
+        self.step_models(std::slice::from_mut(&mut forward))
+    }
+
+    /// [`Session::step`] with the models of a region's fields: `forwards[m]` runs model `m`.
+    pub fn step_models(&mut self, forwards: &mut [Forward]) -> Result<Step> {
         let t = self.t;
         let live = self.feed.is_live();
         let started = Instant::now();
@@ -173,9 +225,10 @@ impl Session {
             self.recorded.retain(|icao, _| tracker.is_tracked(*icao));
         }
         let track_ms = (track + at.elapsed()).as_secs_f64() * 1e3;
-        let update = update::run(
+        let update = update::run_region(
             &self.tracker,
-            forward,
+            forwards,
+            self.region.as_ref(),
             &self.opts.envelope,
             &self.opts.conflict,
             self.config.hist_dt_s,
@@ -197,7 +250,12 @@ impl Session {
         let every = self.opts.every_s;
         let mut jumped = None;
         if let State::Jumped { to_s, .. } = state {
-            self.tracker = Tracker::new(&self.scene, &self.config, self.opts.tracker)?;
+            self.tracker = match &self.region {
+                Some(r) => {
+                    Tracker::with_router(r.router().clone(), &self.config, self.opts.tracker)?
+                }
+                None => Tracker::new(&self.scene, &self.config, self.opts.tracker)?,
+            };
             self.tiers = Tiers::new(self.opts.tiers)?;
             self.t = on_step(to_s, every);
             jumped = Some(

@@ -13,6 +13,7 @@ use crate::config::{Config, Scene};
 use crate::error::{Error, Result};
 use crate::forecast::History;
 use crate::geo::Projection;
+use crate::region::router::{Place, Router};
 
 use crate::data::report::{Icao, Report};
 
@@ -89,6 +90,8 @@ pub struct Counts {
     pub out_of_order: u64,
     pub over_capacity: u64,
     pub track_restarts: u64,
+    /// Tracks handed from one field to another (a region's watch; their samples re-projected).
+    pub field_changes: u64,
     pub dropped: u64,
     /// Addresses heard without a position in range while the side table was full of others
     /// heard in the last 10 s (a spoofer's churn): forgotten, counted.
@@ -107,6 +110,9 @@ pub struct Tracked {
     pub history: History,
     /// Time of its last position report, s.
     pub last_position_s: f64,
+    /// The field it belongs to (the index into the region's fields; 0 for one scene), in
+    /// whose frame `history` is.
+    pub field: u32,
 }
 
 /// One aircraft not predicted at this update, and why.
@@ -126,6 +132,8 @@ struct Track {
     velocity: Option<crate::data::report::Velocity>,
     last_heard_s: f64,
     on_ground: bool,
+    /// The field whose frame `samples` are in.
+    field: u32,
 }
 
 impl Track {
@@ -158,7 +166,8 @@ const ALT_MAX_AGE_S: f64 = 10.0;
 
 /// Every aircraft heard, by address.
 pub struct Tracker {
-    proj: Projection,
+    /// The fields and which one a position belongs to (one field for a single scene).
+    router: Router,
     opts: TrackerOptions,
     hist_len: usize,
     hist_dt_s: f64,
@@ -175,8 +184,21 @@ impl Tracker {
     /// A tracker for `config`'s history shape on `scene`'s frame.
     pub fn new(scene: &Scene, config: &Config, opts: TrackerOptions) -> Result<Tracker> {
         opts.validate()?;
-        Ok(Tracker {
+        let origin = [[scene.origin_lat_deg, scene.origin_lon_deg]];
+        let place = Place {
             proj: Projection::new(scene),
+            radius_km: opts.radius_km,
+        };
+        let router = Router::new(vec![place], &origin, 0.0)?;
+        Tracker::with_router(router, config, opts)
+    }
+
+    /// A tracker over a region's fields: each track in the frame of the field `router` gives
+    /// it (`opts.radius_km` is not used: each field has its own).
+    pub fn with_router(router: Router, config: &Config, opts: TrackerOptions) -> Result<Tracker> {
+        opts.validate()?;
+        Ok(Tracker {
+            router,
             opts,
             hist_len: config.hist_len,
             hist_dt_s: config.hist_dt_s,
@@ -212,9 +234,11 @@ impl Tracker {
             self.counts.without_address += 1;
             return None;
         };
-        let in_range = r
+        let current = self.tracks.get(&icao).map(|t| t.field);
+        let field = r
             .position
-            .map(|(lat, lon)| self.proj.distance_km(lat, lon) <= self.opts.radius_km);
+            .map(|(lat, lon)| self.router.route(lat, lon, current));
+        let in_range = field.map(|f| f.is_some());
         if !self.tracks.contains_key(&icao) {
             if in_range != Some(true) {
                 if in_range == Some(false) {
@@ -256,7 +280,20 @@ impl Tracker {
             }
             return None;
         }
-        let p = self.proj.to_scene(lat, lon, alt);
+        let field = field.flatten().expect("in range above");
+        if t.field != field {
+            if !t.samples.is_empty() {
+                // Handed to another field: what the history needs is carried into its frame.
+                let (from, to) = (self.router.proj(t.field), self.router.proj(field));
+                for (_, p) in t.samples.iter_mut() {
+                    let (la, lo, ft) = from.to_geodetic(*p);
+                    *p = to.to_scene(la, lo, ft);
+                }
+                self.counts.field_changes += 1;
+            }
+            t.field = field;
+        }
+        let p = self.router.proj(field).to_scene(lat, lon, alt);
         match t.samples.back() {
             Some(&(last, _)) if r.time_s < last => {
                 self.counts.out_of_order += 1;
@@ -305,6 +342,50 @@ impl Tracker {
         } else {
             self.counts.not_remembered += 1;
         }
+    }
+
+    /// The fields of the router now.
+    pub fn router(&self) -> &Router {
+        &self.router
+    }
+
+    /// Moves onto a new set of fields (a region's folder changed): `remap[i]` is the new index
+    /// of old field `i` if it is still there with the same frame. A track whose field is gone
+    /// goes to the field its last position belongs to now, its samples re-projected, or is
+    /// dropped (counted) if none holds it.
+    pub fn set_router(&mut self, router: Router, remap: &[Option<u32>]) {
+        let old = std::mem::replace(&mut self.router, router);
+        let mut dropped = 0;
+        self.tracks.retain(|_, t| {
+            if let Some(Some(n)) = remap.get(t.field as usize) {
+                t.field = *n;
+                return true;
+            }
+            let Some(&(_, last)) = t.samples.back() else {
+                // No position yet: it takes a field with its first one.
+                t.field = 0;
+                return true;
+            };
+            let from = old.proj(t.field);
+            let (lat, lon, _) = from.to_geodetic(last);
+            match self.router.route(lat, lon, None) {
+                Some(n) => {
+                    let to = self.router.proj(n);
+                    for (_, p) in t.samples.iter_mut() {
+                        let (la, lo, ft) = from.to_geodetic(*p);
+                        *p = to.to_scene(la, lo, ft);
+                    }
+                    t.field = n;
+                    self.counts.field_changes += 1;
+                    true
+                }
+                None => {
+                    dropped += 1;
+                    false
+                }
+            }
+        });
+        self.counts.dropped += dropped;
     }
 
     /// Drops every aircraft not heard since `now − drop_after_s`.
@@ -371,6 +452,7 @@ impl Tracker {
                 velocity: t.velocity,
                 history: History::new(points),
                 last_position_s: last,
+                field: t.field,
             });
         }
         (ready, not)

@@ -6,9 +6,10 @@ use web_time::Instant;
 
 use crate::conflict::{self, Alert, ConflictOptions, Probe, ProbeLimits};
 use crate::data::Envelope;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::forecast::Predictions;
 use crate::predictor::Predictor;
+use crate::region::Region;
 
 use super::tracker::{NotPredicted, Tracked, Tracker};
 
@@ -43,11 +44,36 @@ pub struct Forward<'a> {
     pub fallback: Option<(&'a crate::Weights, &'a crate::PredictorOptions)>,
 }
 
-/// Runs one update at feed time `now_s`. `fell_back` says why the predictor moved to the CPU
-/// backend at this update, if it did.
+/// Runs one update at feed time `now_s`, one model, one frame. `fell_back` says why the
+/// predictor moved to the CPU backend at this update, if it did.
 pub fn run(
     tracker: &Tracker,
-    forward: Forward,
+    mut forward: Forward,
+    envelope: &Envelope,
+    conflict_opts: &ConflictOptions,
+    hist_dt_s: f64,
+    now_s: f64,
+) -> Result<Update> {
+    run_region(
+        tracker,
+        std::slice::from_mut(&mut forward),
+        None,
+        envelope,
+        conflict_opts,
+        hist_dt_s,
+        now_s,
+    )
+}
+
+/// Runs one update over a region's fields: the aircraft of each model through one forward pass
+/// of that model (`forwards[field.model]`), every forecast then carried into the region frame,
+/// where the probe compares aircraft across field borders and the outputs read them. The
+/// aircraft come grouped by model, in address order within each. With `region` `None` (or
+/// [`Region::single`]) nothing is mapped: the single-scene update.
+pub fn run_region(
+    tracker: &Tracker,
+    forwards: &mut [Forward],
+    region: Option<&Region>,
     envelope: &Envelope,
     conflict_opts: &ConflictOptions,
     hist_dt_s: f64,
@@ -55,7 +81,8 @@ pub fn run(
 ) -> Result<Update> {
     let t0 = Instant::now();
     let (ready, mut skipped) = tracker.histories(now_s);
-    let mut aircraft = Vec::with_capacity(ready.len());
+    let model_of = |t: &Tracked| region.map_or(0, |r| r.fields()[t.field as usize].model);
+    let mut groups: Vec<Vec<Tracked>> = (0..forwards.len()).map(|_| Vec::new()).collect();
     for t in ready {
         let points: Vec<[f64; 3]> = t.history.points.iter().map(|p| p.map(f64::from)).collect();
         match envelope.check_history(&points, hist_dt_s) {
@@ -63,21 +90,63 @@ pub fn run(
                 id: t.icao.to_string(),
                 reason: format!("outside the plausibility envelope at history point {i}: {why}"),
             }),
-            None => aircraft.push(t),
+            None => {
+                let m = model_of(&t);
+                match groups.get_mut(m) {
+                    Some(g) => g.push(t),
+                    None => {
+                        return Err(Error::Config(format!(
+                            "field {} names model {m}, and there are {} models",
+                            t.field,
+                            forwards.len()
+                        )))
+                    }
+                }
+            }
         }
     }
     let t1 = Instant::now();
-    let histories: Vec<_> = aircraft.iter().map(|t| t.history.clone()).collect();
     let mut fell_back = None;
-    let mut predictions = match forward.fallback {
-        Some((weights, opts)) => {
-            let (p, why) = forward
-                .predictor
-                .predict_or_fall_back(weights, opts, &histories)?;
-            fell_back = why;
-            p
+    let mut aircraft: Vec<Tracked> = Vec::new();
+    let mut predictions: Option<Predictions> = None;
+    for (forward, group) in forwards.iter_mut().zip(groups) {
+        if group.is_empty() {
+            continue;
         }
-        None => forward.predictor.predict(&histories)?,
+        let histories: Vec<_> = group.iter().map(|t| t.history.clone()).collect();
+        let p = match forward.fallback {
+            Some((weights, opts)) => {
+                let (p, why) = forward
+                    .predictor
+                    .predict_or_fall_back(weights, opts, &histories)?;
+                if why.is_some() {
+                    fell_back = why;
+                }
+                p
+            }
+            None => forward.predictor.predict(&histories)?,
+        };
+        match &mut predictions {
+            None => predictions = Some(p),
+            Some(all) => {
+                if (all.modes, all.fut_len, all.fut_dt_s) != (p.modes, p.fut_len, p.fut_dt_s) {
+                    return Err(Error::Config(format!(
+                        "the models of one watch must forecast alike: {} modes of {} steps of {} s, and {} of {} of {} s",
+                        all.modes, all.fut_len, all.fut_dt_s, p.modes, p.fut_len, p.fut_dt_s
+                    )));
+                }
+                all.append(&p);
+            }
+        }
+        aircraft.extend(group);
+    }
+    let mut predictions = match predictions {
+        Some(p) => p,
+        None => forwards
+            .first_mut()
+            .map(|f| f.predictor.predict(&[]))
+            .transpose()?
+            .ok_or_else(|| Error::Config("an update needs a model".into()))?,
     };
     let bad = predictions.non_finite();
     if !bad.is_empty() {
@@ -90,6 +159,20 @@ pub fn run(
         let keep: Vec<usize> = (0..aircraft.len()).filter(|b| !bad.contains(b)).collect();
         predictions = predictions.select(&keep);
         aircraft = keep.iter().map(|&b| aircraft[b].clone()).collect();
+    }
+    if let Some(r) = region.filter(|r| r.is_region()) {
+        // Into the region frame: histories and forecasts alike, so that every output and the
+        // probe see one frame.
+        let per = predictions.modes * predictions.fut_len;
+        for (b, t) in aircraft.iter_mut().enumerate() {
+            let map = r.map(t.field).expect("a region's watch has maps");
+            for p in t.history.points.iter_mut() {
+                *p = map.point(*p);
+            }
+            for p in predictions.positions[b * per..(b + 1) * per].iter_mut() {
+                *p = map.point(*p);
+            }
+        }
     }
     let t2 = Instant::now();
     let now: Vec<[f32; 3]> = aircraft

@@ -16,6 +16,8 @@ pub struct MapAircraft<'a> {
     /// The last velocity report, when the input has them (live feeds).
     pub velocity: Option<crate::data::report::Velocity>,
     pub history: &'a [[f32; 3]],
+    /// The field it belongs to, in a region's watch (every output then names it).
+    pub field: Option<&'a str>,
 }
 
 /// A scene point as a GeoJSON position: degrees to 1e-7 (1 cm), metres to 0.1.
@@ -83,6 +85,7 @@ impl Serialize for Features<'_, '_> {
                 geometry: Geometry::Line(Line::Track(c.proj, a.history)),
                 properties: Properties::Track {
                     id: a.id,
+                    field: a.field,
                     callsign: a.callsign,
                     velocity: a.velocity,
                     time_s: c.time_s,
@@ -94,6 +97,7 @@ impl Serialize for Features<'_, '_> {
                     geometry: Geometry::Line(Line::Forecast(c.proj, now, p.trajectory(b, m))),
                     properties: Properties::Forecast {
                         id: a.id,
+                        field: a.field,
                         callsign: a.callsign,
                         mode: m,
                         rank,
@@ -110,6 +114,7 @@ impl Serialize for Features<'_, '_> {
                 geometry: Geometry::Point(position(c.proj, place)),
                 properties: Properties::Alert {
                     ids: [c.aircraft[al.a].id, c.aircraft[al.b].id],
+                    fields: fields_of(&c.aircraft[al.a], &c.aircraft[al.b]),
                     probability: al.probability,
                     first_loss_s: al.likely.first_loss_s,
                     earliest_loss_s: al.earliest.first_loss_s,
@@ -120,6 +125,11 @@ impl Serialize for Features<'_, '_> {
         }
         seq.end()
     }
+}
+
+/// The two aircraft's fields, in a region's watch.
+pub(crate) fn fields_of<'a>(a: &MapAircraft<'a>, b: &MapAircraft<'a>) -> Option<[&'a str; 2]> {
+    Some([a.field?, b.field?])
 }
 
 struct Feature<'a> {
@@ -194,12 +204,16 @@ impl Serialize for Line<'_> {
 enum Properties<'a> {
     Track {
         id: &'a str,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        field: Option<&'a str>,
         callsign: Option<&'a str>,
         velocity: Option<crate::data::report::Velocity>,
         time_s: Option<f64>,
     },
     Forecast {
         id: &'a str,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        field: Option<&'a str>,
         callsign: Option<&'a str>,
         mode: usize,
         rank: usize,
@@ -209,6 +223,8 @@ enum Properties<'a> {
     },
     Alert {
         ids: [&'a str; 2],
+        #[serde(skip_serializing_if = "Option::is_none")]
+        fields: Option<[&'a str; 2]>,
         probability: f64,
         first_loss_s: f64,
         earliest_loss_s: f64,
@@ -273,6 +289,7 @@ mod tests {
                     callsign: (i % 2 == 1).then_some("GABCD"),
                     velocity: None,
                     history: &histories[i],
+                    field: None,
                 })
                 .collect();
             let text = serde_json::to_string(&feature_collection(&proj, &map, &p, &alerts, time_s))

@@ -26,12 +26,18 @@ pub struct UpdateRecord<'a, K, S> {
     pub alerts: &'a [Alert],
     pub tiers: Option<&'a [Tier]>,
     pub status: &'a S,
+    /// The frame the km positions are in, written for a region's watch (whose frame is not
+    /// the model's scene): `{"name", "origin_lat_deg", "origin_lon_deg", "x_bearing_deg"}`.
+    pub frame: Option<&'a crate::config::Scene>,
 }
 
 impl<K: Serialize, S: Serialize> Serialize for UpdateRecord<'_, K, S> {
     fn serialize<Z: Serializer>(&self, z: Z) -> Result<Z::Ok, Z::Error> {
         let mut map = z.serialize_map(Some(5))?;
         map.serialize_entry("time_s", &self.time_s)?;
+        if let Some(f) = self.frame {
+            map.serialize_entry("frame", f)?;
+        }
         map.serialize_entry("aircraft", &Forecasts(self))?;
         map.serialize_entry("skipped", self.skipped)?;
         map.serialize_entry("alerts", &Alerts(self))?;
@@ -71,6 +77,9 @@ impl Serialize for Forecast<'_, '_> {
     fn serialize<Z: Serializer>(&self, z: Z) -> Result<Z::Ok, Z::Error> {
         let mut map = z.serialize_map(Some(5))?;
         self.forecast.serialize_fields(&mut map)?;
+        if let Some(f) = self.a.field {
+            map.serialize_entry("field", f)?;
+        }
         map.serialize_entry("callsign", &self.a.callsign)?;
         map.serialize_entry("velocity", &self.a.velocity)?;
         map.end()
@@ -88,6 +97,7 @@ impl<K, S> Serialize for Alerts<'_, '_, K, S> {
             let (a, b) = (&r.aircraft[al.a], &r.aircraft[al.b]);
             seq.serialize_element(&AlertRecord {
                 ids: [a.id, b.id],
+                fields: super::geojson::fields_of(a, b),
                 callsigns: [a.callsign, b.callsign],
                 probability: al.probability,
                 per_step: &al.per_step,
@@ -111,6 +121,8 @@ impl<K, S> Serialize for Alerts<'_, '_, K, S> {
 #[derive(Serialize)]
 struct AlertRecord<'a> {
     ids: [&'a str; 2],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    fields: Option<[&'a str; 2]>,
     callsigns: [Option<&'a str>; 2],
     probability: f64,
     per_step: &'a [f64],
@@ -176,6 +188,7 @@ pub(crate) mod tests {
                 callsign: Some("WWWWWWWW"),
                 velocity: v,
                 history: &history,
+                field: None,
             })
             .collect();
         let alert = Alert {
@@ -207,6 +220,7 @@ pub(crate) mod tests {
             alerts,
             tiers: None,
             status: &(),
+            frame: None,
         };
         let empty = record(0.0, &[], &none, &[]);
         let full = record(-1.2345678901234567e-300, &map, &p, &two);
@@ -395,6 +409,7 @@ pub(crate) mod tests {
                     callsign: (i % 2 == 0).then_some("N123AB"),
                     velocity: (i % 3 == 0).then_some(velocity),
                     history: &histories[i],
+                    field: None,
                 })
                 .collect();
             let tiers: Vec<Tier> = (0..alerts.len())
@@ -410,6 +425,7 @@ pub(crate) mod tests {
                 alerts: &alerts,
                 tiers: Some(&tiers),
                 status: &serde_json::json!({}),
+                frame: None,
             };
             let line = serde_json::to_string(&record).unwrap();
             assert!(!line.contains('\n'));

@@ -49,6 +49,9 @@ pub struct MapUpdate<'a> {
 #[derive(Debug, Serialize)]
 pub struct Aircraft<'a> {
     pub id: &'a str,
+    /// Its field, in a region's watch.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub field: Option<&'a str>,
     pub callsign: Option<&'a str>,
     pub lat: f64,
     pub lon: f64,
@@ -146,6 +149,7 @@ pub fn update<'a>(
         let r1 = |v: Option<f64>| v.map(|v| round(v, 10.0));
         out.push(Aircraft {
             id: a.id,
+            field: a.field,
             callsign: a.callsign,
             lat: here[0],
             lon: here[1],

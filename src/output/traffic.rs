@@ -159,6 +159,7 @@ mod tests {
             callsign: Some("N1"),
             velocity: None,
             history: &history,
+            field: None,
         };
         let s = &states(&proj, scene.x_bearing_deg, &[a], 1.0)[0];
         assert_eq!(s.icao, 0xA0BEEF);

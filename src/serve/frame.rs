@@ -47,6 +47,7 @@ pub struct Frame {
     time_s: f64,
     ids: Vec<String>,
     callsigns: Vec<Option<String>>,
+    fields: Vec<Option<String>>,
     velocities: Vec<Option<Velocity>>,
     histories: Vec<Vec<[f32; 3]>>,
     seen_pos_s: Vec<f64>,
@@ -71,6 +72,11 @@ impl Frame {
                 .iter()
                 .map(|a| a.callsign.map(str::to_string))
                 .collect(),
+            fields: f
+                .aircraft
+                .iter()
+                .map(|a| a.field.map(str::to_string))
+                .collect(),
             velocities: f.aircraft.iter().map(|a| a.velocity).collect(),
             histories: f.aircraft.iter().map(|a| a.history.to_vec()).collect(),
             seen_pos_s: f.seen_pos_s,
@@ -90,6 +96,7 @@ impl Frame {
                 callsign: self.callsigns[b].as_deref(),
                 velocity: self.velocities[b],
                 history: &self.histories[b],
+                field: self.fields[b].as_deref(),
             })
             .collect()
     }

@@ -1,0 +1,211 @@
+//! Which field an aircraft belongs to: the nearest whose radius holds it, with hysteresis at the
+//! borders so that a track does not flap between two fields.
+//!
+//! Fields are found through a grid of 1° cells, each listing the fields whose disk can reach it,
+//! so that a report costs a few distance computations whatever the number of fields.
+
+use std::collections::HashMap;
+
+use crate::error::{Error, Result};
+use crate::geo::Projection;
+
+/// Grid cell size, degrees.
+const CELL_DEG: f64 = 1.0;
+/// Kilometres per degree of latitude, rounded down (so that a disk's cells are never too few).
+const KM_PER_DEG: f64 = 110.5;
+/// The most hysteresis, km (docs/LIMITS.md).
+pub const MAX_HYSTERESIS_KM: f64 = 50.0;
+
+/// One field as the router sees it.
+#[derive(Clone, Debug)]
+pub struct Place {
+    pub proj: Projection,
+    pub radius_km: f64,
+}
+
+/// The fields' disks and the grid that finds them.
+#[derive(Clone, Debug)]
+pub struct Router {
+    places: Vec<Place>,
+    /// Cell (lat index, lon index) → fields whose disk may reach it.
+    grid: HashMap<(i32, i32), Vec<u32>>,
+    hysteresis_km: f64,
+}
+
+fn cell(lat: f64, lon: f64) -> (i32, i32) {
+    let lon = (lon + 180.0).rem_euclid(360.0) - 180.0;
+    (
+        (lat / CELL_DEG).floor() as i32,
+        (lon / CELL_DEG).floor() as i32,
+    )
+}
+
+/// Longitude cells around the globe.
+const LON_CELLS: i32 = (360.0 / CELL_DEG) as i32;
+
+impl Router {
+    /// A router over `places` (origins are `origins[i]`, degrees), keeping an aircraft on its
+    /// field until another is `hysteresis_km` nearer.
+    pub fn new(places: Vec<Place>, origins: &[[f64; 2]], hysteresis_km: f64) -> Result<Router> {
+        if !(0.0..=MAX_HYSTERESIS_KM).contains(&hysteresis_km) {
+            return Err(Error::Config(format!(
+                "field hysteresis {hysteresis_km} km must be within 0 to {MAX_HYSTERESIS_KM} km (docs/LIMITS.md)"
+            )));
+        }
+        let mut grid: HashMap<(i32, i32), Vec<u32>> = HashMap::new();
+        for (i, (p, [lat, lon])) in places.iter().zip(origins).enumerate() {
+            let dlat = p.radius_km / KM_PER_DEG;
+            let (lo, hi) = (cell(lat - dlat, *lon).0, cell(lat + dlat, *lon).0);
+            // The widest the disk gets in longitude, at its latitude nearest a pole.
+            let widest = (lat.abs() + dlat).min(90.0);
+            let cos = widest.to_radians().cos();
+            let lon_cells = if cos * KM_PER_DEG * 360.0 <= 2.0 * p.radius_km || widest >= 89.0 {
+                LON_CELLS
+            } else {
+                (((p.radius_km / (KM_PER_DEG * cos)) / CELL_DEG).ceil() as i32 * 2 + 2)
+                    .min(LON_CELLS)
+            };
+            let (_, c0) = cell(*lat, *lon);
+            for a in lo..=hi {
+                for k in 0..lon_cells {
+                    let b = if lon_cells == LON_CELLS {
+                        k - LON_CELLS / 2
+                    } else {
+                        c0 - lon_cells / 2 + k
+                    };
+                    let b = (b + LON_CELLS / 2).rem_euclid(LON_CELLS) - LON_CELLS / 2;
+                    grid.entry((a, b)).or_default().push(i as u32);
+                }
+            }
+        }
+        Ok(Router {
+            places,
+            grid,
+            hysteresis_km,
+        })
+    }
+
+    pub fn len(&self) -> usize {
+        self.places.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.places.is_empty()
+    }
+
+    /// The projection of field `i`.
+    pub fn proj(&self, i: u32) -> &Projection {
+        &self.places[i as usize].proj
+    }
+
+    /// The field a position at (`lat`, `lon`) belongs to, if any: `current` while its disk holds
+    /// the position and no other field is nearer by more than the hysteresis, else the nearest
+    /// field whose disk holds it (ties to the lower index).
+    pub fn route(&self, lat: f64, lon: f64, current: Option<u32>) -> Option<u32> {
+        if self.places.len() == 1 {
+            // One field: exactly the single-scene tracker's test.
+            let p = &self.places[0];
+            return (p.proj.distance_km(lat, lon) <= p.radius_km).then_some(0);
+        }
+        let held = current.and_then(|c| {
+            let p = self.places.get(c as usize)?;
+            let d = p.proj.distance_km(lat, lon);
+            (d <= p.radius_km).then_some((c, d))
+        });
+        let mut best: Option<(u32, f64)> = None;
+        for &i in self.grid.get(&cell(lat, lon)).map_or(&[][..], |v| v) {
+            if Some(i) == current {
+                continue;
+            }
+            let p = &self.places[i as usize];
+            let d = p.proj.distance_km(lat, lon);
+            if d <= p.radius_km && best.is_none_or(|(_, b)| d < b) {
+                best = Some((i, d));
+            }
+        }
+        match (held, best) {
+            (Some((c, dc)), Some((i, d))) => Some(if d < dc - self.hysteresis_km { i } else { c }),
+            (Some((c, _)), None) => Some(c),
+            (None, b) => b.map(|(i, _)| i),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Scene;
+    use crate::rng::Rng;
+
+    fn router(origins: &[[f64; 2]], radius_km: f64, h: f64) -> Router {
+        let places = origins
+            .iter()
+            .map(|&[lat, lon]| Place {
+                proj: Projection::new(&Scene {
+                    name: "f".into(),
+                    origin_lat_deg: lat,
+                    origin_lon_deg: lon,
+                    x_bearing_deg: 0.0,
+                }),
+                radius_km,
+            })
+            .collect();
+        Router::new(places, origins, h).unwrap()
+    }
+
+    /// The grid finds what a scan of every field finds, at random places (polar and date-line
+    /// fields included).
+    #[test]
+    fn the_grid_agrees_with_a_scan_of_every_field() {
+        let mut rng = Rng::new(7);
+        let mut origins: Vec<[f64; 2]> = (0..300)
+            .map(|_| [rng.range(-80.0, 80.0), rng.range(-180.0, 180.0)])
+            .collect();
+        origins.extend([[89.5, 10.0], [-88.0, -170.0], [10.0, 179.9], [10.2, -179.9]]);
+        for radius in [5.0, 50.0, 400.0] {
+            let r = router(&origins, radius, 0.0);
+            for _ in 0..20_000 {
+                let o = origins[rng.below(origins.len())];
+                let lat = (o[0] + rng.range(-5.0, 5.0)).clamp(-90.0, 90.0);
+                let lon = o[1] + rng.range(-8.0, 8.0);
+                let scan = (0..origins.len())
+                    .map(|i| (i as u32, r.places[i].proj.distance_km(lat, lon)))
+                    .filter(|&(_, d)| d <= radius)
+                    .min_by(|a, b| a.1.total_cmp(&b.1))
+                    .map(|x| x.0);
+                assert_eq!(
+                    r.route(lat, lon, None),
+                    scan,
+                    "({lat}, {lon}) radius {radius}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_track_crossing_the_border_switches_once_past_the_hysteresis() {
+        // Two fields 40 km apart on a meridian; an aircraft flies from one to the other.
+        let r = router(&[[47.0, 8.0], [47.36, 8.0]], 30.0, 2.0);
+        let mut field = None;
+        let mut switches = vec![];
+        for k in 0..=400 {
+            // There and back, with a wobble across the middle.
+            let f = k as f64 / 400.0;
+            let lat = 47.0 + 0.36 * f + 0.004 * (k as f64).sin();
+            let now = r.route(lat, 8.0, field);
+            if now != field {
+                switches.push((k, now));
+            }
+            field = now;
+        }
+        assert_eq!(switches.len(), 2, "{switches:?}");
+        assert_eq!(switches[0], (0, Some(0)));
+        // Past the middle by at least half the hysteresis (1 km, 0.009° of latitude).
+        let (k, to) = switches[1];
+        assert_eq!(to, Some(1));
+        assert!(
+            47.0 + 0.36 * k as f64 / 400.0 > 47.18 + 0.009 - 0.004,
+            "{k}"
+        );
+    }
+}
