@@ -38,7 +38,7 @@ fn msg3(hex: &str, t: f64, north_km: f64, east_km: f64, alt_ft: f64) -> String {
 /// 240 s of four aircraft: A00001 circles the border (0.8 km radius, so never farther than
 /// 1 km from it); A00002 flies north from field A into field B at 100 m/s, crossing at 120 s;
 /// A00003 (in A) and A00004 (in B) head-on across the border at 50 m/s each, meeting there at
-/// 60 s, 5 km east.
+/// 60 s, 5 km east; A00005 circles 10 km north of field B, 40 km from A (so in B's disk only).
 fn border_log(seconds: usize) -> String {
     let mut s = String::new();
     for k in 0..seconds {
@@ -46,6 +46,7 @@ fn border_log(seconds: usize) -> String {
         let w = k as f64 * 2.0 * std::f64::consts::PI / 84.0;
         s += &msg3("A00001", t, 0.8 * w.sin(), -0.8 * w.cos(), 3000.0);
         s += &msg3("A00002", t, -12.0 + 0.1 * k as f64, -5.0, 4000.0);
+        s += &msg3("A00005", t, 25.0 + 2.0 * w.sin(), 2.0 * w.cos(), 3500.0);
         if k < 75 {
             s += &msg3("A00003", t, -3.0 + 0.05 * k as f64, 5.0, 2500.0);
             s += &msg3("A00004", t, 3.0 - 0.05 * k as f64, 5.0, 2500.0);
@@ -256,8 +257,7 @@ fn a_field_added_and_removed_while_watching_takes_effect_without_a_restart() {
     let fields = d.join("fields");
     std::fs::create_dir(&fields).unwrap();
     field_file(&fields, "A", A_LAT, "");
-    // A00002 flies from A into B's side: in A until B exists and is 2 km nearer, in B until
-    // B is removed, in A again until it leaves A's 25 km.
+    // A00005 flies where only B reaches: tracked while B exists, nobody's before and after.
     let log = d.join("border.sbs");
     std::fs::write(&log, border_log(240)).unwrap();
     let jsonl = d.join("out.jsonl");
@@ -284,18 +284,18 @@ fn a_field_added_and_removed_while_watching_takes_effect_without_a_restart() {
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
         ascent(&args, Duration::from_secs(90))
     });
-    // At 12× real time the log's 240 s take 20 s: B appears at about 60 s of log and goes
-    // at about 180 s (a bad file in between is refused and changes nothing).
+    // At 12× real time the log's 240 s take 20 s: B appears at about 40 s of log and goes
+    // at about 190 s (a bad file in between is refused and changes nothing).
     let start = Instant::now();
     let at =
         |s: f64| std::thread::sleep(Duration::from_secs_f64(s).saturating_sub(start.elapsed()));
-    at(5.0);
+    at(3.0);
     field_file(&fields, "B", B_LAT, "");
     at(10.0);
     std::fs::write(fields.join("broken.json"), "{\"name\": ").unwrap();
     at(12.0);
     std::fs::remove_file(fields.join("broken.json")).unwrap();
-    at(15.0);
+    at(16.0);
     std::fs::remove_file(fields.join("B.json")).unwrap();
     let o = watch.join().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
@@ -313,24 +313,23 @@ fn a_field_added_and_removed_while_watching_takes_effect_without_a_restart() {
         "{err}"
     );
     let recs = records(&jsonl);
-    let across = fields_of(&recs, "a00002");
-    // In B after it was added; forecast nowhere after it was removed (180 s, give or take a
-    // poll and an update).
-    assert!(across.iter().any(|f| f.1 == "B"), "{across:?}");
-    let last_b = across
-        .iter()
-        .filter(|f| f.1 == "B")
-        .map(|f| f.0)
-        .fold(0.0, f64::max);
-    assert!(last_b < 200.0, "{across:?}");
+    let only_b = fields_of(&recs, "a00005");
+    assert!(only_b.len() >= 5, "{only_b:?}");
+    assert!(only_b.iter().all(|f| f.1 == "B"), "{only_b:?}");
     let end = recs.last().unwrap();
     assert!(
         end["aircraft"]
             .as_array()
             .unwrap()
             .iter()
-            .all(|a| a["id"] != "a00002" && a["field"] == "A"),
+            .all(|a| a["id"] != "a00005" && a["field"] == "A"),
         "{}",
         end["aircraft"]
+    );
+    // Dropped with its field, not carried: no other field holds it.
+    assert!(
+        end["status"]["tracker"]["dropped"].as_u64().unwrap() >= 1,
+        "{}",
+        end["status"]
     );
 }
