@@ -188,48 +188,97 @@ pub enum Durability {
 /// [`write_atomically`] with a choice of [`Durability`].
 pub fn replace(path: &Path, bytes: &[u8], durability: Durability) -> Result<()> {
     let target = resolve_link(path)?;
-    let existing = std::fs::metadata(&target).ok();
-    if let Some(m) = &existing {
-        if !m.is_file() {
-            return std::fs::OpenOptions::new()
-                .write(true)
-                .open(&target)
-                .and_then(|mut f| f.write_all(bytes))
-                .map_err(|e| Error::io(path, e));
+    if std::fs::metadata(&target).is_ok_and(|m| !m.is_file()) {
+        return std::fs::OpenOptions::new()
+            .write(true)
+            .open(&target)
+            .and_then(|mut f| f.write_all(bytes))
+            .map_err(|e| Error::io(path, e));
+    }
+    let mut f = AtomicFile::create(path)?;
+    f.write_all(bytes).map_err(|e| Error::io(path, e))?;
+    f.commit(durability)
+}
+
+/// A file written in pieces that appears whole or not at all: written to a temporary file in
+/// the target's folder and renamed over the target by [`AtomicFile::commit`]; dropped without
+/// a commit (an error, a panic), the temporary file is removed and the target untouched. For
+/// outputs too large to build in memory (`ascent simulate --region`'s SBS-1 log).
+pub struct AtomicFile {
+    path: PathBuf,
+    target: PathBuf,
+    tmp: PathBuf,
+    file: Option<std::io::BufWriter<std::fs::File>>,
+    permissions: Option<std::fs::Permissions>,
+}
+
+impl AtomicFile {
+    /// Starts the file that will replace `path` (through a symlink, its target).
+    pub fn create(path: &Path) -> Result<AtomicFile> {
+        let target = resolve_link(path)?;
+        let permissions = std::fs::metadata(&target).ok().map(|m| m.permissions());
+        let dir = target
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        let name = target.file_name().ok_or_else(|| {
+            Error::io(
+                path,
+                std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file path"),
+            )
+        })?;
+        let tmp = dir.join(format!(
+            ".{}.tmp{}",
+            name.to_string_lossy(),
+            std::process::id()
+        ));
+        let file = std::fs::File::create(&tmp).map_err(|e| Error::io(path, e))?;
+        Ok(AtomicFile {
+            path: path.to_path_buf(),
+            target,
+            tmp,
+            file: Some(std::io::BufWriter::with_capacity(1 << 20, file)),
+            permissions,
+        })
+    }
+
+    /// Flushes, syncs (with [`Durability::Synced`]) and renames the file into place.
+    pub fn commit(mut self, durability: Durability) -> Result<()> {
+        let w = self.file.take().expect("committed once");
+        let result = w
+            .into_inner()
+            .map_err(|e| e.into_error())
+            .and_then(|f| {
+                if let Some(p) = &self.permissions {
+                    f.set_permissions(p.clone())?;
+                }
+                match durability {
+                    Durability::Synced => f.sync_all(),
+                    Durability::Unsynced => Ok(()),
+                }
+            })
+            .and_then(|_| std::fs::rename(&self.tmp, &self.target));
+        result.map_err(|e| Error::io(&self.path, e))
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.file.as_mut().expect("not committed").write(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.as_mut().expect("not committed").flush()
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        // Not committed, or the commit failed: the target stays as it was.
+        if self.file.take().is_some() || self.tmp.exists() {
+            let _ = std::fs::remove_file(&self.tmp);
         }
     }
-    let dir = target
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = target.file_name().ok_or_else(|| {
-        Error::io(
-            path,
-            std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file path"),
-        )
-    })?;
-    let tmp = dir.join(format!(
-        ".{}.tmp{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = std::fs::File::create(&tmp)
-        .and_then(|mut f| {
-            f.write_all(bytes)?;
-            if let Some(m) = &existing {
-                f.set_permissions(m.permissions())?;
-            }
-            match durability {
-                Durability::Synced => f.sync_all(),
-                Durability::Unsynced => Ok(()),
-            }
-        })
-        .and_then(|_| std::fs::rename(&tmp, &target));
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(Error::io(path, e));
-    }
-    Ok(())
 }
 
 /// The file a path finally names, following symlinks (a dangling link names its target).

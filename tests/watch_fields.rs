@@ -333,3 +333,83 @@ fn a_field_added_and_removed_while_watching_takes_effect_without_a_restart() {
         end["status"]
     );
 }
+
+#[test]
+fn a_simulated_region_replays_through_one_watch_over_its_fields() {
+    let d = common::Scratch::new("fields-region");
+    let (log, fields) = (d.join("region.sbs"), d.join("fields"));
+    let o = ascent(
+        &[
+            "simulate",
+            "--region",
+            "6",
+            "--near",
+            "KBTP",
+            "--local-aircraft",
+            "40",
+            "--minutes",
+            "1.5",
+            "--sbs",
+            log.to_str().unwrap(),
+            "--fields-out",
+            fields.to_str().unwrap(),
+        ],
+        Duration::from_secs(60),
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("simulated data"), "{err}");
+    let names = ascent::region::field::list_dir(&fields).unwrap();
+    assert_eq!(names.len(), 6);
+    assert!(names.iter().any(|p| p.ends_with("KBTP.json")), "{names:?}");
+    // In time order, every second of it, from the start of the simulated day.
+    let text = std::fs::read_to_string(&log).unwrap();
+    let times: Vec<f64> = text
+        .lines()
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            if f.len() != 22 || f[0] != "MSG" || f[4] == "ZZZZZZ" {
+                return None;
+            }
+            let (d, t) = (f[6], f[7]);
+            Some(time::parse(d, t, 0.0).unwrap())
+        })
+        .collect();
+    assert!(times.windows(2).all(|w| w[0] <= w[1]));
+    assert!(times.last().unwrap() - times[0] > 85.0, "{}", times.len());
+    let jsonl = d.join("out.jsonl");
+    let o = ascent(
+        &[
+            "watch",
+            "--sbs-file",
+            log.to_str().unwrap(),
+            "--speed",
+            "max",
+            "--backend",
+            "cpu",
+            "--fields",
+            fields.to_str().unwrap(),
+            "--every",
+            "5",
+            "--out-jsonl",
+            jsonl.to_str().unwrap(),
+        ],
+        Duration::from_secs(120),
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    let recs = records(&jsonl);
+    let last = recs.last().unwrap();
+    let forecast = last["aircraft"].as_array().unwrap();
+    // The 40 of local traffic and the fields' own, most of them forecast, over several fields.
+    assert!(forecast.len() >= 30, "{}", forecast.len());
+    let mut seen: Vec<&str> = forecast
+        .iter()
+        .map(|a| a["field"].as_str().unwrap())
+        .collect();
+    seen.sort();
+    seen.dedup();
+    assert!(seen.len() >= 3, "{seen:?}");
+    assert_eq!(last["status"]["fields"], 6);
+    assert_eq!(last["status"]["updates_skipped"], 0);
+}

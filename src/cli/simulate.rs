@@ -47,6 +47,28 @@ pub struct Args {
     /// in turn): OUT/SYN-000-ga/{train,test,scene.json}, ... (--hours each).
     #[arg(long, value_name = "N", conflicts_with = "sbs")]
     fields: Option<usize>,
+    /// A region instead (with --sbs and --fields-out): the N fields of the runway database
+    /// nearest --near (1 to 2,000), each with its pattern traffic, and --local-aircraft flying
+    /// between them, as one SBS-1 log of --minutes; the field files for `watch --fields`.
+    #[arg(long, value_name = "N", requires_all = ["sbs", "fields_out", "near"], conflicts_with_all = ["fields", "scene", "out"])]
+    region: Option<usize>,
+    /// The region's centre: an ICAO code of the runway database or LAT,LON.
+    #[arg(
+        long,
+        value_name = "CODE|LAT,LON",
+        allow_hyphen_values = true,
+        requires = "region"
+    )]
+    near: Option<String>,
+    /// Aircraft of local traffic in the air at once, each around a field (0 to 100,000).
+    #[arg(long, default_value_t = 1000, requires = "region")]
+    local_aircraft: usize,
+    /// Minutes of region traffic (at most 1,440; about 5 MB of log a second at 20,000 aircraft).
+    #[arg(long, default_value_t = 10.0, requires = "region")]
+    minutes: f64,
+    /// Where the region's field files go (one per field, what `watch --fields` reads).
+    #[arg(long, value_name = "DIR", requires = "region")]
+    fields_out: Option<PathBuf>,
 }
 
 /// The field and its frame: KBTP, or those of `--scene`.
@@ -69,6 +91,9 @@ fn write_scene(out: &Path, def: &SceneDef) -> anyhow::Result<()> {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
+    if let Some(n) = a.region {
+        return region(&a, n);
+    }
     if let Some(path) = &a.sbs {
         return sbs(&a, path);
     }
@@ -190,6 +215,52 @@ fn sbs(a: &Args, path: &std::path::Path) -> anyhow::Result<()> {
         opts.airfield.name,
         text.lines().count(),
         path.display()
+    );
+    Ok(())
+}
+
+/// `--region N`: a region's fields and traffic.
+fn region(a: &Args, n: usize) -> anyhow::Result<()> {
+    use ascent::sim::region::{generate, RegionOptions};
+    let (Some(near), Some(log), Some(dir)) = (&a.near, &a.sbs, &a.fields_out) else {
+        unreachable!("clap requires --near, --sbs and --fields-out with --region");
+    };
+    let near = match near.split_once(',') {
+        Some((lat, lon)) => {
+            let p = [lat.trim().parse::<f64>(), lon.trim().parse::<f64>()];
+            match p {
+                [Ok(lat), Ok(lon)] if lat.abs() <= 90.0 && lon.abs() <= 180.0 => [lat, lon],
+                _ => anyhow::bail!("--near `{near}`: an ICAO code or LAT,LON in degrees"),
+            }
+        }
+        None => {
+            let db = ascent::data::runways::Database::embedded()?;
+            let f = db.field(near).map_err(|e| anyhow::anyhow!("--near: {e}"))?;
+            f.longest().thresholds[0]
+        }
+    };
+    let opts = RegionOptions {
+        fields: n,
+        near,
+        local: a.local_aircraft,
+        local_radius_km: 40.0,
+        minutes: a.minutes,
+        seed: a.seed,
+    };
+    let start = Instant::now();
+    let r = generate(&opts, dir, log)?;
+    eprintln!(
+        "simulated {} min of a region of {} fields ({}{}) with {} aircraft of local traffic: at most {} aircraft at once, {} lines in {}; field files in {} ({:.0} s; simulated data)",
+        a.minutes,
+        r.fields.len(),
+        r.fields[..r.fields.len().min(5)].join(", "),
+        if r.fields.len() > 5 { ", ..." } else { "" },
+        a.local_aircraft,
+        r.peak_aircraft,
+        r.lines,
+        log.display(),
+        dir.display(),
+        start.elapsed().as_secs_f64()
     );
     Ok(())
 }

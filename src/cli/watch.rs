@@ -115,6 +115,11 @@ pub struct Args {
     /// Drop aircraft not heard for this long, s.
     #[arg(long, default_value_t = TrackerOptions::default().drop_after_s, allow_negative_numbers = true)]
     drop_after_s: f64,
+    /// The most aircraft tracked at once, 1 to 100,000 (default 5,000; 25,000 for a region's
+    /// watch): each costs its share of the forward pass, so this bounds an update whatever the
+    /// feed sends.
+    #[arg(long, value_name = "N")]
+    max_tracked: Option<usize>,
     /// Predict an aircraft only if its last position is at most this old, s.
     #[arg(long, default_value_t = TrackerOptions::default().max_stale_s, allow_negative_numbers = true)]
     max_stale_s: f64,
@@ -157,6 +162,9 @@ const MAX_ALERT_LINES: usize = 20;
 /// million times is `max` (docs/LIMITS.md).
 const MIN_SPEED: f64 = 0.01;
 const MAX_SPEED: f64 = 1e6;
+/// The default tracker capacity of a region's watch: 20,000 aircraft over hundreds of fields
+/// with room to spare (docs/SCALE.md).
+const REGION_MAX_TRACKED: usize = 25_000;
 /// `--updates` at most: a billion updates is 30 years at one a second (docs/LIMITS.md).
 const MAX_UPDATES: u64 = 1_000_000_000;
 
@@ -253,7 +261,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         max_gap_s: a.max_gap_s,
         drop_after_s: a.drop_after_s,
         max_stale_s: a.max_stale_s,
-        ..TrackerOptions::default()
+        max_tracked: a
+            .max_tracked
+            .unwrap_or(if a.fields.is_some() || a.icao.is_some() {
+                REGION_MAX_TRACKED
+            } else {
+                TrackerOptions::default().max_tracked
+            }),
     };
     let conflict = ConflictOptions {
         horizontal_km: a.sep_horizontal_ft * FT_KM,
@@ -356,6 +370,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         geojson: a.out_geojson.clone(),
     };
     let mut done = 0u64;
+    // What writing the previous JSONL line took (a line cannot hold its own cost).
+    let mut previous_line_ms = 0.0;
     let mut clock_named = false;
     loop {
         if let (Some(w), Some(source)) = (&mut watcher, &source) {
@@ -436,6 +452,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             forward: u.timings.forward_ms,
             probe: u.timings.probe_ms,
             write: write_ms,
+            previous_line: previous_line_ms,
             update: step.track_ms
                 + u.timings.histories_ms
                 + u.timings.forward_ms
@@ -466,6 +483,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 http: live_map.as_ref().map(|m| m.stats()),
                 backend: &backend,
                 latency_ms: latency,
+                late_ms: step.late_ms,
+                updates_skipped: session.updates_skipped(),
+                fields: session.region().map(|r| r.fields().len()),
             };
             let record = out::jsonl::UpdateRecord {
                 time_s: t,
@@ -479,11 +499,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 frame: region.map(|r| r.scene()),
             };
             // One write per line, flushed: a reader never sees half an update.
+            let at = web_time::Instant::now();
             let mut line = serde_json::to_vec(&record)?;
             line.push(b'\n');
             w.write_all(&line)
                 .and_then(|_| w.flush())
                 .context("writing --out-jsonl")?;
+            previous_line_ms = at.elapsed().as_secs_f64() * 1e3;
         }
         // At most MAX_ALERT_LINES on stderr per update, the most probable; the rest counted.
         for (al, tier) in u.alerts.iter().zip(&step.tiers).take(MAX_ALERT_LINES) {

@@ -32,6 +32,14 @@ pub struct Status<'a> {
     pub http: Option<ServerStats>,
     pub backend: &'a str,
     pub latency_ms: Stages,
+    /// How late this update started against the feed's clock, wall-clock ms (a live feed, or a
+    /// replay at `--speed N`; 0 on time).
+    pub late_ms: f64,
+    /// Updates not run so far because the one before ran past their time: the watch skips
+    /// ahead to the feed's clock rather than queue them (every report is still read).
+    pub updates_skipped: u64,
+    /// The fields of a region's watch (`--fields`, `--icao`), else `null`.
+    pub fields: Option<usize>,
 }
 
 /// What each stage of an update took, ms.
@@ -52,6 +60,9 @@ pub struct Stages {
     /// live map's hand-over (writing this line itself is not in it: `cargo bench --bench watch`
     /// measures it).
     pub write: f64,
+    /// Serializing and writing the previous update's JSONL line (0 for the first): with
+    /// `update`, what an update costs in all.
+    pub previous_line: f64,
     /// `track` to `write`: what the update cost, waiting excluded.
     pub update: f64,
 }

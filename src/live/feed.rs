@@ -69,6 +69,22 @@ pub trait Feed {
     fn now_s(&self) -> f64 {
         wall_s()
     }
+    /// The feed's time that is due now when the feed is paced by the wall clock (a live feed:
+    /// its clock; a replay at `--speed N`: the log time N times the wall time since it began),
+    /// else `None` (`--speed max`, files polled at their own pace). An update that ran late
+    /// skips ahead to it rather than queueing up.
+    fn paced_now_s(&self) -> Option<f64> {
+        self.is_live().then(|| self.now_s())
+    }
+    /// How late, in wall-clock seconds, an update for feed time `t_s` starts (0 when it is on
+    /// time or the feed is not paced).
+    fn late_s(&self, t_s: f64) -> f64 {
+        if self.is_live() {
+            (self.now_s() - t_s).max(0.0)
+        } else {
+            0.0
+        }
+    }
 }
 
 /// Seconds since the epoch now.
@@ -312,6 +328,24 @@ impl Feed for SbsFile {
 
     fn is_live(&self) -> bool {
         false
+    }
+
+    fn paced_now_s(&self) -> Option<f64> {
+        match (self.speed, self.first_s) {
+            (Speed::Times(n), Some(first)) => {
+                Some(first + self.wall_start.elapsed().as_secs_f64() * n)
+            }
+            _ => None,
+        }
+    }
+
+    fn late_s(&self, t_s: f64) -> f64 {
+        match (self.speed, self.first_s) {
+            (Speed::Times(n), Some(first)) => {
+                (self.wall_start.elapsed().as_secs_f64() - (t_s - first) / n).max(0.0)
+            }
+            _ => 0.0,
+        }
     }
 }
 

@@ -56,6 +56,9 @@ pub struct Step {
     pub positions: Vec<Position>,
     /// The tier of each of `update.alerts`, with hysteresis over the updates.
     pub tiers: Vec<Tier>,
+    /// How late this update started against the feed's clock, wall-clock ms (0 on time; see
+    /// [`Feed::late_s`]).
+    pub late_ms: f64,
 }
 
 /// A feed and everything the loop keeps between updates.
@@ -73,6 +76,9 @@ pub struct Session {
     tiers: Tiers,
     /// The fields of a region's watch (`None`: the one scene).
     region: Option<Region>,
+    /// Updates not run because the one before ran past their time (the session skipped ahead
+    /// to the feed's clock instead of queueing them).
+    updates_skipped: u64,
 }
 
 impl Session {
@@ -105,6 +111,7 @@ impl Session {
             recorded: Default::default(),
             tiers,
             region: None,
+            updates_skipped: 0,
         })
     }
 
@@ -169,6 +176,11 @@ impl Session {
         &self.tiers
     }
 
+    /// Updates skipped so far because the update before ran late.
+    pub fn updates_skipped(&self) -> u64 {
+        self.updates_skipped
+    }
+
     pub fn feed_stats(&self) -> &FeedStats {
         self.feed.stats()
     }
@@ -185,6 +197,7 @@ impl Session {
     pub fn step_models(&mut self, forwards: &mut [Forward]) -> Result<Step> {
         let t = self.t;
         let live = self.feed.is_live();
+        let late_ms = self.feed.late_s(t) * 1e3;
         let started = Instant::now();
         let mut track = std::time::Duration::ZERO;
         let mut positions = Vec::new();
@@ -267,9 +280,14 @@ impl Session {
             );
         } else {
             self.t = t + every;
-            if live {
-                // An update that ran late does not queue up: the next one is for now.
-                self.t = self.t.max((self.feed.now_s() / every).floor() * every);
+            if let Some(now) = self.feed.paced_now_s() {
+                // An update that ran late does not queue up: the next one is for now (a replay
+                // still reads every report in between).
+                let due = (now / every).floor() * every;
+                if due > self.t {
+                    self.updates_skipped += ((due - self.t) / every).round() as u64;
+                    self.t = due;
+                }
             }
         }
         Ok(Step {
@@ -280,6 +298,7 @@ impl Session {
             jumped,
             positions,
             tiers,
+            late_ms,
         })
     }
 }

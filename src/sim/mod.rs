@@ -13,10 +13,13 @@ pub mod flight;
 pub mod glider;
 pub mod helicopter;
 pub mod instrument;
+pub mod local;
 pub mod noise;
 pub mod pilot;
+pub mod region;
 pub mod routes;
 pub mod sbs_log;
+pub mod sbs_stream;
 pub mod wind;
 
 use std::path::{Path, PathBuf};
@@ -152,18 +155,88 @@ pub fn simulate_hour(
     max_aircraft: usize,
     noise: bool,
 ) -> Vec<Sample> {
-    let wind = Wind::new(split_seed);
-    let mut rng = Rng::new(derive_seed(&[split_seed, hour]));
-    let intensity = rng.range(0.3, 1.6);
-    let mut flying: Vec<(Aircraft, Measurement)> = Vec::new();
-    let mut pending: Vec<(Operation, i64)> = Vec::new();
-    let mut others: Vec<(OtherKind, i64)> = Vec::new();
-    let mut next_id = hour * 1000;
+    let mut sim = HourSim::new(field, split_seed, hour, max_aircraft, noise);
     let mut out = Vec::new();
-    let t_base = hour as i64 * 3600;
-    let rates = field.rates.in_order();
-    for t in -WARM_UP_S..seconds {
+    while sim.next_second() < seconds {
+        sim.step(&mut out);
+    }
+    out
+}
+
+/// One simulated hour of a field, second by second: what [`simulate_hour`] collects, for a
+/// caller that cannot hold an hour of samples (a region's hundreds of fields). It starts with
+/// the 15 minutes of warm-up, which record nothing.
+pub struct HourSim<'a> {
+    field: &'a Airfield,
+    wind: Wind,
+    rng: Rng,
+    intensity: f64,
+    flying: Vec<(Aircraft, Measurement)>,
+    pending: Vec<(Operation, i64)>,
+    others: Vec<(OtherKind, i64)>,
+    next_id: u64,
+    hour: u64,
+    max_aircraft: usize,
+    noise: bool,
+    /// The second the next [`HourSim::step`] simulates (from `-WARM_UP_S`).
+    t: i64,
+}
+
+impl<'a> HourSim<'a> {
+    pub fn new(
+        field: &'a Airfield,
+        split_seed: u64,
+        hour: u64,
+        max_aircraft: usize,
+        noise: bool,
+    ) -> HourSim<'a> {
+        let wind = Wind::new(split_seed);
+        let mut rng = Rng::new(derive_seed(&[split_seed, hour]));
+        let intensity = rng.range(0.3, 1.6);
+        HourSim {
+            field,
+            wind,
+            rng,
+            intensity,
+            flying: Vec::new(),
+            pending: Vec::new(),
+            others: Vec::new(),
+            next_id: hour * 1000,
+            hour,
+            max_aircraft,
+            noise,
+            t: -WARM_UP_S,
+        }
+    }
+
+    /// The second (frame) the next step simulates; negative during the warm-up.
+    pub fn next_second(&self) -> i64 {
+        self.t
+    }
+
+    /// Aircraft in the air now.
+    pub fn flying(&self) -> usize {
+        self.flying.len()
+    }
+
+    /// Simulates one second, appending what the receiver recorded of it to `out`.
+    pub fn step(&mut self, out: &mut Vec<Sample>) {
+        let (field, hour, max_aircraft, noise) =
+            (self.field, self.hour, self.max_aircraft, self.noise);
+        let (rng, flying, pending, others) = (
+            &mut self.rng,
+            &mut self.flying,
+            &mut self.pending,
+            &mut self.others,
+        );
+        let mut next_id = self.next_id;
+        let t = self.t;
+        self.t += 1;
+        let intensity = self.intensity;
+        let rates = field.rates.in_order();
+        let t_base = hour as i64 * 3600;
         let t_abs = (t_base + t) as f64;
+        let wind = &self.wind;
         let end = wind.active_end(t_abs);
         let runway = field.runway(end);
         for (&op, &rate) in OPERATIONS.iter().zip(&rates) {
@@ -185,14 +258,14 @@ pub fn simulate_hour(
         if let Some(&(kind, _)) = others.first() {
             let uses_runway = kind != OtherKind::Helicopter;
             if flying.len() + 2 <= max_aircraft
-                && (!uses_runway || clear_to_spawn(Operation::StraightOut, field, runway, &flying))
+                && (!uses_runway || clear_to_spawn(Operation::StraightOut, field, runway, flying))
                 && next_id + 2 < hour * 1000 + 999
             {
-                for (a, flarm) in spawn_other(kind, next_id, field, runway, &mut rng) {
+                for (a, flarm) in spawn_other(kind, next_id, field, runway, rng) {
                     let m = if flarm {
-                        Measurement::flarm(&mut rng)
+                        Measurement::flarm(rng)
                     } else {
-                        Measurement::random(&mut rng)
+                        Measurement::random(rng)
                     };
                     flying.push((a, m));
                 }
@@ -206,12 +279,12 @@ pub fn simulate_hour(
         while i < pending.len() {
             let (op, _) = pending[i];
             if flying.len() < max_aircraft
-                && clear_to_spawn(op, field, runway, &flying)
+                && clear_to_spawn(op, field, runway, flying)
                 && next_id < hour * 1000 + 999
             {
-                let a = routes::build(next_id, op, field, runway, &mut rng);
+                let a = routes::build(next_id, op, field, runway, rng);
                 next_id += 1;
-                flying.push((a, Measurement::random(&mut rng)));
+                flying.push((a, Measurement::random(rng)));
                 pending.remove(i);
             } else {
                 i += 1;
@@ -230,14 +303,14 @@ pub fn simulate_hour(
                     && a.leg() == Leg::Final
                     && (0.5..3.0).contains(&(a.pos[0] - thr[0]).hypot(a.pos[1] - thr[1]));
                 if candidate && rng.chance(per_second) {
-                    routes::go_around(a, field, &mut rng);
+                    routes::go_around(a, field, rng);
                 }
             }
         }
         let air = wind.velocity(t_abs).map(|v| v / 1000.0);
         let components = wind.components(t_abs, end);
         for k in 0..flying.len() {
-            let (slow, extend) = sequencing(k, &flying);
+            let (slow, extend) = sequencing(k, flying);
             flying[k].0.step(air, slow, extend);
         }
         for (a, m) in flying.iter_mut() {
@@ -247,7 +320,7 @@ pub fn simulate_hour(
                 a.done = true;
             }
             let measured = if noise {
-                m.measure(a.pos, &mut rng)
+                m.measure(a.pos, rng)
             } else {
                 Some(a.pos)
             };
@@ -264,8 +337,8 @@ pub fn simulate_hour(
             }
         }
         flying.retain(|(a, _)| !a.done);
+        self.next_id = next_id;
     }
-    out
 }
 
 /// Whether `op` may start now without putting two aircraft on top of each other.

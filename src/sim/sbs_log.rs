@@ -12,11 +12,11 @@ use super::{derive_seed, Sample};
 
 /// Share of simulated seconds that get a position message (the rest are dropouts, on top of the
 /// measurement model's own).
-const POSITION_RATE: f64 = 0.9;
-const VELOCITY_RATE: f64 = 0.5;
-const CALLSIGN_EVERY_S: i64 = 8;
+pub(crate) const POSITION_RATE: f64 = 0.9;
+pub(crate) const VELOCITY_RATE: f64 = 0.5;
+pub(crate) const CALLSIGN_EVERY_S: i64 = 8;
 /// Share of lines that are garbage (truncated, corrupted or foreign).
-const GARBAGE_RATE: f64 = 0.003;
+pub(crate) const GARBAGE_RATE: f64 = 0.003;
 
 /// The instant simulated logs start at: 2026-06-01 12:00:00 UTC.
 pub const START_S: f64 = 1_780_315_200.0;
@@ -52,11 +52,7 @@ pub fn sbs_log(samples: &[Sample], scene: &Scene, start_s: f64, seed: u64) -> St
                 let u = rng.range(0.0, 0.95);
                 let p = at(u);
                 let (lat, lon, alt_ft) = proj.to_geodetic(p);
-                let f = format!(
-                    ",,{:.0},,,{lat:.5},{lon:.5},,,0,0,0,0",
-                    (alt_ft / 25.0).round() * 25.0
-                );
-                lines.push((base + u, msg(3, &hex, base + u, &f)));
+                lines.push((base + u, position_line(&hex, base + u, lat, lon, alt_ft)));
             }
             if let (Some(n), true) = (next, rng.chance(VELOCITY_RATE)) {
                 let u = rng.range(0.0, 0.95);
@@ -69,30 +65,55 @@ pub fn sbs_log(samples: &[Sample], scene: &Scene, start_s: f64, seed: u64) -> St
                 let gs_kt = e.hypot(nn) * 3600.0 / 1.852;
                 let track_deg = e.atan2(nn).to_degrees().rem_euclid(360.0);
                 let vr_fpm = dz / FT_KM * 60.0;
-                let f = format!(",,,{gs_kt:.0},{track_deg:.0},,,{vr_fpm:.0},,,,,0");
-                lines.push((base + u, msg(4, &hex, base + u, &f)));
+                let line = velocity_line(&hex, base + u, gs_kt, track_deg, vr_fpm);
+                lines.push((base + u, line));
             }
             if s.frame % CALLSIGN_EVERY_S == (id as i64) % CALLSIGN_EVERY_S {
-                let f = format!(",{callsign},,,,,,,,,,,0");
-                lines.push((base + 0.5, msg(1, &hex, base + 0.5, &f)));
+                lines.push((base + 0.5, callsign_line(&hex, base + 0.5, &callsign)));
             }
         }
     }
     lines.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut out = String::with_capacity(lines.len() * 110);
     for (_, l) in lines {
-        if rng.chance(GARBAGE_RATE) {
-            out.push_str(match rng.below(3) {
-                0 => &l[..l.len() / 2],
-                1 => "MSG,3,1,1,ZZZZZZ,1,,,,,,,,,,,,,,,,",
-                _ => "\u{1}\u{2}garbage",
-            });
-            out.push('\n');
-        }
-        out.push_str(&l);
-        out.push('\n');
+        push_line(&mut out, &l, &mut rng);
     }
     out
+}
+
+/// Appends `line` and its newline, after a garbage line (truncated, corrupted or foreign) at
+/// [`GARBAGE_RATE`].
+pub(crate) fn push_line(out: &mut String, line: &str, rng: &mut Rng) {
+    if rng.chance(GARBAGE_RATE) {
+        out.push_str(match rng.below(3) {
+            0 => &line[..line.len() / 2],
+            1 => "MSG,3,1,1,ZZZZZZ,1,,,,,,,,,,,,,,,,",
+            _ => "\u{1}\u{2}garbage",
+        });
+        out.push('\n');
+    }
+    out.push_str(line);
+    out.push('\n');
+}
+
+/// An airborne position (MSG 3), the altitude in 25 ft steps.
+pub(crate) fn position_line(hex: &str, t: f64, lat: f64, lon: f64, alt_ft: f64) -> String {
+    let f = format!(
+        ",,{:.0},,,{lat:.5},{lon:.5},,,0,0,0,0",
+        (alt_ft / 25.0).round() * 25.0
+    );
+    msg(3, hex, t, &f)
+}
+
+/// An airborne velocity (MSG 4).
+pub(crate) fn velocity_line(hex: &str, t: f64, gs_kt: f64, track_deg: f64, vr_fpm: f64) -> String {
+    let f = format!(",,,{gs_kt:.0},{track_deg:.0},,,{vr_fpm:.0},,,,,0");
+    msg(4, hex, t, &f)
+}
+
+/// An identification (MSG 1).
+pub(crate) fn callsign_line(hex: &str, t: f64, callsign: &str) -> String {
+    msg(1, hex, t, &format!(",{callsign},,,,,,,,,,,0"))
 }
 
 /// A scene-frame displacement as (east, north) km.

@@ -1,0 +1,116 @@
+#!/usr/bin/env bash
+# The scale table (BENCHMARKS.md, docs/SCALE.md): what one `ascent watch` update costs, stage by
+# stage, on the native CPU backend, against the number of aircraft, over SIMULATED region
+# traffic (`ascent simulate --region`: the fields of the runway database nearest NEAR, each
+# with its pattern traffic, and local traffic between them), beside the forward pass of as many
+# aircraft alone (`ascent bench --backend cpu`). Then, at the largest count, the same region
+# replayed in real time (`--speed 1`), which shows whether an update keeps up with --every.
+#
+#   scripts/scale.sh [OUT]                 # OUT: runs/scale (logs are removed as they are read)
+#
+# Environment (defaults): COUNTS ("50 200 1000 5000 20000"), MINUTES (2: of log per count),
+# EVERY (5 s), NEAR (EDDF), LIVE_MINUTES (3; 0: no real-time run), ASCENT_BIN
+# (target/release/ascent, built if missing). Fields per count: one per 40 aircraft, 1 to 500.
+# The numbers are of this machine at this moment: run it on a quiet machine, and compare
+# ratios of one run, not times of two.
+set -euo pipefail
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+OUT="$(realpath -m "${1:-$ROOT/runs/scale}")"
+COUNTS="${COUNTS:-50 200 1000 5000 20000}" MINUTES="${MINUTES:-2}" EVERY="${EVERY:-5}"
+NEAR="${NEAR:-EDDF}" LIVE_MINUTES="${LIVE_MINUTES:-3}"
+ASCENT_BIN="${ASCENT_BIN:-$ROOT/target/release/ascent}"
+if [ ! -x "$ASCENT_BIN" ]; then
+  (cd "$ROOT" && cargo build --release --quiet)
+fi
+command -v /usr/bin/time >/dev/null || { echo "error: /usr/bin/time (GNU time) is needed for the peak memory" >&2; exit 2; }
+mkdir -p "$OUT"
+summary="$OUT/summary.jsonl"
+: > "$summary"
+region() { # N DIR MINUTES: the region of N aircraft in DIR
+  local n=$1 dir=$2 minutes=$3 fields=$(( $1 / 40 ))
+  (( fields < 1 )) && fields=1
+  (( fields > 500 )) && fields=500
+  local local_n=$(( n > fields ? n - fields : 0 ))
+  rm -rf "$dir" && mkdir -p "$dir"
+  "$ASCENT_BIN" simulate --region "$fields" --near "$NEAR" --local-aircraft "$local_n" \
+    --minutes "$minutes" --seed 1 --sbs "$dir/region.sbs" --fields-out "$dir/fields" 2>&1 | tail -1 >&2
+  echo "$fields"
+}
+for n in $COUNTS; do
+  dir="$OUT/n$n"
+  fields=$(region "$n" "$dir" "$MINUTES")
+  /usr/bin/time -f "%M" -o "$dir/rss_kb" "$ASCENT_BIN" watch --sbs-file "$dir/region.sbs" --speed max \
+    --every "$EVERY" --fields "$dir/fields" --backend cpu --out-jsonl "$dir/out.jsonl" \
+    2> >(grep -v '^ALERT' > "$dir/watch.err")
+  rm -f "$dir/region.sbs"
+  predicted=$(python3 - "$dir/out.jsonl" <<'EOF'
+import json, sys, statistics
+lines = [json.loads(l)["status"] for l in open(sys.argv[1])]
+print(round(statistics.median(s["predicted"] for s in lines[len(lines) // 2:])))
+EOF
+)
+  "$ASCENT_BIN" bench --backend cpu --model h11-k5 --batch "$predicted" --json > "$dir/bench.json" 2>/dev/null
+  python3 - "$dir" "$n" "$fields" >> "$summary" <<'EOF'
+import json, statistics, sys
+d, n, fields = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+st = [json.loads(l)["status"] for l in open(f"{d}/out.jsonl")]
+# From the update at which every history has filled (the predicted count stops growing).
+peak = max(s["predicted"] for s in st)
+first = next(i for i, s in enumerate(st) if s["predicted"] >= 0.95 * peak)
+rows = st[first:]
+# An update in all: its stages and the writing of its own JSONL line (the next status says it).
+total = [s["latency_ms"]["update"] + nxt["latency_ms"]["previous_line"] for s, nxt in zip(rows, rows[1:])]
+bench = json.load(open(f"{d}/bench.json"))["results"][0]["median_ms"]
+med = lambda k: statistics.median(s["latency_ms"][k] for s in rows)
+total.sort()
+p99 = total[min(len(total) - 1, int(0.99 * len(total)))]
+print(json.dumps({
+    "aircraft": n, "fields": fields, "updates": len(rows), "predicted": statistics.median(s["predicted"] for s in rows),
+    "alerts": statistics.median(s["alerts"] for s in rows),
+    "ingest_ms": med("ingest"), "track_ms": med("track"), "histories_ms": med("histories"),
+    "forward_ms": med("forward"), "probe_ms": med("probe"), "write_ms": med("write"),
+    "line_ms": statistics.median(s["latency_ms"]["previous_line"] for s in rows[1:]),
+    "update_median_ms": statistics.median(total), "update_p99_ms": p99, "bench_forward_ms": bench,
+    "rss_mb": int(open(f"{d}/rss_kb").read()) / 1024,
+}))
+EOF
+  rm -f "$dir/out.jsonl"
+done
+if [ "$LIVE_MINUTES" != 0 ]; then
+  n=${COUNTS##* }
+  dir="$OUT/live"
+  fields=$(region "$n" "$dir" "$LIVE_MINUTES")
+  /usr/bin/time -f "%M" -o "$dir/rss_kb" "$ASCENT_BIN" watch --sbs-file "$dir/region.sbs" --speed 1 \
+    --every "$EVERY" --fields "$dir/fields" --backend cpu --out-jsonl "$dir/out.jsonl" \
+    2> >(grep -v '^ALERT' > "$dir/watch.err")
+  rm -f "$dir/region.sbs"
+  python3 - "$dir" "$n" "$fields" >> "$summary" <<'EOF'
+import json, statistics, sys
+d, n, fields = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+st = [json.loads(l)["status"] for l in open(f"{d}/out.jsonl")]
+print(json.dumps({"live": True, "aircraft": n, "fields": fields, "updates": len(st),
+    "late_ms_median": statistics.median(s["late_ms"] for s in st), "late_ms_max": max(s["late_ms"] for s in st),
+    "updates_skipped": st[-1]["updates_skipped"],
+    "update_median_ms": statistics.median(s["latency_ms"]["update"] for s in st),
+    "rss_mb": int(open(f"{d}/rss_kb").read()) / 1024}))
+EOF
+  rm -f "$dir/out.jsonl"
+fi
+python3 - "$summary" <<'EOF'
+import json, sys
+rows = [json.loads(l) for l in open(sys.argv[1])]
+print("| aircraft (forecast) | fields | track ms | histories ms | forward ms | probe ms | write + JSONL ms | update median / p99 ms | forward alone ms | median / p99 ÷ forward alone | probe ÷ forward | peak RSS |")
+print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+for r in rows:
+    if r.get("live"):
+        continue
+    b = r["bench_forward_ms"]
+    print(f"| {r['predicted']:.0f} | {r['fields']} | {r['track_ms']:.1f} | {r['histories_ms']:.1f} | {r['forward_ms']:.1f} | {r['probe_ms']:.1f} "
+          f"| {r['write_ms'] + r['line_ms']:.1f} | {r['update_median_ms']:.1f} / {r['update_p99_ms']:.1f} | {b:.1f} "
+          f"| {r['update_median_ms'] / b:.2f} / {r['update_p99_ms'] / b:.2f} | {r['probe_ms'] / r['forward_ms']:.3f} | {r['rss_mb']:.0f} MB |")
+for r in rows:
+    if r.get("live"):
+        print(f"\nreal time (--speed 1, --every), {r['aircraft']} aircraft over {r['fields']} fields, {r['updates']} updates: "
+              f"late by {r['late_ms_median']:.0f} ms (median), {r['late_ms_max']:.0f} ms at most; {r['updates_skipped']} updates skipped; "
+              f"update {r['update_median_ms']:.0f} ms (median); peak RSS {r['rss_mb']:.0f} MB")
+EOF
