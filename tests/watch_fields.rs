@@ -393,6 +393,8 @@ fn a_simulated_region_replays_through_one_watch_over_its_fields() {
             "5",
             "--out-jsonl",
             jsonl.to_str().unwrap(),
+            "--out-geojson",
+            d.join("map.geojson").to_str().unwrap(),
         ],
         Duration::from_secs(120),
     );
@@ -412,4 +414,12 @@ fn a_simulated_region_replays_through_one_watch_over_its_fields() {
     assert!(seen.len() >= 3, "{seen:?}");
     assert_eq!(last["status"]["fields"], 6);
     assert_eq!(last["status"]["updates_skipped"], 0);
+    // The map names each aircraft's field too.
+    let map: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("map.geojson")).unwrap()).unwrap();
+    let features = map["features"].as_array().unwrap();
+    assert!(features
+        .iter()
+        .filter(|f| f["properties"]["kind"] != "alert")
+        .all(|f| f["properties"]["field"].is_string()));
 }

@@ -52,6 +52,9 @@ pub struct Entry<'a> {
     /// Why a tracked aircraft was not forecast at this update.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub not_forecast: Option<&'a str>,
+    /// Its field, in a region's watch (ours).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub field: Option<&'a str>,
 }
 
 #[derive(Debug, Serialize)]
@@ -104,6 +107,7 @@ pub fn document<'a>(
             }),
             alert: Some(a.tier),
             not_forecast: None,
+            field: a.field,
         })
         .collect();
     aircraft.extend(not_forecast.iter().map(|(id, why)| Entry {
@@ -119,6 +123,7 @@ pub fn document<'a>(
         forecast: None,
         alert: None,
         not_forecast: Some(why),
+        field: None,
     }));
     Document {
         now: map.time_s,
