@@ -9,15 +9,18 @@
 #   scripts/scale.sh [OUT]                 # OUT: runs/scale (logs are removed as they are read)
 #
 # Environment (defaults): COUNTS ("50 200 1000 5000 20000"), MINUTES (2: of log per count),
-# EVERY (5 s), NEAR (EDDF), LIVE_MINUTES (3; 0: no real-time run), ASCENT_BIN
-# (target/release/ascent, built if missing). Fields per count: one per 40 aircraft, 1 to 500.
+# EVERY (5 s), NEAR (EDDF), LIVE_MINUTES (3; 0: no real-time run), SOAK_MINUTES (0: none; 60
+# for the memory over an hour, in real time at the largest count, at SOAK_EVERY (30) s between
+# updates so that it can share the machine: the resident memory is sampled every minute),
+# TABLE (1; 0: only the real-time runs), ASCENT_BIN (target/release/ascent, built if missing). Fields per count: one per 40 aircraft,
+# 1 to 500.
 # The numbers are of this machine at this moment: run it on a quiet machine, and compare
 # ratios of one run, not times of two.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 OUT="$(realpath -m "${1:-$ROOT/runs/scale}")"
 COUNTS="${COUNTS:-50 200 1000 5000 20000}" MINUTES="${MINUTES:-2}" EVERY="${EVERY:-5}"
-NEAR="${NEAR:-EDDF}" LIVE_MINUTES="${LIVE_MINUTES:-3}"
+NEAR="${NEAR:-EDDF}" LIVE_MINUTES="${LIVE_MINUTES:-3}" SOAK_MINUTES="${SOAK_MINUTES:-0}" TABLE="${TABLE:-1}" SOAK_EVERY="${SOAK_EVERY:-30}"
 ASCENT_BIN="${ASCENT_BIN:-$ROOT/target/release/ascent}"
 if [ ! -x "$ASCENT_BIN" ]; then
   (cd "$ROOT" && cargo build --release --quiet)
@@ -37,6 +40,7 @@ region() { # N DIR MINUTES: the region of N aircraft in DIR
   echo "$fields"
 }
 for n in $COUNTS; do
+  [ "$TABLE" = 0 ] && break
   dir="$OUT/n$n"
   fields=$(region "$n" "$dir" "$MINUTES")
   /usr/bin/time -f "%M" -o "$dir/rss_kb" "$ASCENT_BIN" watch --sbs-file "$dir/region.sbs" --speed max \
@@ -96,13 +100,42 @@ print(json.dumps({"live": True, "aircraft": n, "fields": fields, "updates": len(
 EOF
   rm -f "$dir/out.jsonl"
 fi
+if [ "$SOAK_MINUTES" != 0 ]; then
+  n=${COUNTS##* }
+  dir="$OUT/soak"
+  fields=$(region "$n" "$dir" "$((SOAK_MINUTES + 2))")
+  # The status of each update only (a line at 20,000 aircraft is about 47 MB).
+  "$ASCENT_BIN" watch --sbs-file "$dir/region.sbs" --speed 1 --every "$SOAK_EVERY" --fields "$dir/fields" \
+    --backend cpu --out-jsonl - 2> >(grep -v '^ALERT' > "$dir/watch.err") \
+    | python3 -u -c 'import json, sys
+for l in sys.stdin: print(json.dumps(json.loads(l)["status"]), flush=True)' > "$dir/status.jsonl" &
+  sleep 1
+  pid=$(pgrep -n -f -- "--fields $dir/fields")
+  : > "$dir/rss.tsv"
+  for ((m = 0; m <= SOAK_MINUTES; m++)); do
+    echo -e "$m\t$(awk '/VmRSS/ {print $2}' "/proc/$pid/status")" >> "$dir/rss.tsv"
+    sleep 60
+  done
+  kill "$pid" 2>/dev/null || true
+  wait || true
+  rm -f "$dir/region.sbs"
+  python3 - "$dir" "$n" "$fields" >> "$summary" <<'EOF'
+import json, statistics, sys
+d, n, fields = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+rss = [int(l.split()[1]) / 1024 for l in open(f"{d}/rss.tsv") if len(l.split()) == 2]
+st = [json.loads(l) for l in open(f"{d}/status.jsonl")]
+print(json.dumps({"soak": True, "aircraft": n, "fields": fields, "minutes": len(rss) - 1, "updates": len(st),
+    "rss_mb": rss, "predicted_median": statistics.median(s["predicted"] for s in st),
+    "updates_skipped": st[-1]["updates_skipped"], "late_ms_max": max(s["late_ms"] for s in st)}))
+EOF
+fi
 python3 - "$summary" <<'EOF'
 import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
 print("| aircraft (forecast) | fields | track ms | histories ms | forward ms | probe ms | write + JSONL ms | update median / p99 ms | forward alone ms | median / p99 ÷ forward alone | probe ÷ forward | peak RSS |")
 print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
 for r in rows:
-    if r.get("live"):
+    if r.get("live") or r.get("soak"):
         continue
     b = r["bench_forward_ms"]
     print(f"| {r['predicted']:.0f} | {r['fields']} | {r['track_ms']:.1f} | {r['histories_ms']:.1f} | {r['forward_ms']:.1f} | {r['probe_ms']:.1f} "
@@ -113,4 +146,9 @@ for r in rows:
         print(f"\nreal time (--speed 1, --every), {r['aircraft']} aircraft over {r['fields']} fields, {r['updates']} updates: "
               f"late by {r['late_ms_median']:.0f} ms (median), {r['late_ms_max']:.0f} ms at most; {r['updates_skipped']} updates skipped; "
               f"update {r['update_median_ms']:.0f} ms (median); peak RSS {r['rss_mb']:.0f} MB")
+    if r.get("soak"):
+        m = r["rss_mb"]
+        print(f"\nover {r['minutes']} minutes in real time, {r['aircraft']} aircraft over {r['fields']} fields ({r['predicted_median']:.0f} forecast), "
+              f"{r['updates']} updates: resident memory {m[1]:.0f} MB after a minute, {m[-1]:.0f} MB at the end, {max(m):.0f} MB at most; "
+              f"{r['updates_skipped']} updates skipped, late by {r['late_ms_max']:.0f} ms at most")
 EOF

@@ -41,7 +41,10 @@ pub struct Projection {
     cos_b: f64,
 }
 
-fn ecef(lat_deg: f64, lon_deg: f64) -> [f64; 3] {
+/// Earth-centred Earth-fixed coordinates, km, of a point on the ellipsoid's surface: what
+/// [`Projection::to_scene_ecef`] and [`Projection::distance_ecef_km`] take, so that a caller
+/// projecting one position into several frames converts it once.
+pub fn ecef(lat_deg: f64, lon_deg: f64) -> [f64; 3] {
     let (sl, cl) = lat_deg.to_radians().sin_cos();
     let (so, co) = lon_deg.to_radians().sin_cos();
     let n = A_KM / (1.0 - E2 * sl * sl).sqrt();
@@ -84,7 +87,11 @@ impl Projection {
     /// (x, y, z) km in the scene frame of a point at `lat_deg`, `lon_deg` (degrees, WGS-84) and
     /// barometric altitude `alt_ft` (feet above mean sea level).
     pub fn to_scene(&self, lat_deg: f64, lon_deg: f64, alt_ft: f64) -> [f64; 3] {
-        let p = ecef(lat_deg, lon_deg);
+        self.to_scene_ecef(ecef(lat_deg, lon_deg), alt_ft)
+    }
+
+    /// [`Projection::to_scene`] of a point given by its [`ecef`] coordinates (the same bits).
+    pub fn to_scene_ecef(&self, p: [f64; 3], alt_ft: f64) -> [f64; 3] {
         let d = [
             p[0] - self.origin_ecef[0],
             p[1] - self.origin_ecef[1],
@@ -103,7 +110,11 @@ impl Projection {
     /// Straight-line distance, km, from the scene origin to (`lat_deg`, `lon_deg`) on the
     /// ellipsoid: what decides whether the flat scene frame can hold a point at all.
     pub fn distance_km(&self, lat_deg: f64, lon_deg: f64) -> f64 {
-        let p = ecef(lat_deg, lon_deg);
+        self.distance_ecef_km(ecef(lat_deg, lon_deg))
+    }
+
+    /// [`Projection::distance_km`] of a point given by its [`ecef`] coordinates (the same bits).
+    pub fn distance_ecef_km(&self, p: [f64; 3]) -> f64 {
         let d = [0, 1, 2].map(|i| p[i] - self.origin_ecef[i]);
         (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
     }

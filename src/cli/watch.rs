@@ -369,6 +369,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         },
         geojson: a.out_geojson.clone(),
     };
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get().min(16));
     let mut done = 0u64;
     // What writing the previous JSONL line took (a line cannot hold its own cost).
     let mut previous_line_ms = 0.0;
@@ -500,7 +501,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             };
             // One write per line, flushed: a reader never sees half an update.
             let at = web_time::Instant::now();
-            let mut line = serde_json::to_vec(&record)?;
+            // On every core: the forward pass is done, and at 20,000 aircraft a line is 47 MB.
+            let mut line = record.to_vec_threaded(threads)?;
             line.push(b'\n');
             w.write_all(&line)
                 .and_then(|_| w.flush())

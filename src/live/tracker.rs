@@ -235,9 +235,12 @@ impl Tracker {
             return None;
         };
         let current = self.tracks.get(&icao).map(|t| t.field);
+        // Converted once: the router measures it against its fields, the field projects it.
+        let at = r.position.map(|(lat, lon)| crate::geo::ecef(lat, lon));
         let field = r
             .position
-            .map(|(lat, lon)| self.router.route(lat, lon, current));
+            .zip(at)
+            .map(|((lat, lon), p)| self.router.route_ecef(lat, lon, p, current));
         let in_range = field.map(|f| f.is_some());
         if !self.tracks.contains_key(&icao) {
             if in_range != Some(true) {
@@ -257,7 +260,7 @@ impl Tracker {
         }
         let t = self.tracks.get_mut(&icao).expect("tracked above");
         t.note(r);
-        let (lat, lon) = r.position?;
+        r.position?;
         self.counts.positions += 1;
         if t.on_ground {
             self.counts.on_ground += 1;
@@ -293,7 +296,10 @@ impl Tracker {
             }
             t.field = field;
         }
-        let p = self.router.proj(field).to_scene(lat, lon, alt);
+        let p = self
+            .router
+            .proj(field)
+            .to_scene_ecef(at.expect("a position above"), alt);
         match t.samples.back() {
             Some(&(last, _)) if r.time_s < last => {
                 self.counts.out_of_order += 1;

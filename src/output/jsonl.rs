@@ -46,6 +46,78 @@ impl<K: Serialize, S: Serialize> Serialize for UpdateRecord<'_, K, S> {
     }
 }
 
+impl<K: Serialize + Sync, S: Serialize + Sync> UpdateRecord<'_, K, S> {
+    /// The line's bytes, as `serde_json::to_vec` writes them, with the aircraft serialized on
+    /// `threads` threads (at 20,000 aircraft a line is about 47 MB: docs/SCALE.md).
+    pub fn to_vec_threaded(&self, threads: usize) -> serde_json::Result<Vec<u8>> {
+        let n = self.aircraft.len();
+        if threads <= 1 || n < 512 {
+            return serde_json::to_vec(self);
+        }
+        let per = n.div_ceil(threads);
+        let pieces: Vec<serde_json::Result<Vec<u8>>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = (0..n)
+                .step_by(per)
+                .map(|lo| {
+                    scope.spawn(move || {
+                        let mut buf = Vec::with_capacity((n.min(lo + per) - lo) * 2600);
+                        for b in lo..n.min(lo + per) {
+                            if b > lo {
+                                buf.push(b',');
+                            }
+                            serde_json::to_writer(&mut buf, &self.forecast(b))?;
+                        }
+                        Ok(buf)
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("a serializer thread panicked"))
+                .collect()
+        });
+        let mut out =
+            Vec::with_capacity(pieces.iter().flatten().map(Vec::len).sum::<usize>() + 4096);
+        out.extend_from_slice(b"{\"time_s\":");
+        serde_json::to_writer(&mut out, &self.time_s)?;
+        if let Some(f) = self.frame {
+            out.extend_from_slice(b",\"frame\":");
+            serde_json::to_writer(&mut out, f)?;
+        }
+        out.extend_from_slice(b",\"aircraft\":[");
+        for (i, p) in pieces.into_iter().enumerate() {
+            if i > 0 {
+                out.push(b',');
+            }
+            out.extend_from_slice(&p?);
+        }
+        out.extend_from_slice(b"],\"skipped\":");
+        serde_json::to_writer(&mut out, self.skipped)?;
+        out.extend_from_slice(b",\"alerts\":");
+        serde_json::to_writer(&mut out, &Alerts(self))?;
+        out.extend_from_slice(b",\"status\":");
+        serde_json::to_writer(&mut out, self.status)?;
+        out.push(b'}');
+        Ok(out)
+    }
+}
+
+impl<'a, K, S> UpdateRecord<'a, K, S> {
+    /// Aircraft `b`'s entry.
+    fn forecast<'r>(&'r self, b: usize) -> Forecast<'r, 'a> {
+        let a = &self.aircraft[b];
+        Forecast {
+            forecast: AircraftForecast {
+                id: a.id,
+                position: a.history.last(),
+                b,
+                predictions: self.predictions,
+            },
+            a,
+        }
+    }
+}
+
 /// Every forecast aircraft, with its callsign and velocity.
 struct Forecasts<'r, 'a, K, S>(&'r UpdateRecord<'a, K, S>);
 
@@ -53,16 +125,8 @@ impl<K, S> Serialize for Forecasts<'_, '_, K, S> {
     fn serialize<Z: Serializer>(&self, z: Z) -> Result<Z::Ok, Z::Error> {
         let r = self.0;
         let mut seq = z.serialize_seq(Some(r.aircraft.len()))?;
-        for (b, a) in r.aircraft.iter().enumerate() {
-            seq.serialize_element(&Forecast {
-                forecast: AircraftForecast {
-                    id: a.id,
-                    position: a.history.last(),
-                    b,
-                    predictions: r.predictions,
-                },
-                a,
-            })?;
+        for b in 0..r.aircraft.len() {
+            seq.serialize_element(&r.forecast(b))?;
         }
         seq.end()
     }
@@ -396,7 +460,7 @@ pub(crate) mod tests {
         let c = Config::default();
         let proj = Projection::new(&Scene::kbtp());
         let mut rng = crate::rng::Rng::new(crate::rng::Rng::new(7).next_u64());
-        for n in [0, 1, 3, 17] {
+        for n in [0, 1, 3, 17, 1100] {
             let (ids, histories, p, alerts) = random_update(&mut rng, n, &c);
             let velocity = Velocity {
                 ground_speed_kt: Some(91.5),
@@ -429,6 +493,20 @@ pub(crate) mod tests {
             };
             let line = serde_json::to_string(&record).unwrap();
             assert!(!line.contains('\n'));
+            // Split over threads, with and without the region's frame: the same bytes.
+            let scene = Scene::kbtp();
+            let framed = UpdateRecord {
+                frame: Some(&scene),
+                ..record
+            };
+            let framed_line = serde_json::to_string(&framed).unwrap();
+            assert!(framed_line.contains(r#","frame":{"name":"KBTP""#));
+            for threads in [1, 2, 3] {
+                for (r, l) in [(&record, &line), (&framed, &framed_line)] {
+                    let split = String::from_utf8(r.to_vec_threaded(threads).unwrap()).unwrap();
+                    assert!(split == *l, "n={n}, {threads} threads");
+                }
+            }
             let typed: serde_json::Value = serde_json::from_str(&line).unwrap();
             same_json(
                 &typed,

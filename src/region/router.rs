@@ -102,24 +102,30 @@ impl Router {
     /// the position and no other field is nearer by more than the hysteresis, else the nearest
     /// field whose disk holds it (ties to the lower index).
     pub fn route(&self, lat: f64, lon: f64, current: Option<u32>) -> Option<u32> {
+        self.route_ecef(lat, lon, crate::geo::ecef(lat, lon), current)
+    }
+
+    /// [`Router::route`] with the position's [`crate::geo::ecef`] coordinates `p` computed once
+    /// by the caller (the tracker projects the same point next).
+    pub fn route_ecef(&self, lat: f64, lon: f64, p: [f64; 3], current: Option<u32>) -> Option<u32> {
         if self.places.len() == 1 {
             // One field: exactly the single-scene tracker's test.
-            let p = &self.places[0];
-            return (p.proj.distance_km(lat, lon) <= p.radius_km).then_some(0);
+            let f = &self.places[0];
+            return (f.proj.distance_ecef_km(p) <= f.radius_km).then_some(0);
         }
         let held = current.and_then(|c| {
-            let p = self.places.get(c as usize)?;
-            let d = p.proj.distance_km(lat, lon);
-            (d <= p.radius_km).then_some((c, d))
+            let f = self.places.get(c as usize)?;
+            let d = f.proj.distance_ecef_km(p);
+            (d <= f.radius_km).then_some((c, d))
         });
         let mut best: Option<(u32, f64)> = None;
         for &i in self.grid.get(&cell(lat, lon)).map_or(&[][..], |v| v) {
             if Some(i) == current {
                 continue;
             }
-            let p = &self.places[i as usize];
-            let d = p.proj.distance_km(lat, lon);
-            if d <= p.radius_km && best.is_none_or(|(_, b)| d < b) {
+            let f = &self.places[i as usize];
+            let d = f.proj.distance_ecef_km(p);
+            if d <= f.radius_km && best.is_none_or(|(_, b)| d < b) {
                 best = Some((i, d));
             }
         }
