@@ -113,11 +113,11 @@ impl Local {
         self.pos[0] += self.speed_km_s * c;
         self.pos[1] += self.speed_km_s * s;
         let dz = self.climb_km_s;
-        self.pos[2] = if dz > 0.0 {
-            (self.pos[2] + dz).min(self.target_z)
-        } else {
-            (self.pos[2] + dz).max(self.target_z)
-        };
+        if dz > 0.0 {
+            self.pos[2] = (self.pos[2] + dz).min(self.target_z);
+        } else if dz < 0.0 {
+            self.pos[2] = (self.pos[2] + dz).max(self.target_z);
+        }
     }
 }
 
