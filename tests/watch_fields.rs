@@ -3,6 +3,7 @@
 //! unknown code, models that do not fit together, and fields added and removed while it runs.
 
 use std::path::Path;
+use std::process::Output;
 use std::time::{Duration, Instant};
 
 use ascent::data::time;
@@ -88,27 +89,41 @@ fn sorted(v: &serde_json::Value) -> Vec<&str> {
     s
 }
 
+/// `ascent watch` replaying `log` as fast as it goes on the CPU backend over the fields of
+/// `fields`, one JSONL line every `every` s of log into `jsonl`, with `extra` flags.
+fn watch_fields(log: &Path, fields: &Path, every: &str, jsonl: &Path, extra: &[&str]) -> Output {
+    let (log, fields, jsonl) = (
+        log.to_str().unwrap(),
+        fields.to_str().unwrap(),
+        jsonl.to_str().unwrap(),
+    );
+    let mut args = vec![
+        "watch",
+        "--sbs-file",
+        log,
+        "--speed",
+        "max",
+        "--backend",
+        "cpu",
+        "--fields",
+        fields,
+        "--every",
+        every,
+        "--out-jsonl",
+        jsonl,
+    ];
+    args.extend_from_slice(extra);
+    ascent(&args, Duration::from_secs(120))
+}
+
 fn watch_region(d: &common::Scratch, hysteresis_km: &str) -> Vec<serde_json::Value> {
     let jsonl = d.join(format!("out-{hysteresis_km}.jsonl"));
-    let o = ascent(
-        &[
-            "watch",
-            "--sbs-file",
-            d.join("border.sbs").to_str().unwrap(),
-            "--speed",
-            "max",
-            "--backend",
-            "cpu",
-            "--fields",
-            d.join("fields").to_str().unwrap(),
-            "--field-hysteresis-km",
-            hysteresis_km,
-            "--every",
-            "2",
-            "--out-jsonl",
-            jsonl.to_str().unwrap(),
-        ],
-        Duration::from_secs(120),
+    let o = watch_fields(
+        &d.join("border.sbs"),
+        &d.join("fields"),
+        "2",
+        &jsonl,
+        &["--field-hysteresis-km", hysteresis_km],
     );
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
@@ -378,25 +393,13 @@ fn a_simulated_region_replays_through_one_watch_over_its_fields() {
     assert!(times.windows(2).all(|w| w[0] <= w[1]));
     assert!(times.last().unwrap() - times[0] > 85.0, "{}", times.len());
     let jsonl = d.join("out.jsonl");
-    let o = ascent(
-        &[
-            "watch",
-            "--sbs-file",
-            log.to_str().unwrap(),
-            "--speed",
-            "max",
-            "--backend",
-            "cpu",
-            "--fields",
-            fields.to_str().unwrap(),
-            "--every",
-            "5",
-            "--out-jsonl",
-            jsonl.to_str().unwrap(),
-            "--out-geojson",
-            d.join("map.geojson").to_str().unwrap(),
-        ],
-        Duration::from_secs(120),
+    let geojson = d.join("map.geojson");
+    let o = watch_fields(
+        &log,
+        &fields,
+        "5",
+        &jsonl,
+        &["--out-geojson", geojson.to_str().unwrap()],
     );
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
@@ -416,7 +419,7 @@ fn a_simulated_region_replays_through_one_watch_over_its_fields() {
     assert_eq!(last["status"]["updates_skipped"], 0);
     // The map names each aircraft's field too.
     let map: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("map.geojson")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(&geojson).unwrap()).unwrap();
     let features = map["features"].as_array().unwrap();
     assert!(features
         .iter()
