@@ -15,7 +15,7 @@
 #   scripts/generalist.sh WHEEL [OUT]        # OUT: runs/generalist
 #
 # Environment (defaults): FIELDS (48), FIELD_HOURS (3), KBTP_HOURS (40), PRETRAIN_EPOCHS (6),
-# FINETUNE_EPOCHS (6), PATIENCE (2), FOLDS (4), MIX_STRIDE (16), THREADS (2), ASCENT_BIN
+# FINETUNE_EPOCHS (6), FINETUNE_LR (1e-3), PATIENCE (2), FOLDS (4), MIX_STRIDE (16), THREADS (2), ASCENT_BIN
 # (target/release/ascent, built if missing), PYTHON (training/.venv/bin/python). The defaults took
 # 80 minutes on the 2-core machine of docs/TRAINING.md. Everything it writes is SIMULATED except
 # step 3's recordings; the models are written under OUT, never into weights/.
@@ -25,7 +25,7 @@ WHEEL="${1:?usage: scripts/generalist.sh WHEEL [OUT] (WHEEL: pip download traffi
 OUT="$(realpath -m "${2:-$ROOT/runs/generalist}")"
 FIELDS="${FIELDS:-48}" FIELD_HOURS="${FIELD_HOURS:-3}" KBTP_HOURS="${KBTP_HOURS:-40}"
 PRETRAIN_EPOCHS="${PRETRAIN_EPOCHS:-6}" FINETUNE_EPOCHS="${FINETUNE_EPOCHS:-6}" PATIENCE="${PATIENCE:-2}"
-FOLDS="${FOLDS:-4}" MIX_STRIDE="${MIX_STRIDE:-16}" THREADS="${THREADS:-2}"
+FOLDS="${FOLDS:-4}" MIX_STRIDE="${MIX_STRIDE:-16}" THREADS="${THREADS:-2}" FINETUNE_LR="${FINETUNE_LR:-1e-3}"
 ASCENT_BIN="${ASCENT_BIN:-$ROOT/target/release/ascent}"
 PYTHON="${PYTHON:-$ROOT/training/.venv/bin/python}"
 [ -f "$WHEEL" ] || { echo "error: $WHEEL: no such file (pip download traffic==2.13 --no-deps -d DIR)" >&2; exit 2; }
@@ -66,7 +66,7 @@ step 4 "leave-one-field-out fine-tuning ($FOLDS folds) and the final model"
 mix=(--extra-data "$OUT/sim/kbtp/train")
 for d in "$OUT"/sim/fields/SYN-*; do mix+=(--extra-data "$d/train"); done
 python3 "$ROOT/scripts/lofo.py" "$OUT/real" "$pretrained" "$OUT/lofo" --folds "$FOLDS" \
-  --epochs "$FINETUNE_EPOCHS" --stride 2 --patience "$PATIENCE" --threads "$THREADS" \
+  --epochs "$FINETUNE_EPOCHS" --lr "$FINETUNE_LR" --stride 2 --patience "$PATIENCE" --threads "$THREADS" \
   "${mix[@]}" --extra-stride "$MIX_STRIDE" --sim-test "$OUT/sim/kbtp-test/test" --final \
   --ascent "$ASCENT_BIN" --python "$PYTHON"
 echo "done in $((SECONDS - start)) s: $OUT/lofo/report.md, the model $OUT/lofo/fold-all/model.safetensors" >&2
