@@ -373,6 +373,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let mut done = 0u64;
     // What writing the previous JSONL line took (a line cannot hold its own cost).
     let mut previous_line_ms = 0.0;
+    let mut line_buffers = out::jsonl::LineBuffers::default();
     let mut clock_named = false;
     loop {
         if let (Some(w), Some(source)) = (&mut watcher, &source) {
@@ -502,10 +503,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             // One write per line, flushed: a reader never sees half an update.
             let at = web_time::Instant::now();
             // On every core: the forward pass is done, and at 20,000 aircraft a line is 47 MB.
-            let mut line = record.to_vec_threaded(threads)?;
-            line.push(b'\n');
-            w.write_all(&line)
-                .and_then(|_| w.flush())
+            record
+                .write_line(threads, &mut line_buffers, w)
                 .context("writing --out-jsonl")?;
             previous_line_ms = at.elapsed().as_secs_f64() * 1e3;
         }

@@ -2,6 +2,8 @@
 //! `ascent predict --format json`, plus callsigns), the aircraft not predicted and why, the
 //! conflict alerts, and the status of the feed and the update.
 
+use std::io::{IoSlice, Write};
+
 use serde::ser::{SerializeMap, SerializeSeq};
 use serde::{Serialize, Serializer};
 
@@ -46,60 +48,125 @@ impl<K: Serialize, S: Serialize> Serialize for UpdateRecord<'_, K, S> {
     }
 }
 
+/// The buffers a line is serialized into, kept from one update to the next: at 20,000
+/// aircraft a line is about 47 MB (docs/SCALE.md), and fresh buffers would fault every page of
+/// it in again at each update. They hold at most the longest line written so far.
+#[derive(Default)]
+pub struct LineBuffers {
+    head: Vec<u8>,
+    /// One per serializer thread: its aircraft, comma-separated.
+    pieces: Vec<Vec<u8>>,
+    tail: Vec<u8>,
+}
+
 impl<K: Serialize + Sync, S: Serialize + Sync> UpdateRecord<'_, K, S> {
-    /// The line's bytes, as `serde_json::to_vec` writes them, with the aircraft serialized on
-    /// `threads` threads (at 20,000 aircraft a line is about 47 MB: docs/SCALE.md).
-    pub fn to_vec_threaded(&self, threads: usize) -> serde_json::Result<Vec<u8>> {
+    /// Writes the line and its newline to `w` in one vectored write and flushes it: the bytes of
+    /// `serde_json::to_vec`, with the aircraft serialized on `threads` threads into `bufs`.
+    pub fn write_line<W: Write + ?Sized>(
+        &self,
+        threads: usize,
+        bufs: &mut LineBuffers,
+        w: &mut W,
+    ) -> std::io::Result<()> {
         let n = self.aircraft.len();
-        if threads <= 1 || n < 512 {
-            return serde_json::to_vec(self);
-        }
-        let per = n.div_ceil(threads);
-        let pieces: Vec<serde_json::Result<Vec<u8>>> = std::thread::scope(|scope| {
-            let handles: Vec<_> = (0..n)
-                .step_by(per)
-                .map(|lo| {
-                    scope.spawn(move || {
-                        let mut buf = Vec::with_capacity((n.min(lo + per) - lo) * 2600);
-                        for b in lo..n.min(lo + per) {
-                            if b > lo {
-                                buf.push(b',');
-                            }
-                            serde_json::to_writer(&mut buf, &self.forecast(b))?;
-                        }
-                        Ok(buf)
-                    })
-                })
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().expect("a serializer thread panicked"))
-                .collect()
-        });
-        let mut out =
-            Vec::with_capacity(pieces.iter().flatten().map(Vec::len).sum::<usize>() + 4096);
-        out.extend_from_slice(b"{\"time_s\":");
-        serde_json::to_writer(&mut out, &self.time_s)?;
-        if let Some(f) = self.frame {
-            out.extend_from_slice(b",\"frame\":");
-            serde_json::to_writer(&mut out, f)?;
-        }
-        out.extend_from_slice(b",\"aircraft\":[");
-        for (i, p) in pieces.into_iter().enumerate() {
-            if i > 0 {
-                out.push(b',');
+        let threads = if n < 512 { 1 } else { threads.clamp(1, 64) };
+        let per = n.div_ceil(threads).max(1);
+        bufs.pieces.resize_with(n.div_ceil(per).max(1), Vec::new);
+        let serialize = |lo: usize, piece: &mut Vec<u8>| -> serde_json::Result<()> {
+            // Into a vector of the thread's own: the pieces' headers share a cache line, and
+            // two threads pushing onto them would pass it back and forth at every byte.
+            let mut buf = std::mem::take(piece);
+            buf.clear();
+            let mut result = Ok(());
+            for b in lo..n.min(lo + per) {
+                if b > lo {
+                    buf.push(b',');
+                }
+                result = serde_json::to_writer(&mut buf, &self.forecast(b));
+                if result.is_err() {
+                    break;
+                }
             }
-            out.extend_from_slice(&p?);
+            *piece = buf;
+            result
+        };
+        if bufs.pieces.len() == 1 {
+            serialize(0, &mut bufs.pieces[0])?;
+        } else {
+            std::thread::scope(|scope| {
+                let handles: Vec<_> = bufs
+                    .pieces
+                    .iter_mut()
+                    .enumerate()
+                    .map(|(i, buf)| scope.spawn(move || serialize(i * per, buf)))
+                    .collect();
+                handles
+                    .into_iter()
+                    .try_for_each(|h| h.join().expect("a serializer thread panicked"))
+            })?;
         }
-        out.extend_from_slice(b"],\"skipped\":");
-        serde_json::to_writer(&mut out, self.skipped)?;
-        out.extend_from_slice(b",\"alerts\":");
-        serde_json::to_writer(&mut out, &Alerts(self))?;
-        out.extend_from_slice(b",\"status\":");
-        serde_json::to_writer(&mut out, self.status)?;
-        out.push(b'}');
+        let head = &mut bufs.head;
+        head.clear();
+        head.extend_from_slice(b"{\"time_s\":");
+        serde_json::to_writer(&mut *head, &self.time_s)?;
+        if let Some(f) = self.frame {
+            head.extend_from_slice(b",\"frame\":");
+            serde_json::to_writer(&mut *head, f)?;
+        }
+        head.extend_from_slice(b",\"aircraft\":[");
+        let tail = &mut bufs.tail;
+        tail.clear();
+        tail.extend_from_slice(b"],\"skipped\":");
+        serde_json::to_writer(&mut *tail, self.skipped)?;
+        tail.extend_from_slice(b",\"alerts\":");
+        serde_json::to_writer(&mut *tail, &Alerts(self))?;
+        tail.extend_from_slice(b",\"status\":");
+        serde_json::to_writer(&mut *tail, self.status)?;
+        tail.extend_from_slice(b"}\n");
+        let mut slices = Vec::with_capacity(2 * bufs.pieces.len() + 1);
+        slices.push(IoSlice::new(&bufs.head));
+        for (i, p) in bufs.pieces.iter().enumerate() {
+            if i > 0 {
+                slices.push(IoSlice::new(b","));
+            }
+            slices.push(IoSlice::new(p));
+        }
+        slices.push(IoSlice::new(&bufs.tail));
+        write_all_vectored(w, &mut slices)?;
+        w.flush()
+    }
+
+    /// The line's bytes (without its newline), as `serde_json::to_vec` writes them, with the
+    /// aircraft serialized on `threads` threads.
+    pub fn to_vec_threaded(&self, threads: usize) -> std::io::Result<Vec<u8>> {
+        let mut out = Vec::new();
+        self.write_line(threads, &mut LineBuffers::default(), &mut out)?;
+        out.pop();
         Ok(out)
     }
+}
+
+/// `Write::write_all` for several slices: as few system calls as the writer allows (one
+/// `writev` for a file), so a reader sees the line appear as at most a few writes.
+fn write_all_vectored<W: Write + ?Sized>(
+    w: &mut W,
+    mut slices: &mut [IoSlice<'_>],
+) -> std::io::Result<()> {
+    IoSlice::advance_slices(&mut slices, 0);
+    while !slices.is_empty() {
+        match w.write_vectored(slices) {
+            Ok(0) => {
+                return Err(std::io::Error::new(
+                    std::io::ErrorKind::WriteZero,
+                    "failed to write a whole line",
+                ))
+            }
+            Ok(k) => IoSlice::advance_slices(&mut slices, k),
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(())
 }
 
 impl<'a, K, S> UpdateRecord<'a, K, S> {
@@ -460,7 +527,9 @@ pub(crate) mod tests {
         let c = Config::default();
         let proj = Projection::new(&Scene::kbtp());
         let mut rng = crate::rng::Rng::new(crate::rng::Rng::new(7).next_u64());
-        for n in [0, 1, 3, 17, 1100] {
+        // Buffers reused from line to line, a long line before a short one among them.
+        let mut bufs = LineBuffers::default();
+        for n in [0, 1, 3, 1100, 17] {
             let (ids, histories, p, alerts) = random_update(&mut rng, n, &c);
             let velocity = Velocity {
                 ground_speed_kt: Some(91.5),
@@ -505,6 +574,12 @@ pub(crate) mod tests {
                 for (r, l) in [(&record, &line), (&framed, &framed_line)] {
                     let split = String::from_utf8(r.to_vec_threaded(threads).unwrap()).unwrap();
                     assert!(split == *l, "n={n}, {threads} threads");
+                    let mut reused = Vec::new();
+                    r.write_line(threads, &mut bufs, &mut reused).unwrap();
+                    assert!(
+                        reused == format!("{l}\n").into_bytes(),
+                        "n={n}, {threads} threads, reused"
+                    );
                 }
             }
             let typed: serde_json::Value = serde_json::from_str(&line).unwrap();
