@@ -7,6 +7,7 @@
 pub mod clock;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod feed;
+mod samples;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod session;
 pub mod tracker;

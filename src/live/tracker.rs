@@ -7,7 +7,9 @@
 //! `max_stale_s` old is carried forward to `now` at the velocity of its last two seconds, so every
 //! forecast of one update starts at the same instant (what the conflict probe compares).
 
-use std::collections::{BTreeMap, VecDeque};
+use std::collections::{HashMap, VecDeque};
+
+use super::samples::Samples;
 
 use crate::config::{Config, Scene};
 use crate::error::{Error, Result};
@@ -125,7 +127,7 @@ pub struct NotPredicted {
 #[derive(Clone, Debug, Default)]
 struct Track {
     /// (time s, scene position km), oldest first, no gap over `max_gap_s`.
-    samples: VecDeque<(f64, [f64; 3])>,
+    samples: Samples,
     /// Last altitude heard and when.
     alt: Option<(f64, f64)>,
     callsign: Option<String>,
@@ -171,10 +173,12 @@ pub struct Tracker {
     opts: TrackerOptions,
     hist_len: usize,
     hist_dt_s: f64,
-    /// Aircraft with a position inside the radius: at most `max_tracked`.
-    tracks: BTreeMap<Icao, Track>,
+    /// Aircraft with a position inside the radius: at most `max_tracked`. Hashed (with std's
+    /// keyed hash, so a feed cannot choose colliding addresses): one look-up per report, where a
+    /// B-tree of 20,000 tracks cost a cache miss per level.
+    tracks: HashMap<Icao, Track>,
     /// Addresses heard without one (see [`Tracker::ingest`]): at most `max_tracked`.
-    heard: BTreeMap<Icao, Track>,
+    heard: HashMap<Icao, Track>,
     /// Feed time of the side table's last sweep.
     heard_swept_s: f64,
     pub counts: Counts,
@@ -202,8 +206,8 @@ impl Tracker {
             opts,
             hist_len: config.hist_len,
             hist_dt_s: config.hist_dt_s,
-            tracks: BTreeMap::new(),
-            heard: BTreeMap::new(),
+            tracks: HashMap::new(),
+            heard: HashMap::new(),
             heard_swept_s: f64::NEG_INFINITY,
             counts: Counts::default(),
         })
@@ -242,7 +246,7 @@ impl Tracker {
             .zip(at)
             .map(|((lat, lon), p)| self.router.route_ecef(lat, lon, p, current));
         let in_range = field.map(|f| f.is_some());
-        if !self.tracks.contains_key(&icao) {
+        if current.is_none() {
             if in_range != Some(true) {
                 if in_range == Some(false) {
                     self.counts.positions += 1;
@@ -288,7 +292,7 @@ impl Tracker {
             if !t.samples.is_empty() {
                 // Handed to another field: what the history needs is carried into its frame.
                 let (from, to) = (self.router.proj(t.field), self.router.proj(field));
-                for (_, p) in t.samples.iter_mut() {
+                for p in t.samples.positions_mut() {
                     let (la, lo, ft) = from.to_geodetic(*p);
                     *p = to.to_scene(la, lo, ft);
                 }
@@ -300,25 +304,23 @@ impl Tracker {
             .router
             .proj(field)
             .to_scene_ecef(at.expect("a position above"), alt);
-        match t.samples.back() {
-            Some(&(last, _)) if r.time_s < last => {
+        match t.samples.last_s() {
+            Some(last) if r.time_s < last => {
                 self.counts.out_of_order += 1;
                 return None;
             }
-            Some(&(last, _)) if r.time_s == last => {
+            Some(last) if r.time_s == last => {
                 t.samples.pop_back();
             }
-            Some(&(last, _)) if r.time_s - last > self.opts.max_gap_s => {
+            Some(last) if r.time_s - last > self.opts.max_gap_s => {
                 self.counts.track_restarts += 1;
                 t.samples.clear();
             }
             _ => {}
         }
-        t.samples.push_back((r.time_s, p));
+        t.samples.push_back(r.time_s, p);
         let keep_from = r.time_s - self.hist_dt_s * (self.hist_len as f64) - self.opts.max_gap_s;
-        while t.samples.len() > MAX_SAMPLES || t.samples.front().is_some_and(|s| s.0 < keep_from) {
-            t.samples.pop_front();
-        }
+        t.samples.prune(keep_from, MAX_SAMPLES);
         Some(alt)
     }
 
@@ -367,7 +369,7 @@ impl Tracker {
                 t.field = *n;
                 return true;
             }
-            let Some(&(_, last)) = t.samples.back() else {
+            let Some(&(_, last)) = t.samples.ring().back() else {
                 // No position yet: it takes a field with its first one.
                 t.field = 0;
                 return true;
@@ -377,7 +379,7 @@ impl Tracker {
             match self.router.route(lat, lon, None) {
                 Some(n) => {
                     let to = self.router.proj(n);
-                    for (_, p) in t.samples.iter_mut() {
+                    for p in t.samples.positions_mut() {
                         let (la, lo, ft) = from.to_geodetic(*p);
                         *p = to.to_scene(la, lo, ft);
                     }
@@ -409,7 +411,9 @@ impl Tracker {
         let mut ready = Vec::new();
         let mut not = Vec::new();
         let span = self.hist_dt_s * (self.hist_len - 1) as f64;
-        for (icao, t) in &self.tracks {
+        let mut by_address: Vec<(&Icao, &Track)> = self.tracks.iter().collect();
+        by_address.sort_unstable_by_key(|(icao, _)| **icao);
+        for (icao, t) in by_address {
             let skip = |reason: String| NotPredicted {
                 id: icao.to_string(),
                 reason,
@@ -418,8 +422,8 @@ impl Tracker {
                 not.push(skip("on the ground".into()));
                 continue;
             }
-            let (Some(&(first, _)), Some(&(last, _))) = (t.samples.front(), t.samples.back())
-            else {
+            let ring = t.samples.ring();
+            let (Some(&(first, _)), Some(&(last, _))) = (ring.front(), ring.back()) else {
                 not.push(skip("no usable position yet".into()));
                 continue;
             };
@@ -448,7 +452,7 @@ impl Tracker {
             let points = (0..self.hist_len)
                 .map(|i| {
                     let at = now_s - self.hist_dt_s * (self.hist_len - 1 - i) as f64;
-                    position_at(&t.samples, at).map(|v| v as f32)
+                    position_at(ring, at).map(|v| v as f32)
                 })
                 .collect();
             ready.push(Tracked {
