@@ -10,8 +10,8 @@
 #
 # Environment (defaults): COUNTS ("50 200 1000 5000 20000"), MINUTES (2: of log per count),
 # EVERY (5 s), NEAR (EDDF), LIVE_MINUTES (3; 0: no real-time run), SOAK_MINUTES (0: none; 60
-# for the memory over an hour, in real time at the largest count, at SOAK_EVERY (30) s between
-# updates so that it can share the machine: the resident memory is sampled every minute),
+# for the memory over an hour, in real time at the largest count, at SOAK_EVERY (30; 5 for the
+# targets of docs/SCALE.md) s between updates: the resident memory is sampled every minute),
 # TABLE (1; 0: only the real-time runs), ASCENT_BIN (target/release/ascent, built if missing). Fields per count: one per 40 aircraft,
 # 1 to 500.
 # The numbers are of this machine at this moment: run it on a quiet machine, and compare
@@ -104,11 +104,15 @@ if [ "$SOAK_MINUTES" != 0 ]; then
   n=${COUNTS##* }
   dir="$OUT/soak"
   fields=$(region "$n" "$dir" "$((SOAK_MINUTES + 2))")
-  # The status of each update only (a line at 20,000 aircraft is about 47 MB).
-  "$ASCENT_BIN" watch --sbs-file "$dir/region.sbs" --speed 1 --every "$SOAK_EVERY" --fields "$dir/fields" \
+  # The status of each update only, cut from the end of its line without parsing the rest (a
+  # line at 20,000 aircraft is about 47 MB: parsing it would take a core from the watch).
+  /usr/bin/time -f "%M" -o "$dir/rss_kb" "$ASCENT_BIN" watch --sbs-file "$dir/region.sbs" --speed 1 \
+    --every "$SOAK_EVERY" --fields "$dir/fields" \
     --backend cpu --out-jsonl - 2> >(grep -v '^ALERT' > "$dir/watch.err") \
-    | python3 -u -c 'import json, sys
-for l in sys.stdin: print(json.dumps(json.loads(l)["status"]), flush=True)' > "$dir/status.jsonl" &
+    | python3 -u -c 'import sys
+for l in sys.stdin.buffer:
+    at = l.rfind(b",\"status\":")
+    sys.stdout.buffer.write(l[at + 10:-2] + b"\n"); sys.stdout.flush()' > "$dir/status.jsonl" &
   sleep 1
   pid=$(pgrep -n -f -- "--fields $dir/fields")
   : > "$dir/rss.tsv"
@@ -126,7 +130,10 @@ rss = [int(l.split()[1]) / 1024 for l in open(f"{d}/rss.tsv") if len(l.split()) 
 st = [json.loads(l) for l in open(f"{d}/status.jsonl")]
 print(json.dumps({"soak": True, "aircraft": n, "fields": fields, "minutes": len(rss) - 1, "updates": len(st),
     "rss_mb": rss, "predicted_median": statistics.median(s["predicted"] for s in st),
-    "updates_skipped": st[-1]["updates_skipped"], "late_ms_max": max(s["late_ms"] for s in st)}))
+    "updates_skipped": st[-1]["updates_skipped"], "late_ms_max": max(s["late_ms"] for s in st),
+    "late_ms_median": statistics.median(s["late_ms"] for s in st),
+    "update_median_ms": statistics.median(s["latency_ms"]["update"] for s in st),
+    "peak_rss_mb": int(open(f"{d}/rss_kb").read()) / 1024}))
 EOF
 fi
 python3 - "$summary" <<'EOF'
@@ -150,5 +157,6 @@ for r in rows:
         m = r["rss_mb"]
         print(f"\nover {r['minutes']} minutes in real time, {r['aircraft']} aircraft over {r['fields']} fields ({r['predicted_median']:.0f} forecast), "
               f"{r['updates']} updates: resident memory {m[1]:.0f} MB after a minute, {m[-1]:.0f} MB at the end, {max(m):.0f} MB at most; "
-              f"{r['updates_skipped']} updates skipped, late by {r['late_ms_max']:.0f} ms at most")
+              f"{r['updates_skipped']} updates skipped, late by {r['late_ms_median']:.0f} ms (median), {r['late_ms_max']:.0f} ms at most; "
+              f"update {r['update_median_ms']:.0f} ms (median); peak RSS {r['peak_rss_mb']:.0f} MB")
 EOF
