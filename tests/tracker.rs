@@ -246,3 +246,40 @@ fn addresses_heard_outside_the_radius_or_without_a_position_take_no_slot() {
     t.ingest(&east(4, 1023.5, 1e-4));
     assert_eq!((t.len(), t.counts.over_capacity), (3, 0));
 }
+
+/// Histories and the reasons for the others come out in address order, whatever order the
+/// reports arrived in (the tracks are hashed, not sorted).
+#[test]
+fn histories_are_in_address_order_whatever_the_arrival_order() {
+    // 7919 is odd, so k -> 7919·k mod 2^24 is a bijection: 3,000 distinct, scrambled addresses.
+    let ids: Vec<u32> = (0..3000u32)
+        .map(|k| k.wrapping_mul(7919) & 0xff_ffff)
+        .collect();
+    let run = |order: &[u32]| {
+        let mut t = tracker();
+        for k in 0..12 {
+            for &id in order {
+                if id % 7 == 0 && k < 8 {
+                    continue; // heard too briefly for a history
+                }
+                let mut r = east(id, 1000.0 + k as f64, 1e-4);
+                if id % 5 == 0 {
+                    r.on_ground = Some(true);
+                }
+                t.ingest(&r);
+            }
+        }
+        t.histories(1011.0)
+    };
+    let (ready, not) = run(&ids);
+    assert!(
+        ready.len() > 2000 && not.len() > 500,
+        "{} {}",
+        ready.len(),
+        not.len()
+    );
+    assert!(ready.windows(2).all(|w| w[0].icao < w[1].icao));
+    assert!(not.windows(2).all(|w| w[0].id < w[1].id));
+    let reversed: Vec<u32> = ids.iter().rev().copied().collect();
+    assert_eq!(run(&reversed), (ready, not));
+}

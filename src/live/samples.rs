@@ -29,6 +29,11 @@ impl Samples {
 
     pub fn clear(&mut self) {
         self.ring.clear();
+        // A burst's ring (up to the tracker's MAX_SAMPLES) is not kept for a track that starts
+        // over, nor for one handed back to the side table of addresses heard.
+        if self.ring.capacity() > 64 {
+            self.ring.shrink_to(64);
+        }
     }
 
     pub fn push_back(&mut self, time_s: f64, p: [f64; 3]) {

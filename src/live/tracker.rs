@@ -403,6 +403,13 @@ impl Tracker {
         self.tracks.retain(|_, t| t.last_heard_s >= limit);
         self.counts.dropped += (before - self.tracks.len()) as u64;
         self.heard.retain(|_, t| t.last_heard_s >= limit);
+        // Hash tables keep their capacity: after a burst (a spoofer's, at most max_tracked) it
+        // goes back once the tables are mostly empty.
+        for table in [&mut self.tracks, &mut self.heard] {
+            if table.capacity() > 64 && table.len() < table.capacity() / 4 {
+                table.shrink_to(2 * table.len());
+            }
+        }
     }
 
     /// The history ending at `now_s` of every aircraft that has one, in address order, and the

@@ -50,7 +50,9 @@ impl<K: Serialize, S: Serialize> Serialize for UpdateRecord<'_, K, S> {
 
 /// The buffers a line is serialized into, kept from one update to the next: at 20,000
 /// aircraft a line is about 47 MB (docs/SCALE.md), and fresh buffers would fault every page of
-/// it in again at each update. They hold at most the longest line written so far.
+/// it in again at each update. They hold up to twice the longest line written so far (a
+/// vector's growth), bounded by the tracker's capacity ([`max_aircraft_bytes`] an aircraft), and
+/// give memory back when the lines grow four times shorter.
 #[derive(Default)]
 pub struct LineBuffers {
     head: Vec<u8>,
@@ -133,7 +135,13 @@ impl<K: Serialize + Sync, S: Serialize + Sync> UpdateRecord<'_, K, S> {
         }
         slices.push(IoSlice::new(&bufs.tail));
         write_all_vectored(w, &mut slices)?;
-        w.flush()
+        w.flush()?;
+        for p in &mut bufs.pieces {
+            if p.capacity() > (1 << 20) && p.capacity() / 4 > p.len() {
+                p.shrink_to(2 * p.len());
+            }
+        }
+        Ok(())
     }
 
     /// The line's bytes (without its newline), as `serde_json::to_vec` writes them, with the
@@ -570,7 +578,7 @@ pub(crate) mod tests {
             };
             let framed_line = serde_json::to_string(&framed).unwrap();
             assert!(framed_line.contains(r#","frame":{"name":"KBTP""#));
-            for threads in [1, 2, 3] {
+            for threads in [1, 2, 3, 16, 64] {
                 for (r, l) in [(&record, &line), (&framed, &framed_line)] {
                     let split = String::from_utf8(r.to_vec_threaded(threads).unwrap()).unwrap();
                     assert!(split == *l, "n={n}, {threads} threads");
