@@ -12,7 +12,7 @@
 # EVERY (5 s), NEAR (EDDF), LIVE_MINUTES (3; 0: no real-time run), SOAK_MINUTES (0: none; 60
 # for the memory over an hour, in real time at the largest count, at SOAK_EVERY (30; 5 for the
 # targets of docs/SCALE.md) s between updates: the resident memory is sampled every minute),
-# TABLE (1; 0: only the real-time runs), ASCENT_BIN (target/release/ascent, built if missing). Fields per count: one per 40 aircraft,
+# TABLE (1; 0: only the real-time runs), REPEAT (3: the watch and the forward pass alone in turn), ASCENT_BIN (target/release/ascent, built if missing). Fields per count: one per 40 aircraft,
 # 1 to 500.
 # The numbers are of this machine at this moment: run it on a quiet machine, and compare
 # ratios of one run, not times of two.
@@ -20,7 +20,7 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 OUT="$(realpath -m "${1:-$ROOT/runs/scale}")"
 COUNTS="${COUNTS:-50 200 1000 5000 20000}" MINUTES="${MINUTES:-2}" EVERY="${EVERY:-5}"
-NEAR="${NEAR:-EDDF}" LIVE_MINUTES="${LIVE_MINUTES:-3}" SOAK_MINUTES="${SOAK_MINUTES:-0}" TABLE="${TABLE:-1}" SOAK_EVERY="${SOAK_EVERY:-30}"
+NEAR="${NEAR:-EDDF}" LIVE_MINUTES="${LIVE_MINUTES:-3}" SOAK_MINUTES="${SOAK_MINUTES:-0}" TABLE="${TABLE:-1}" SOAK_EVERY="${SOAK_EVERY:-30}" REPEAT="${REPEAT:-3}"
 ASCENT_BIN="${ASCENT_BIN:-$ROOT/target/release/ascent}"
 if [ ! -x "$ASCENT_BIN" ]; then
   (cd "$ROOT" && cargo build --release --quiet)
@@ -39,46 +39,63 @@ region() { # N DIR MINUTES: the region of N aircraft in DIR
     --minutes "$minutes" --seed 1 --sbs "$dir/region.sbs" --fields-out "$dir/fields" 2>&1 | tail -1 >&2
   echo "$fields"
 }
+# A line's status, cut from its end without parsing the rest (at 20,000 aircraft a line is
+# about 47 MB: parsing it in Python would take a core from the watch).
+statuses() {
+  python3 -u -c 'import sys
+for l in sys.stdin.buffer:
+    at = l.rfind(b",\"status\":")
+    sys.stdout.buffer.write(l[at + 10:-2] + b"\n"); sys.stdout.flush()'
+}
 for n in $COUNTS; do
   [ "$TABLE" = 0 ] && break
   dir="$OUT/n$n"
   fields=$(region "$n" "$dir" "$MINUTES")
-  /usr/bin/time -f "%M" -o "$dir/rss_kb" "$ASCENT_BIN" watch --sbs-file "$dir/region.sbs" --speed max \
-    --every "$EVERY" --fields "$dir/fields" --backend cpu --out-jsonl "$dir/out.jsonl" \
-    2> >(grep -v '^ALERT' > "$dir/watch.err")
-  rm -f "$dir/region.sbs"
-  predicted=$(python3 - "$dir/out.jsonl" <<'EOF'
+  # The watch and the forward pass alone in turn, REPEAT times: on a shared machine the speed
+  # drifts, and alternating keeps the drift out of their ratio.
+  for ((r = 1; r <= REPEAT; r++)); do
+    /usr/bin/time -f "%M" -o "$dir/rss_kb.$r" "$ASCENT_BIN" watch --sbs-file "$dir/region.sbs" --speed max \
+      --every "$EVERY" --fields "$dir/fields" --backend cpu --out-jsonl "$dir/out.jsonl" \
+      2> >(grep -v '^ALERT' > "$dir/watch.err")
+    statuses < "$dir/out.jsonl" > "$dir/status.$r.jsonl"
+    rm -f "$dir/out.jsonl"
+    predicted=$(python3 - "$dir/status.$r.jsonl" <<'EOF'
 import json, sys, statistics
-lines = [json.loads(l)["status"] for l in open(sys.argv[1])]
+lines = [json.loads(l) for l in open(sys.argv[1])]
 print(round(statistics.median(s["predicted"] for s in lines[len(lines) // 2:])))
 EOF
 )
-  "$ASCENT_BIN" bench --backend cpu --model h11-k5 --batch "$predicted" --json > "$dir/bench.json" 2>/dev/null
-  python3 - "$dir" "$n" "$fields" >> "$summary" <<'EOF'
+    "$ASCENT_BIN" bench --backend cpu --model h11-k5 --batch "$predicted" --json > "$dir/bench.$r.json" 2>/dev/null
+  done
+  rm -f "$dir/region.sbs"
+  python3 - "$dir" "$n" "$fields" "$REPEAT" >> "$summary" <<'EOF'
 import json, statistics, sys
-d, n, fields = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
-st = [json.loads(l)["status"] for l in open(f"{d}/out.jsonl")]
-# From the update at which every history has filled (the predicted count stops growing).
-peak = max(s["predicted"] for s in st)
-first = next(i for i, s in enumerate(st) if s["predicted"] >= 0.95 * peak)
-rows = st[first:]
-# An update in all: its stages and the writing of its own JSONL line (the next status says it).
-total = [s["latency_ms"]["update"] + nxt["latency_ms"]["previous_line"] for s, nxt in zip(rows, rows[1:])]
-bench = json.load(open(f"{d}/bench.json"))["results"][0]["median_ms"]
+d, n, fields, repeat = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4])
+rows, total, benches, rss = [], [], [], []
+for r in range(1, repeat + 1):
+    st = [json.loads(l) for l in open(f"{d}/status.{r}.jsonl")]
+    # From the update at which every history has filled (the predicted count stops growing).
+    peak = max(s["predicted"] for s in st)
+    first = next(i for i, s in enumerate(st) if s["predicted"] >= 0.95 * peak)
+    run = st[first:]
+    rows += run[1:]
+    # An update in all: its stages and the writing of its own JSONL line (the next status says it).
+    total += [s["latency_ms"]["update"] + nxt["latency_ms"]["previous_line"] for s, nxt in zip(run, run[1:])]
+    benches.append(json.load(open(f"{d}/bench.{r}.json"))["results"][0]["median_ms"])
+    rss.append(int(open(f"{d}/rss_kb.{r}").read()) / 1024)
 med = lambda k: statistics.median(s["latency_ms"][k] for s in rows)
 total.sort()
 p99 = total[min(len(total) - 1, int(0.99 * len(total)))]
 print(json.dumps({
-    "aircraft": n, "fields": fields, "updates": len(rows), "predicted": statistics.median(s["predicted"] for s in rows),
+    "aircraft": n, "fields": fields, "repeat": repeat, "updates": len(total), "predicted": statistics.median(s["predicted"] for s in rows),
     "alerts": statistics.median(s["alerts"] for s in rows),
     "ingest_ms": med("ingest"), "track_ms": med("track"), "histories_ms": med("histories"),
     "forward_ms": med("forward"), "probe_ms": med("probe"), "write_ms": med("write"),
-    "line_ms": statistics.median(s["latency_ms"]["previous_line"] for s in rows[1:]),
-    "update_median_ms": statistics.median(total), "update_p99_ms": p99, "bench_forward_ms": bench,
-    "rss_mb": int(open(f"{d}/rss_kb").read()) / 1024,
+    "line_ms": med("previous_line"),
+    "update_median_ms": statistics.median(total), "update_p99_ms": p99, "bench_forward_ms": statistics.median(benches),
+    "bench_runs_ms": benches, "rss_mb": max(rss),
 }))
 EOF
-  rm -f "$dir/out.jsonl"
 done
 if [ "$LIVE_MINUTES" != 0 ]; then
   n=${COUNTS##* }
@@ -104,15 +121,10 @@ if [ "$SOAK_MINUTES" != 0 ]; then
   n=${COUNTS##* }
   dir="$OUT/soak"
   fields=$(region "$n" "$dir" "$((SOAK_MINUTES + 2))")
-  # The status of each update only, cut from the end of its line without parsing the rest (a
-  # line at 20,000 aircraft is about 47 MB: parsing it would take a core from the watch).
   /usr/bin/time -f "%M" -o "$dir/rss_kb" "$ASCENT_BIN" watch --sbs-file "$dir/region.sbs" --speed 1 \
     --every "$SOAK_EVERY" --fields "$dir/fields" \
     --backend cpu --out-jsonl - 2> >(grep -v '^ALERT' > "$dir/watch.err") \
-    | python3 -u -c 'import sys
-for l in sys.stdin.buffer:
-    at = l.rfind(b",\"status\":")
-    sys.stdout.buffer.write(l[at + 10:-2] + b"\n"); sys.stdout.flush()' > "$dir/status.jsonl" &
+    | statuses > "$dir/status.jsonl" &
   sleep 1
   pid=$(pgrep -n -f -- "--fields $dir/fields")
   : > "$dir/rss.tsv"
@@ -133,7 +145,7 @@ print(json.dumps({"soak": True, "aircraft": n, "fields": fields, "minutes": len(
     "updates_skipped": st[-1]["updates_skipped"], "late_ms_max": max(s["late_ms"] for s in st),
     "late_ms_median": statistics.median(s["late_ms"] for s in st),
     "update_median_ms": statistics.median(s["latency_ms"]["update"] for s in st),
-    "peak_rss_mb": int(open(f"{d}/rss_kb").read()) / 1024}))
+    "peak_rss_mb": int(open(f"{d}/rss_kb").read().split()[-1]) / 1024}))
 EOF
 fi
 python3 - "$summary" <<'EOF'
