@@ -45,6 +45,80 @@ impl Serialize for AircraftForecast<'_> {
     }
 }
 
+impl AircraftForecast<'_> {
+    /// Appends `"modes":[...]` to `out`, the bytes the [`Serialize`] impl writes, without
+    /// serde's per-number calls: at 20,000 aircraft a `watch` line holds five million numbers
+    /// (docs/SCALE.md). `times` are the forecast steps' times of `self.predictions`.
+    pub(crate) fn write_modes(&self, out: &mut Vec<u8>, times: &StepTimes) {
+        let p = self.predictions;
+        let mut floats = zmij::Buffer::new();
+        let mut push_f32 = |out: &mut Vec<u8>, v: f32| match v.is_finite() {
+            true => out.extend_from_slice(floats.format_finite(v).as_bytes()),
+            // As serde_json writes a non-finite number.
+            false => out.extend_from_slice(b"null"),
+        };
+        out.extend_from_slice(b"\"modes\":[");
+        for (i, m) in p.ranked(self.b).into_iter().enumerate() {
+            if i > 0 {
+                out.push(b',');
+            }
+            out.extend_from_slice(b"{\"mode\":");
+            push_usize(out, m);
+            out.extend_from_slice(b",\"probability\":");
+            push_f32(out, p.probability(self.b, m));
+            out.extend_from_slice(b",\"points\":[");
+            for (j, q) in p.trajectory(self.b, m).iter().enumerate() {
+                if j > 0 {
+                    out.push(b',');
+                }
+                out.extend_from_slice(&times.0[j]);
+                push_f32(out, q[0]);
+                out.push(b',');
+                push_f32(out, q[1]);
+                out.push(b',');
+                push_f32(out, q[2]);
+                out.push(b']');
+            }
+            out.extend_from_slice(b"]}");
+        }
+        out.push(b']');
+    }
+}
+
+/// `n` in decimal, as serde_json writes an integer.
+fn push_usize(out: &mut Vec<u8>, mut n: usize) {
+    let mut digits = [0u8; 20];
+    let mut at = digits.len();
+    loop {
+        at -= 1;
+        digits[at] = b'0' + (n % 10) as u8;
+        n /= 10;
+        if n == 0 {
+            break;
+        }
+    }
+    out.extend_from_slice(&digits[at..]);
+}
+
+/// Each forecast step's point as far as its time (`[10.0,`), formatted once: the same at
+/// every aircraft and mode of a document.
+pub(crate) struct StepTimes(Vec<Vec<u8>>);
+
+impl StepTimes {
+    pub(crate) fn new(p: &Predictions) -> Self {
+        StepTimes(
+            (0..p.fut_len)
+                .map(|j| {
+                    let mut t = b"[".to_vec();
+                    serde_json::to_writer(&mut t, &p.time_s(j)).expect("a number serializes");
+                    t.push(b',');
+                    t
+                })
+                .collect(),
+        )
+    }
+}
+
 /// Aircraft `b`'s modes, most probable first.
 struct Modes<'a> {
     p: &'a Predictions,

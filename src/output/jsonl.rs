@@ -13,7 +13,7 @@ use crate::forecast::Predictions;
 use crate::geo::{Projection, FT_KM};
 
 use super::geojson::MapAircraft;
-use super::json::AircraftForecast;
+use super::json::{AircraftForecast, StepTimes};
 
 /// One update, serialized straight from the forecasts (no JSON tree in between): `{"time_s",
 /// "aircraft", "skipped", "alerts", "status"}`; `aircraft[b]` is forecast `b`, alerts index into
@@ -74,6 +74,7 @@ impl<K: Serialize + Sync, S: Serialize + Sync> UpdateRecord<'_, K, S> {
         let threads = if n < 512 { 1 } else { threads.clamp(1, 64) };
         let per = n.div_ceil(threads).max(1);
         bufs.pieces.resize_with(n.div_ceil(per).max(1), Vec::new);
+        let times = StepTimes::new(self.predictions);
         let serialize = |lo: usize, piece: &mut Vec<u8>| -> serde_json::Result<()> {
             // Into a vector of the thread's own: the pieces' headers share a cache line, and
             // two threads pushing onto them would pass it back and forth at every byte.
@@ -84,7 +85,7 @@ impl<K: Serialize + Sync, S: Serialize + Sync> UpdateRecord<'_, K, S> {
                 if b > lo {
                     buf.push(b',');
                 }
-                result = serde_json::to_writer(&mut buf, &self.forecast(b));
+                result = self.forecast(b).write(&mut buf, &times);
                 if result.is_err() {
                     break;
                 }
@@ -210,6 +211,29 @@ impl<K, S> Serialize for Forecasts<'_, '_, K, S> {
 struct Forecast<'r, 'a> {
     forecast: AircraftForecast<'r>,
     a: &'r MapAircraft<'a>,
+}
+
+impl Forecast<'_, '_> {
+    /// Appends the entry to `out`: the bytes of its [`Serialize`] impl, written by hand where
+    /// the numbers are (most of a line's time, docs/SCALE.md).
+    fn write(&self, out: &mut Vec<u8>, times: &StepTimes) -> serde_json::Result<()> {
+        out.extend_from_slice(b"{\"id\":");
+        serde_json::to_writer(&mut *out, self.forecast.id)?;
+        out.extend_from_slice(b",\"position\":");
+        serde_json::to_writer(&mut *out, &self.forecast.position)?;
+        out.push(b',');
+        self.forecast.write_modes(out, times);
+        if let Some(f) = self.a.field {
+            out.extend_from_slice(b",\"field\":");
+            serde_json::to_writer(&mut *out, f)?;
+        }
+        out.extend_from_slice(b",\"callsign\":");
+        serde_json::to_writer(&mut *out, &self.a.callsign)?;
+        out.extend_from_slice(b",\"velocity\":");
+        serde_json::to_writer(&mut *out, &self.a.velocity)?;
+        out.push(b'}');
+        Ok(())
+    }
 }
 
 impl Serialize for Forecast<'_, '_> {
@@ -538,7 +562,12 @@ pub(crate) mod tests {
         // Buffers reused from line to line, a long line before a short one among them.
         let mut bufs = LineBuffers::default();
         for n in [0, 1, 3, 1100, 17] {
-            let (ids, histories, p, alerts) = random_update(&mut rng, n, &c);
+            let (ids, histories, mut p, alerts) = random_update(&mut rng, n, &c);
+            if n == 3 {
+                // Written as serde_json writes it (the watch drops such aircraft before).
+                p.positions[4][1] = f32::NAN;
+                p.probabilities[2] = f32::INFINITY;
+            }
             let velocity = Velocity {
                 ground_speed_kt: Some(91.5),
                 track_deg: Some(271.25),
@@ -578,8 +607,24 @@ pub(crate) mod tests {
             };
             let framed_line = serde_json::to_string(&framed).unwrap();
             assert!(framed_line.contains(r#","frame":{"name":"KBTP""#));
+            // Aircraft of a region name their fields (one name that needs escaping).
+            let named: Vec<MapAircraft> = (0..n)
+                .map(|i| MapAircraft {
+                    field: (i % 4 != 1).then_some(["EDFE", "K\"B\\TP"][i % 2]),
+                    ..map[i]
+                })
+                .collect();
+            let named = UpdateRecord {
+                aircraft: &named,
+                ..framed
+            };
+            let named_line = serde_json::to_string(&named).unwrap();
             for threads in [1, 2, 3, 16, 64] {
-                for (r, l) in [(&record, &line), (&framed, &framed_line)] {
+                for (r, l) in [
+                    (&record, &line),
+                    (&framed, &framed_line),
+                    (&named, &named_line),
+                ] {
                     let split = String::from_utf8(r.to_vec_threaded(threads).unwrap()).unwrap();
                     assert!(split == *l, "n={n}, {threads} threads");
                     let mut reused = Vec::new();
