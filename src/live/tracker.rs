@@ -15,7 +15,7 @@ use crate::config::{Config, Scene};
 use crate::error::{Error, Result};
 use crate::forecast::History;
 use crate::geo::Projection;
-use crate::region::router::{Place, Router};
+use crate::region::router::{Place, RouteMemo, Router};
 
 use crate::data::report::{Icao, Report};
 
@@ -136,6 +136,8 @@ struct Track {
     on_ground: bool,
     /// The field whose frame `samples` are in.
     field: u32,
+    /// The router's last full answer for this track (reset when the fields change).
+    route: RouteMemo,
 }
 
 impl Track {
@@ -238,13 +240,16 @@ impl Tracker {
             self.counts.without_address += 1;
             return None;
         };
-        let current = self.tracks.get(&icao).map(|t| t.field);
+        let (current, mut memo) = self
+            .tracks
+            .get(&icao)
+            .map_or((None, RouteMemo::default()), |t| (Some(t.field), t.route));
         // Converted once: the router measures it against its fields, the field projects it.
         let at = r.position.map(|(lat, lon)| crate::geo::ecef(lat, lon));
         let field = r
             .position
             .zip(at)
-            .map(|((lat, lon), p)| self.router.route_ecef(lat, lon, p, current));
+            .map(|((lat, lon), p)| self.router.route_memo(lat, lon, p, current, &mut memo));
         let in_range = field.map(|f| f.is_some());
         if current.is_none() {
             if in_range != Some(true) {
@@ -263,6 +268,7 @@ impl Tracker {
             self.tracks.insert(icao, t);
         }
         let t = self.tracks.get_mut(&icao).expect("tracked above");
+        t.route = memo;
         t.note(r);
         r.position?;
         self.counts.positions += 1;
@@ -365,6 +371,8 @@ impl Tracker {
         let old = std::mem::replace(&mut self.router, router);
         let mut dropped = 0;
         self.tracks.retain(|_, t| {
+            // Of the old fields.
+            t.route = RouteMemo::default();
             if let Some(Some(n)) = remap.get(t.field as usize) {
                 t.field = *n;
                 return true;

@@ -32,6 +32,22 @@ pub struct Router {
     hysteresis_km: f64,
 }
 
+/// What a track's last full routing found, so that the next reports skip the distances to
+/// every field of their cell: while the aircraft stays in the same cell and within `safe_km` of
+/// `at`, no field's decision can change (each distance moves by at most as much as the aircraft).
+/// The default holds nothing.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RouteMemo {
+    cell: (i32, i32),
+    at: [f64; 3],
+    safe_km: f64,
+    field: u32,
+}
+
+/// Kept off every margin of a [`RouteMemo`], km (1 mm): far above the rounding of distances
+/// between ECEF points (about 1e-12 km), so a memo never keeps what a full routing would change.
+const MEMO_SLACK_KM: f64 = 1e-6;
+
 fn cell(lat: f64, lon: f64) -> (i32, i32) {
     let lon = (lon + 180.0).rem_euclid(360.0) - 180.0;
     (
@@ -108,6 +124,28 @@ impl Router {
     /// [`Router::route`] with the position's [`crate::geo::ecef`] coordinates `p` computed once
     /// by the caller (the tracker projects the same point next).
     pub fn route_ecef(&self, lat: f64, lon: f64, p: [f64; 3], current: Option<u32>) -> Option<u32> {
+        self.route_memo(lat, lon, p, current, &mut RouteMemo::default())
+    }
+
+    /// [`Router::route_ecef`] for a track that keeps `memo` from one report to the next: the
+    /// same answer, without the distances while the aircraft is far from every border that could
+    /// change it. `memo` is only valid with this router (reset it when the fields change).
+    pub fn route_memo(
+        &self,
+        lat: f64,
+        lon: f64,
+        p: [f64; 3],
+        current: Option<u32>,
+        memo: &mut RouteMemo,
+    ) -> Option<u32> {
+        let c = cell(lat, lon);
+        if current == Some(memo.field) && memo.cell == c && memo.safe_km > 0.0 {
+            let d = [0, 1, 2].map(|i| p[i] - memo.at[i]);
+            if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() < memo.safe_km {
+                return current;
+            }
+        }
+        *memo = RouteMemo::default();
         if self.places.len() == 1 {
             // One field: exactly the single-scene tracker's test.
             let f = &self.places[0];
@@ -119,7 +157,11 @@ impl Router {
             (d <= f.radius_km).then_some((c, d))
         });
         let mut best: Option<(u32, f64)> = None;
-        for &i in self.grid.get(&cell(lat, lon)).map_or(&[][..], |v| v) {
+        // While the held field stays: the least of its margin to its own border and, for every
+        // other field, the larger of its margin to its disk and half its margin to the
+        // hysteresis (the held distance grows as the other shrinks).
+        let mut safe = held.map_or(0.0, |(h, dc)| self.places[h as usize].radius_km - dc);
+        for &i in self.grid.get(&c).map_or(&[][..], |v| v) {
             if Some(i) == current {
                 continue;
             }
@@ -128,12 +170,26 @@ impl Router {
             if d <= f.radius_km && best.is_none_or(|(_, b)| d < b) {
                 best = Some((i, d));
             }
+            if let Some((_, dc)) = held {
+                safe = safe.min((d - f.radius_km).max((d - (dc - self.hysteresis_km)) / 2.0));
+            }
         }
-        match (held, best) {
+        let field = match (held, best) {
             (Some((c, dc)), Some((i, d))) => Some(if d < dc - self.hysteresis_km { i } else { c }),
             (Some((c, _)), None) => Some(c),
             (None, b) => b.map(|(i, _)| i),
+        };
+        if let (Some(f), Some((h, _))) = (field, held) {
+            if f == h && safe > MEMO_SLACK_KM {
+                *memo = RouteMemo {
+                    cell: c,
+                    at: p,
+                    safe_km: safe - MEMO_SLACK_KM,
+                    field: f,
+                };
+            }
         }
+        field
     }
 }
 
@@ -212,6 +268,44 @@ mod tests {
         assert!(
             47.0 + 0.36 * k as f64 / 400.0 > 47.18 + 0.009 - 0.004,
             "{k}"
+        );
+    }
+
+    /// A memo never changes an answer: aircraft wander through a dense region (fields a few km
+    /// apart, disks overlapping, across cell borders), each routed with its memo and without,
+    /// the same field at every report; and the memo does skip most of the distances.
+    #[test]
+    fn a_memo_gives_what_a_full_routing_gives() {
+        let mut rng = Rng::new(11);
+        let origins: Vec<[f64; 2]> = (0..120)
+            .map(|_| [rng.range(49.6, 50.4), rng.range(7.6, 8.4)])
+            .collect();
+        let (mut reports, mut remembered) = (0, 0);
+        for (radius, h) in [(10.0, 0.0), (25.0, 2.0), (40.0, 0.3)] {
+            let r = router(&origins, radius, h);
+            for _ in 0..60 {
+                let (mut lat, mut lon) = (rng.range(49.4, 50.6), rng.range(7.4, 8.6));
+                let (heading, speed_deg) = (rng.range(0.0, 6.3), rng.range(0.0002, 0.004));
+                let (mut with, mut without, mut memo) = (None, None, RouteMemo::default());
+                for k in 0..400 {
+                    // Along a heading that turns now and then, sometimes jumping.
+                    let turn = heading + 0.02 * k as f64;
+                    let step = if k % 97 == 96 { 50.0 } else { 1.0 } * speed_deg;
+                    lat += step * turn.cos();
+                    lon += step * turn.sin() / 0.64;
+                    let p = crate::geo::ecef(lat, lon);
+                    let before = memo;
+                    with = r.route_memo(lat, lon, p, with, &mut memo);
+                    without = r.route_ecef(lat, lon, p, without);
+                    assert_eq!(with, without, "({lat}, {lon}), radius {radius}, step {k}");
+                    reports += 1;
+                    remembered += usize::from(before == memo && before.safe_km > 0.0);
+                }
+            }
+        }
+        assert!(
+            remembered * 2 > reports,
+            "{remembered} of {reports} from the memo"
         );
     }
 }
