@@ -12,7 +12,7 @@
 # EVERY (5 s), NEAR (EDDF), LIVE_MINUTES (3; 0: no real-time run), SOAK_MINUTES (0: none; 60
 # for the memory over an hour, in real time at the largest count, at SOAK_EVERY (30; 5 for the
 # targets of docs/SCALE.md) s between updates: the resident memory is sampled every minute),
-# TABLE (1; 0: only the real-time runs), REPEAT (3: the watch and the forward pass alone in turn), ASCENT_BIN (target/release/ascent, built if missing). Fields per count: one per 40 aircraft,
+# TABLE (1; 0: only the real-time runs), REPEAT (3: the watch and the forward pass alone in turn, a bench before the first watch and after each), ASCENT_BIN (target/release/ascent, built if missing). Fields per count: one per 40 aircraft,
 # 1 to 500.
 # The numbers are of this machine at this moment: run it on a quiet machine, and compare
 # ratios of one run, not times of two.
@@ -51,8 +51,10 @@ for n in $COUNTS; do
   [ "$TABLE" = 0 ] && break
   dir="$OUT/n$n"
   fields=$(region "$n" "$dir" "$MINUTES")
-  # The watch and the forward pass alone in turn, REPEAT times: on a shared machine the speed
-  # drifts, and alternating keeps the drift out of their ratio.
+  # The watch and the forward pass alone in turn, REPEAT times, each watch between two benches
+  # (the first at the nominal count): on a shared machine the speed drifts, and alternating
+  # keeps the drift out of their ratio.
+  "$ASCENT_BIN" bench --backend cpu --model h11-k5 --batch "$n" --json > "$dir/bench.0.json" 2>/dev/null
   for ((r = 1; r <= REPEAT; r++)); do
     /usr/bin/time -f "%M" -o "$dir/rss_kb.$r" "$ASCENT_BIN" watch --sbs-file "$dir/region.sbs" --speed max \
       --every "$EVERY" --fields "$dir/fields" --backend cpu --out-jsonl "$dir/out.jsonl" \
@@ -83,6 +85,7 @@ for r in range(1, repeat + 1):
     total += [s["latency_ms"]["update"] + nxt["latency_ms"]["previous_line"] for s, nxt in zip(run, run[1:])]
     benches.append(json.load(open(f"{d}/bench.{r}.json"))["results"][0]["median_ms"])
     rss.append(int(open(f"{d}/rss_kb.{r}").read()) / 1024)
+benches.insert(0, json.load(open(f"{d}/bench.0.json"))["results"][0]["median_ms"])
 med = lambda k: statistics.median(s["latency_ms"][k] for s in rows)
 total.sort()
 p99 = total[min(len(total) - 1, int(0.99 * len(total)))]
