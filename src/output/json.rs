@@ -52,6 +52,7 @@ impl AircraftForecast<'_> {
     pub(crate) fn write_modes(&self, out: &mut Vec<u8>, times: &StepTimes) {
         let p = self.predictions;
         let mut floats = zmij::Buffer::new();
+        let mut ints = itoa::Buffer::new();
         let mut push_f32 = |out: &mut Vec<u8>, v: f32| match v.is_finite() {
             true => out.extend_from_slice(floats.format_finite(v).as_bytes()),
             // As serde_json writes a non-finite number.
@@ -63,7 +64,8 @@ impl AircraftForecast<'_> {
                 out.push(b',');
             }
             out.extend_from_slice(b"{\"mode\":");
-            push_usize(out, m);
+            // itoa: the integer formatter serde_json itself calls.
+            out.extend_from_slice(ints.format(m).as_bytes());
             out.extend_from_slice(b",\"probability\":");
             push_f32(out, p.probability(self.b, m));
             out.extend_from_slice(b",\"points\":[");
@@ -83,21 +85,6 @@ impl AircraftForecast<'_> {
         }
         out.push(b']');
     }
-}
-
-/// `n` in decimal, as serde_json writes an integer.
-fn push_usize(out: &mut Vec<u8>, mut n: usize) {
-    let mut digits = [0u8; 20];
-    let mut at = digits.len();
-    loop {
-        at -= 1;
-        digits[at] = b'0' + (n % 10) as u8;
-        n /= 10;
-        if n == 0 {
-            break;
-        }
-    }
-    out.extend_from_slice(&digits[at..]);
 }
 
 /// Each forecast step's point as far as its time (`[10.0,`), formatted once: the same at
