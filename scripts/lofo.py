@@ -101,6 +101,7 @@ def main(argv=None) -> int:
     ap.add_argument("--folds", type=int, default=4)
     ap.add_argument("--epochs", type=int, default=6)
     ap.add_argument("--lr", type=float, default=1e-3)
+    ap.add_argument("--beta", type=float, default=1.0, help="the trainer's --beta (smooth-L1's, km)")
     ap.add_argument("--batch", type=int, default=64)
     ap.add_argument("--stride", type=int, default=4, help="training and validation stride")
     ap.add_argument("--patience", type=int, default=2)
@@ -175,7 +176,7 @@ def main(argv=None) -> int:
             cmd = [a.python, "-m", "ascent_train", "--data", str(fold.resolve()), "--val-data",
                    str((fold / "val").resolve()), "--init", str(a.pretrained.resolve()),
                    "--out", str(model.resolve()), "--epochs", str(a.epochs), "--lr", str(a.lr),
-                   "--batch", str(a.batch), "--stride", str(a.stride), "--val-stride", str(a.stride),
+                   "--beta", str(a.beta), "--batch", str(a.batch), "--stride", str(a.stride), "--val-stride", str(a.stride),
                    "--patience", str(a.patience), "--calibrate", "--threads", str(a.threads),
                    "--seed", str(a.seed), "--quiet",
                    *[x for d in a.extra_data for x in ("--extra-data", str(d.resolve()))],

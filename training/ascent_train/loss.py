@@ -12,12 +12,17 @@ def winners(positions: Tensor, target: Tensor) -> Tensor:
     return (positions - target[:, None]).norm(dim=-1).sum(dim=-1).argmin(dim=-1)
 
 
-def wta_loss(positions: Tensor, scores: Tensor, target: Tensor) -> tuple[Tensor, dict[str, float]]:
-    """Winner-takes-all: smooth-L1 (β = 1 km) on the winning mode only, plus cross-entropy of the
+#: smooth-L1's β of docs/MODEL.md unless `--beta` says otherwise, km.
+DEFAULT_BETA_KM = 1.0
+
+
+def wta_loss(positions: Tensor, scores: Tensor, target: Tensor,
+             beta: float = DEFAULT_BETA_KM) -> tuple[Tensor, dict[str, float]]:
+    """Winner-takes-all: smooth-L1 (β km) on the winning mode only, plus cross-entropy of the
     score logits towards the winner, both averaged over the batch."""
     m = winners(positions.detach(), target)
     best = positions[torch.arange(len(m)), m]
-    reg = F.smooth_l1_loss(best, target, beta=1.0)
+    reg = F.smooth_l1_loss(best, target, beta=beta)
     cls = F.cross_entropy(scores, m)
     return reg + cls, {"reg": reg.item(), "cls": cls.item()}
 

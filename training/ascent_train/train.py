@@ -27,7 +27,7 @@ from .data import WindowSpec, concat, load_windows
 from .export import load_weights, save_weights
 from .calibrate import calibrate, metadata as calibration_metadata
 from .split import split_by_time, write_split
-from .loss import min_ade_fde, wta_loss
+from .loss import DEFAULT_BETA_KM, min_ade_fde, wta_loss
 from .model import Ascent
 
 
@@ -89,6 +89,7 @@ def _metadata(a, ms, train_dir, val_dir, train, val, elapsed, metrics, epochs_do
         "ascent.training.epochs_planned": str(a.epochs),
         "ascent.training.batch": str(a.batch),
         "ascent.training.lr": f"{a.lr} halved after epochs {ms}",
+        "ascent.training.beta_km": str(a.beta),
         "ascent.training.time_s": f"{elapsed:.0f}",
         "ascent.training.val_minADE_km": f"{metrics['minADE']:.5f}",
         "ascent.training.val_minFDE_km": f"{metrics['minFDE']:.5f}",
@@ -129,6 +130,9 @@ def parse_args(argv=None):
     ap.add_argument("--epochs", type=int, default=20)
     ap.add_argument("--batch", type=int, default=32)
     ap.add_argument("--lr", type=float, default=1e-3)
+    ap.add_argument("--beta", type=float, default=DEFAULT_BETA_KM, metavar="KM",
+                    help="smooth-L1's beta in km (docs/MODEL.md): below it an error weighs quadratically, so a "
+                         "smaller beta weighs the short horizons' sub-kilometre errors more (default: 1)")
     ap.add_argument("--stride", type=int, default=1, help="take every n-th start frame of the training set")
     ap.add_argument("--val-stride", type=int, default=None, help="stride of the validation set (default: --stride)")
     ap.add_argument("--threads", type=int, default=None, help="torch CPU threads")
@@ -145,6 +149,8 @@ def parse_args(argv=None):
 
 def main(argv=None) -> dict:
     a = parse_args(argv)
+    if not (0.001 <= a.beta <= 100.0):
+        raise SystemExit(f"--beta must be between 0.001 and 100 km, got {a.beta}")
     if a.threads:
         torch.set_num_threads(a.threads)
     seed_everything(a.seed)
@@ -260,7 +266,7 @@ def main(argv=None) -> dict:
         for s in bar:
             idx = order[s * a.batch:(s + 1) * a.batch]
             out_ = model(hist_all[idx])
-            loss, parts = wta_loss(out_["positions"], out_["scores"], fut_all[idx])
+            loss, parts = wta_loss(out_["positions"], out_["scores"], fut_all[idx], a.beta)
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()

@@ -10,6 +10,7 @@ import torch
 from safetensors import safe_open
 
 from ascent_train.export import load_weights
+from ascent_train.loss import wta_loss
 from ascent_train.rust_check import compare
 from ascent_train.synth import generate
 from ascent_train.train import main, milestones
@@ -43,6 +44,7 @@ def test_training_writes_weights_metadata_and_log(trained):
     for key in ("data", "seed", "epochs", "val_minADE_km", "val_minFDE_km"):
         assert f"ascent.training.{key}" in meta
     assert meta["ascent.training.seed"] == "5" and meta["ascent.training.epochs"] == "2"
+    assert meta["ascent.training.beta_km"] == "1.0"
     log = [json.loads(line) for line in trained.with_suffix(".log.jsonl").read_text().splitlines()]
     assert [e["event"] for e in log] == ["start", "epoch", "epoch", "done"]
 
@@ -94,6 +96,24 @@ def test_fine_tuning_from_init_with_a_time_split_keeps_the_best_epoch(trained, t
         a, b = load_weights(trained), load_weights(out)
         for k, v in a.state_dict().items():
             torch.testing.assert_close(v, b.state_dict()[k], rtol=0, atol=0)
+
+
+def test_a_smaller_beta_pulls_harder_on_sub_kilometre_errors():
+    # Every mode 0.2 km off at every step: below β the pull is error / β, above it 1 (per coordinate).
+    target = torch.zeros(1, 12, 3)
+    positions = torch.full((1, 5, 12, 3), 0.2, requires_grad=True)
+    scores = torch.zeros(1, 5)
+    pulls = {}
+    for beta in (1.0, 0.1):
+        positions.grad = None
+        wta_loss(positions, scores, target, beta)[0].backward()
+        pulls[beta] = positions.grad.abs().sum().item()
+    assert pulls[0.1] == pytest.approx(5 * pulls[1.0], rel=1e-5)
+
+
+def test_a_beta_outside_its_bounds_is_refused(tmp_path):
+    with pytest.raises(SystemExit, match="--beta must be between"):
+        main(["--data", "unused", "--out", str(tmp_path / "x.safetensors"), "--beta", "0", "--quiet"])
 
 
 def test_init_with_a_config_of_other_shapes_is_refused(trained, tmp_path):
