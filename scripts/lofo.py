@@ -16,6 +16,11 @@ assignment looks at nothing but the names. For each group G:
    25 % (after a gap of one window, history and future, so no two windows on either side share a
    second or nearly do) validates: the validation chooses the epoch (early stopping) and the
    temperature of the mode probabilities, and never comes from G;
+   with `--val-fields`, validation is instead the whole recordings of the next group's fields
+   (G + 1, modulo the number of groups) and the remaining groups train, all of their time: the
+   epoch and the temperature are then chosen on fields the model never trained on, as G's are
+   (nested: a time split of the training fields chose for those fields, not for unseen ones,
+   docs/EVAL.md);
 2. `python -m ascent_train --init PRETRAINED` fine-tunes on that (OUT/fold-G/);
 3. `ascent eval` scores each field of G, all of its windows, with that model, with PRETRAINED,
    with the embedded default, and with constant velocity (`--baseline cv`), plus the fine-tuned
@@ -114,6 +119,9 @@ def main(argv=None) -> int:
                     help="also fine-tune on every field (OUT/fold-all/model.safetensors, the model to ship: "
                          "the folds measure its recipe on fields it never saw)")
     ap.add_argument("--no-folds", action="store_true", help="with --final: only the final model")
+    ap.add_argument("--val-fields", action="store_true",
+                    help="validate each fold on the whole recordings of the next fold's fields instead of the "
+                         "end of every training recording (the final model keeps the time split)")
     ap.add_argument("--extra-data", action="append", default=[], type=Path, metavar="DIR",
                     help="SIMULATED data mixed into every fold's fine-tuning (training only, never validation), "
                          "so the model keeps what pretraining taught it: fine-tuned on calibration flights "
@@ -156,19 +164,30 @@ def main(argv=None) -> int:
         (fold / "train").mkdir(parents=True, exist_ok=True)
         (fold / "val").mkdir(parents=True, exist_ok=True)
         counts = {"train rows": 0, "val rows": 0}
+        # With --val-fields, the fields of the next group validate whole (never the final model's).
+        val_group = (g + 1) % a.folds if a.val_fields and g != "all" else None
+        validating = [c for c in codes if val_group is not None and fold_of[c] == val_group]
         for code in codes:
             if fold_of[code] == g:
                 continue
             for stem in fields[code]:
                 rec = read_rows(a.real / "train" / f"{stem}.txt")
-                lo, hi = min(r[0] for r in rec), max(r[0] for r in rec)
-                cut = lo + int(TRAIN_FRACTION * (hi - lo))
-                train = [line for fr, line in rec if fr < cut]
-                val = [line for fr, line in rec if fr >= cut + gap]
+                if val_group is not None:
+                    whole = [line for _, line in rec]
+                    train, val = ([], whole) if fold_of[code] == val_group else (whole, [])
+                else:
+                    lo, hi = min(r[0] for r in rec), max(r[0] for r in rec)
+                    cut = lo + int(TRAIN_FRACTION * (hi - lo))
+                    train = [line for fr, line in rec if fr < cut]
+                    val = [line for fr, line in rec if fr >= cut + gap]
                 counts["train rows"] += len(train)
                 counts["val rows"] += len(val)
-                write_whole(fold / "train" / f"{stem}.txt", "".join(train))
-                write_whole(fold / "val" / f"{stem}.txt", "".join(val))
+                for part, lines in (("train", train), ("val", val)):
+                    # A field that only validates (or only trains) leaves no empty file on the other side.
+                    if lines:
+                        write_whole(fold / part / f"{stem}.txt", "".join(lines))
+                    else:
+                        (fold / part / f"{stem}.txt").unlink(missing_ok=True)
         model = fold / "model.safetensors"
         held = [c for c in codes if fold_of[c] == g]
         t0 = time.time()
@@ -182,10 +201,13 @@ def main(argv=None) -> int:
                    *[x for d in a.extra_data for x in ("--extra-data", str(d.resolve()))],
                    *(["--extra-stride", str(a.extra_stride)] if a.extra_data else []),
                    "--note", (f"leave-one-field-out fold {g}: fine-tuned on real recordings of every field "
-                              f"but {', '.join(held)} (scripts/lofo.py)") if held else
+                              f"but {', '.join(held)}"
+                              + (f" and {', '.join(validating)} (which validated, whole)" if validating else "")
+                              + " (scripts/lofo.py)") if held else
                              ("fine-tuned on the real recordings of every field of scripts/ils-scenes.py "
                               "(traffic 2.13 calibration samples) with SIMULATED data mixed in (scripts/lofo.py --final)")]
-            print(f"fold {g}: holds out {', '.join(held) or 'nothing'}; {counts['train rows']} training rows, "
+            print(f"fold {g}: holds out {', '.join(held) or 'nothing'}; "
+                  f"{'validates on ' + ', '.join(validating) + '; ' if validating else ''}{counts['train rows']} training rows, "
                   f"{counts['val rows']} validation rows; fine-tuning", file=sys.stderr, flush=True)
             with (fold / "train.log").open("w") as log:
                 rc = subprocess.run(cmd, cwd=ROOT / "training", stdout=log, stderr=subprocess.STDOUT,
@@ -265,6 +287,9 @@ def report(a, rows: list[dict], timings: dict, sim: dict) -> None:
     if sim:
         lines += ["", f"Each fold's model on the SIMULATED test set {a.sim_test} (minADE_5 / minFDE_5 km, "
                       "minFDE / CV): " + "; ".join(f"fold {g}: {x:.3f} / {y:.3f}, {r:.3f}" for g, (x, y, r) in sorted(sim.items(), key=lambda kv: str(kv[0])))]
+    lines += ["", "Validation (the epoch and the temperature): " + (
+        "the whole recordings of the next fold's fields (--val-fields)" if a.val_fields else
+        f"the last {1 - TRAIN_FRACTION:.0%} of every training recording")]
     lines += ["", "Fine-tuning wall time per fold (s): " + ", ".join(f"{g}: {s}" for g, s in sorted(timings.items(), key=lambda kv: str(kv[0])))]
     name = "report-final" if a.no_folds else "report"
     write_whole(a.out / f"{name}.md", "\n".join(lines) + "\n")
