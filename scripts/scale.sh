@@ -142,7 +142,13 @@ if [ "$SOAK_MINUTES" != 0 ]; then
 import json, statistics, sys
 d, n, fields = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
 rss = [int(l.split()[1]) / 1024 for l in open(f"{d}/rss.tsv") if len(l.split()) == 2]
-st = [json.loads(l) for l in open(f"{d}/status.jsonl")]
+# The watch is stopped by a signal, mid-line perhaps: its last line may be torn (only that one).
+lines = open(f"{d}/status.jsonl").read().splitlines()
+st = [json.loads(l) for l in lines[:-1]]
+try:
+    st.append(json.loads(lines[-1]))
+except ValueError:
+    pass
 print(json.dumps({"soak": True, "aircraft": n, "fields": fields, "minutes": len(rss) - 1, "updates": len(st),
     "rss_mb": rss, "predicted_median": statistics.median(s["predicted"] for s in st),
     "updates_skipped": st[-1]["updates_skipped"], "late_ms_max": max(s["late_ms"] for s in st),
