@@ -208,6 +208,7 @@ fn write_dataset_writes_train_and_test_scene_files() {
         seed: 9,
         max_aircraft: 4,
         noise: true,
+        archive_share: 0.0,
         airfield: Airfield::kbtp(),
     };
     let r = write_dataset(&dir, &opts).unwrap();
@@ -753,4 +754,120 @@ fn simulate_fields_writes_one_data_set_per_made_up_field_with_its_scene() {
             assert!(files >= 1, "{n}/{split}: {files} files");
         }
     }
+}
+
+/// The frames of `t` (one aircraft, frame order) where its measured track bends: the second
+/// difference is not zero.
+fn kinks(t: &[&Sample]) -> Vec<i64> {
+    t.windows(3)
+        .filter(|w| w[0].frame + 1 == w[1].frame && w[1].frame + 1 == w[2].frame)
+        .filter(|w| {
+            (0..3).any(|c| {
+                (w[0].measured[c] - 2.0 * w[1].measured[c] + w[2].measured[c]).abs() > 1e-9
+            })
+        })
+        .map(|w| w[1].frame)
+        .collect()
+}
+
+#[test]
+fn archive_sampling_keeps_one_report_every_five_seconds_interpolated_between() {
+    use ascent::sim::archive::{resample, ARCHIVE_INTERVAL_S};
+    let raw = simulate_hour(
+        &Airfield::kbtp(),
+        derive_seed(&[SEED, 21]),
+        0,
+        3600,
+        6,
+        true,
+    );
+    assert_eq!(
+        resample(raw.clone(), 0.0, 7),
+        raw,
+        "share 0 leaves the hour as it was"
+    );
+    let measured: BTreeMap<(u64, i64), [f64; 3]> =
+        raw.iter().map(|s| ((s.id, s.frame), s.measured)).collect();
+    let all = resample(raw.clone(), 1.0, 7);
+    assert!(all
+        .windows(2)
+        .all(|w| (w[0].frame, w[0].id) < (w[1].frame, w[1].id)));
+    let (mut aircraft, mut bends) = (0, 0);
+    for (id, t) in tracks(&all) {
+        aircraft += 1;
+        // The reports are the rows the receiver measured, unchanged; all in one second of the
+        // interval; the track bends only there.
+        let reports: Vec<i64> = t
+            .iter()
+            .filter(|s| measured.get(&(id, s.frame)) == Some(&s.measured))
+            .map(|s| s.frame)
+            .collect();
+        assert!(!reports.is_empty(), "aircraft {id}: no report kept");
+        let phase = reports[0].rem_euclid(ARCHIVE_INTERVAL_S);
+        assert!(
+            reports
+                .iter()
+                .all(|f| f.rem_euclid(ARCHIVE_INTERVAL_S) == phase),
+            "aircraft {id}: reports {reports:?} in more than one second of the interval"
+        );
+        for f in kinks(&t) {
+            assert_eq!(
+                f.rem_euclid(ARCHIVE_INTERVAL_S),
+                phase,
+                "aircraft {id} bends at {f}"
+            );
+            bends += 1;
+        }
+        for s in &t {
+            let off = (0..3)
+                .map(|c| (s.measured[c] - s.truth[c]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            assert!(s.measured.iter().all(|v| v.is_finite()), "aircraft {id}");
+            assert!(
+                off < 0.25,
+                "aircraft {id} frame {}: {off} km from the truth",
+                s.frame
+            );
+        }
+        // Every second between the first and last report of a piece is there.
+        for w in t.windows(2) {
+            let gap = w[1].frame - w[0].frame;
+            assert!(
+                gap == 1 || gap > ARCHIVE_INTERVAL_S,
+                "aircraft {id}: a hole of {gap} s"
+            );
+        }
+    }
+    assert!(
+        aircraft >= 10 && bends > aircraft * 20,
+        "{aircraft} aircraft, {bends} bends"
+    );
+    // About half of the aircraft at share 0.5, the others exactly as measured; the same for a seed.
+    let half = resample(raw.clone(), 0.5, 7);
+    assert_eq!(resample(raw.clone(), 0.5, 7), half);
+    let raw_tracks = tracks(&raw);
+    let kept = tracks(&half)
+        .iter()
+        .filter(|(id, t)| raw_tracks[id] == **t)
+        .count();
+    let n = raw_tracks.len();
+    assert!(
+        kept * 4 > n && kept * 4 < n * 3,
+        "{kept} of {n} aircraft untouched at 0.5"
+    );
+    let opts = |share| SimOptions {
+        train_hours: 1.0,
+        test_hours: 0.0,
+        seed: 1,
+        max_aircraft: 6,
+        noise: true,
+        archive_share: share,
+        airfield: Airfield::kbtp(),
+    };
+    for bad in [-0.1, 1.5, f64::NAN] {
+        let e = opts(bad).validate().unwrap_err().to_string();
+        assert!(e.contains("archive share"), "{e}");
+    }
+    assert!(opts(0.5).validate().is_ok());
 }

@@ -38,6 +38,12 @@ pub struct Args {
     /// Exact positions every second, without the ADS-B measurement model.
     #[arg(long)]
     no_noise: bool,
+    /// The share of aircraft (0 to 1) recorded as the state-vector archives keep them: one
+    /// report every 5 s, interpolated to whole seconds as `ascent convert` does with such a
+    /// recording (the real recordings of the `traffic` package are so). Default 0: every
+    /// aircraft measured every second.
+    #[arg(long, default_value_t = 0.0, conflicts_with_all = ["sbs", "region"])]
+    archive_share: f64,
     /// The field to simulate: a scene file with its runway and elevation (`ascent scene`,
     /// `scenes/*.json`); default KBTP.
     #[arg(long, value_name = "FILE", conflicts_with = "fields")]
@@ -109,10 +115,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         seed: a.seed,
         max_aircraft: a.max_aircraft,
         noise: !a.no_noise,
+        archive_share: a.archive_share,
         airfield,
     };
-    opts.validate()
-        .map_err(|e| anyhow::anyhow!("{e} (--hours, --test-hours, --max-aircraft)"))?;
+    opts.validate().map_err(|e| {
+        anyhow::anyhow!("{e} (--hours, --test-hours, --max-aircraft, --archive-share)")
+    })?;
     let out = a.out.as_ref().expect("clap requires --out or --sbs");
     let r = write_dataset(out, &opts)?;
     if let Some(def) = &def {
@@ -151,10 +159,12 @@ fn fields(a: &Args, n: usize) -> anyhow::Result<()> {
             seed: ascent::sim::derive_seed(&[a.seed, k as u64]),
             max_aircraft: a.max_aircraft,
             noise: !a.no_noise,
+            archive_share: a.archive_share,
             airfield: Airfield::from_scene(&def)?,
         };
-        opts.validate()
-            .map_err(|e| anyhow::anyhow!("{e} (--hours, --test-hours, --max-aircraft)"))?;
+        opts.validate().map_err(|e| {
+            anyhow::anyhow!("{e} (--hours, --test-hours, --max-aircraft, --archive-share)")
+        })?;
         let dir = out.join(&def.frame.name);
         let r = write_dataset(&dir, &opts)?;
         write_scene(&dir, &def)?;
@@ -186,6 +196,7 @@ fn sbs(a: &Args, path: &std::path::Path) -> anyhow::Result<()> {
         seed: a.seed,
         max_aircraft: a.max_aircraft,
         noise: !a.no_noise,
+        archive_share: 0.0,
         airfield,
     };
     opts.validate()?;

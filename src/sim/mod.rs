@@ -8,6 +8,7 @@
 //! same for a seed however many threads write it.
 
 pub mod airport;
+pub mod archive;
 pub mod fields;
 pub mod flight;
 pub mod glider;
@@ -45,6 +46,9 @@ pub struct SimOptions {
     pub max_aircraft: usize,
     /// Apply the ADS-B measurement model (off: exact positions, every second).
     pub noise: bool,
+    /// The share of aircraft (0 to 1) recorded as an archive keeps them, one report every 5 s
+    /// interpolated to whole seconds ([`archive::resample`]); 0 writes every second measured.
+    pub archive_share: f64,
     /// The field (KBTP unless a scene file says otherwise).
     pub airfield: Airfield,
 }
@@ -426,6 +430,12 @@ impl SimOptions {
             }
         }
         self.airfield.validate()?;
+        if !(self.archive_share.is_finite() && (0.0..=1.0).contains(&self.archive_share)) {
+            return Err(Error::Config(format!(
+                "archive share = {}: it must be between 0 and 1",
+                self.archive_share
+            )));
+        }
         if !(1..=MAX_AIRCRAFT).contains(&self.max_aircraft) {
             return Err(Error::Config(format!(
                 "max_aircraft = {}: it must be between 1 and {MAX_AIRCRAFT} (docs/LIMITS.md)",
@@ -435,6 +445,9 @@ impl SimOptions {
         Ok(())
     }
 }
+
+/// Mixed into the seed of the draws of [`archive::resample`], apart from the hour's own stream.
+const ARCHIVE_STREAM: u64 = 0xA5C1_1E5A;
 
 /// What [`write_dataset`] wrote.
 #[derive(Clone, Debug, Default)]
@@ -490,6 +503,11 @@ pub fn write_dataset(out: &Path, opts: &SimOptions) -> Result<Report> {
                             *seconds,
                             opts.max_aircraft,
                             opts.noise,
+                        );
+                        let samples = archive::resample(
+                            samples,
+                            opts.archive_share,
+                            derive_seed(&[*seed, *hour, ARCHIVE_STREAM]),
                         );
                         let mut ids: Vec<u64> = samples.iter().map(|s| s.id).collect();
                         ids.sort_unstable();
