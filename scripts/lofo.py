@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import statistics
 import subprocess
@@ -76,9 +77,13 @@ def write_whole(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def window_frames(weights: Path) -> int:
-    """History span plus future span, in frames (1 s each), of the weights' window (their config,
-    in the safetensors header's metadata)."""
+#: The embedded models by window shape (hist_len, hist_dt_s, fut_len, fut_dt_s): the "default"
+#: column scores the one of the fine-tuned model's shape.
+SHIPPED = {(11, 1, 12, 10): "h11-k5", (4, 5, 24, 5): "h16-k5", (40, 1, 12, 10): "h40-k20"}
+
+
+def weights_config(weights: Path) -> dict:
+    """The weights' config (the safetensors header's `ascent.config` metadata)."""
     with weights.open("rb") as f:
         n = int.from_bytes(f.read(8), "little")
         if not 0 < n <= 100 << 20:
@@ -87,7 +92,23 @@ def window_frames(weights: Path) -> int:
     cfg = json.loads(header.get("__metadata__", {}).get("ascent.config", "null") or "null")
     if not cfg:
         raise SystemExit(f"error: {weights}: no ascent.config in its metadata")
+    return cfg
+
+
+def window_frames(cfg: dict) -> int:
+    """History span plus future span, in frames (1 s each), of a config's window."""
     return int(round((cfg["hist_len"] - 1) * cfg["hist_dt_s"] + cfg["fut_len"] * cfg["fut_dt_s"])) + 1
+
+
+def shape(cfg: dict) -> tuple[int, int, int, int]:
+    return (cfg["hist_len"], round(cfg["hist_dt_s"]), cfg["fut_len"], round(cfg["fut_dt_s"]))
+
+
+def cv_args(cfg: dict) -> list[str]:
+    """`ascent eval --baseline cv` on the windows of a config's shape (the model's own windows)."""
+    hl, hs, fl, fs = shape(cfg)
+    return ["--baseline", "cv", "--hist-len", str(hl), "--hist-step", str(hs), "--fut-len", str(fl),
+            "--fut-step", str(fs)]
 
 
 def eval_json(ascent: str, target: Path, *args: str) -> dict:
@@ -150,7 +171,10 @@ def main(argv=None) -> int:
     if len(codes) < a.folds:
         raise SystemExit(f"error: {len(codes)} fields cannot fill {a.folds} folds")
     fold_of = {c: i % a.folds for i, c in enumerate(codes)}
-    gap = window_frames(a.pretrained)
+    cfg = weights_config(a.pretrained)
+    gap = window_frames(cfg)
+    shipped = SHIPPED.get(shape(cfg))
+    a.cfg = cfg
     a.out.mkdir(parents=True, exist_ok=True)
     rows: list[dict] = []
     timings = {}
@@ -217,7 +241,7 @@ def main(argv=None) -> int:
         timings[g] = round(time.time() - t0)
         if a.sim_test is not None:
             m = eval_json(a.ascent, a.sim_test, "--weights", str(model))
-            cv = eval_json(a.ascent, a.sim_test, "--baseline", "cv")
+            cv = eval_json(a.ascent, a.sim_test, *cv_args(cfg))
             sim[g] = (m["min_ade_km"], m["min_fde_km"], m["min_fde_km"] / cv["min_fde_km"])
 
         for code in held:
@@ -230,8 +254,8 @@ def main(argv=None) -> int:
             row = {"field": code, "fold": g, "recordings": fields[code],
                    "tuned": eval_json(a.ascent, score, "--weights", str(model), "--calibration"),
                    "pretrained": eval_json(a.ascent, score, "--weights", str(a.pretrained)),
-                   "default": eval_json(a.ascent, score),
-                   "cv": eval_json(a.ascent, score, "--baseline", "cv")}
+                   "default": eval_json(a.ascent, score, "--model", shipped) if shipped else None,
+                   "cv": eval_json(a.ascent, score, *cv_args(cfg))}
             row["tuned"]["calibration"].pop("best", None)  # a temperature chosen on the scored field
             rows.append(row)
             r = row
@@ -251,18 +275,23 @@ def report(a, rows: list[dict], timings: dict, sim: dict) -> None:
     for r in rows:
         cv, t = r["cv"], r["tuned"]
         fr, ar = t["min_fde_km"] / cv["min_fde_km"], t["min_ade_km"] / cv["min_ade_km"]
-        pr, dr = r["pretrained"]["min_fde_km"] / cv["min_fde_km"], r["default"]["min_fde_km"] / cv["min_fde_km"]
-        fde_ratio.append(fr), ade_ratio.append(ar), pre_ratio.append(pr), def_ratio.append(dr)
+        pr = r["pretrained"]["min_fde_km"] / cv["min_fde_km"]
+        dr = r["default"]["min_fde_km"] / cv["min_fde_km"] if r["default"] else None
+        fde_ratio.append(fr), ade_ratio.append(ar), pre_ratio.append(pr)
+        if dr is not None:
+            def_ratio.append(dr)
         lines.append(f"| {r['field']} | {r['fold']} | {t['windows']} | {cv['min_ade_km']:.3f} / {cv['min_fde_km']:.3f} | "
-                     f"{t['min_ade_km']:.3f} / {t['min_fde_km']:.3f} | {ar:.3f} | {fr:.3f} | {pr:.3f} | {dr:.3f} |")
+                     f"{t['min_ade_km']:.3f} / {t['min_fde_km']:.3f} | {ar:.3f} | {fr:.3f} | {pr:.3f} | "
+                     f"{'—' if dr is None else f'{dr:.3f}'} |")
     if rows:
         med = statistics.median
         lines.append(f"| **median over {len(rows)} fields** | | | | | **{med(ade_ratio):.3f}** | "
-                     f"**{med(fde_ratio):.3f}** | {med(pre_ratio):.3f} | {med(def_ratio):.3f} |")
+                     f"**{med(fde_ratio):.3f}** | {med(pre_ratio):.3f} | "
+                     f"{f'{med(def_ratio):.3f}' if def_ratio else '—'} |")
         n = sum(r["tuned"]["windows"] for r in rows)
         steps = len(rows[0]["tuned"]["per_step_km"])
         lines += ["", "Error per horizon, pooled over every field's windows (km):", "",
-                  "| s ahead | " + " | ".join(str(10 * (i + 1)) for i in range(steps)) + " |",
+                  "| s ahead | " + " | ".join(str(round(a.cfg["fut_dt_s"] * (i + 1))) for i in range(steps)) + " |",
                   "| --- |" + " --- |" * steps]
         for v, label in (("tuned", "fine-tuned (min of 5)"), ("cv", "constant velocity")):
             pooled = [sum(r[v]["per_step_km"][i] * r[v]["windows"] for r in rows) / n for i in range(steps)]
@@ -282,7 +311,7 @@ def report(a, rows: list[dict], timings: dict, sim: dict) -> None:
         ece = sum(abs(h - p) for _, h, p in bins.values()) / total
         lines += ["", f"Mode probabilities of the fine-tuned models (each with the temperature fitted on its "
                       f"validation split), pooled over {total} windows: NLL of the closest mode "
-                      f"{nll / total:.3f} (uniform: ln 5 = 1.609), ECE {ece:.3f} (10 bins of the top mode's "
+                      f"{nll / total:.3f} (uniform: ln {a.cfg['modes']} = {math.log(a.cfg['modes']):.3f}), ECE {ece:.3f} (10 bins of the top mode's "
                       f"probability)."]
     if sim:
         lines += ["", f"Each fold's model on the SIMULATED test set {a.sim_test} (minADE_5 / minFDE_5 km, "

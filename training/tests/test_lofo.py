@@ -1,0 +1,59 @@
+"""scripts/lofo.py's helpers: the window shape read from the weights picks constant velocity's
+windows and the embedded model of the same shape, and the report names the horizons and modes of
+that shape (a model of the 16 s / 0.2 Hz setting is not scored on the default setting's windows)."""
+
+import importlib.util
+import math
+from argparse import Namespace
+from pathlib import Path
+
+from ascent_train.config import Config
+from ascent_train.export import save_weights
+from ascent_train.model import Ascent
+
+SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "lofo.py"
+spec = importlib.util.spec_from_file_location("lofo", SCRIPT)
+lofo = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(lofo)
+
+
+def scored(ade: float, fde: float, steps: int) -> dict:
+    return {"min_ade_km": ade, "min_fde_km": fde, "windows": 100,
+            "per_step_km": [fde * (i + 1) / steps for i in range(steps)]}
+
+
+def test_the_weights_shape_chooses_the_windows_and_the_shipped_model(tmp_path):
+    h16 = Config(hist_len=4, hist_dt_s=5.0, fut_len=24, fut_dt_s=5.0)
+    path = tmp_path / "h16.safetensors"
+    save_weights(Ascent(h16), path)
+    cfg = lofo.weights_config(path)
+    assert lofo.shape(cfg) == (4, 5, 24, 5)
+    assert lofo.SHIPPED[lofo.shape(cfg)] == "h16-k5"
+    assert lofo.window_frames(cfg) == 3 * 5 + 24 * 5 + 1
+    assert lofo.cv_args(cfg) == ["--baseline", "cv", "--hist-len", "4", "--hist-step", "5",
+                                 "--fut-len", "24", "--fut-step", "5"]
+    default = Config()
+    save_weights(Ascent(default), tmp_path / "h11.safetensors")
+    cfg11 = lofo.weights_config(tmp_path / "h11.safetensors")
+    assert lofo.SHIPPED[lofo.shape(cfg11)] == "h11-k5"
+    assert lofo.window_frames(cfg11) == 10 + 120 + 1
+
+
+def test_the_report_uses_the_shape_and_leaves_out_a_missing_default(tmp_path):
+    cfg = {"hist_len": 4, "hist_dt_s": 5.0, "fut_len": 24, "fut_dt_s": 5.0, "modes": 7}
+    calib = {"samples": 100, "as_given": {"nll": 1.5, "bins": [
+        {"lo": 0.2, "count": 60, "hit_rate": 0.30, "mean_p": 0.25},
+        {"lo": 0.3, "count": 40, "hit_rate": 0.35, "mean_p": 0.38}]}}
+    rows = []
+    for field, ratio in (("AAAA", 0.4), ("BBBB", 0.6), ("CCCC", 0.5)):
+        tuned = scored(1.0 * ratio, 2.0 * ratio, 24) | {"calibration": calib}
+        rows.append({"field": field, "fold": 0, "tuned": tuned, "pretrained": scored(0.9, 1.8, 24),
+                     "default": None, "cv": scored(1.0, 2.0, 24)})
+    a = Namespace(out=tmp_path, cfg=cfg, sim_test=None, val_fields=False, no_folds=False)
+    lofo.report(a, rows, {0: 12}, {})
+    md = (tmp_path / "report.md").read_text()
+    assert "| **median over 3 fields** | | | | | **0.500** | **0.500** | 0.900 | — |" in md
+    assert "| s ahead | 5 | 10 | 15 |" in md and "| 120 |" in md
+    assert f"ln 7 = {math.log(7):.3f}" in md
+    # ECE of the pooled bins: (60·0.05 + 40·0.03) / 100 (each field adds the same bins).
+    assert "ECE 0.042" in md
