@@ -3,9 +3,10 @@
 # leave-one-field-out table (docs/EVAL.md, "Fields the model never saw"), from nothing:
 #
 #   1. SIMULATED pretraining data: FIELDS made-up fields of FIELD_HOURS h each (`ascent simulate
-#      --fields`, ARCHIVE_SHARE of their aircraft kept as the archives of the real recordings keep
-#      them: a report every 5 s, interpolated) and KBTP_HOURS h of KBTP (every aircraft every
-#      second, as TrajAir); a second KBTP test set (seed 2) that nothing trains on;
+#      --fields`, recorded as a receiver hears them out to COVERAGE_KM with distant traffic in
+#      it; ARCHIVE_SHARE of their aircraft kept as the archives of the real recordings keep them:
+#      a report every 5 s, interpolated) and KBTP_HOURS h of KBTP (TrajAir's 5 km, every
+#      aircraft every second); a second KBTP test set (seed 2) that nothing trains on;
 #   2. pretraining on all of it from random weights (PRETRAIN_EPOCHS at stride 2), validated on
 #      the test hours of the first 8 fields and of KBTP (the last epoch is kept: nothing chosen);
 #   3. the REAL recordings: the `traffic` package's calibration flights, each on a runway frame
@@ -16,8 +17,9 @@
 #
 #   scripts/generalist.sh WHEEL [OUT]        # OUT: runs/generalist
 #
-# Environment (defaults): FIELDS (48), FIELD_HOURS (3), ARCHIVE_SHARE (0.5), KBTP_HOURS (40), PRETRAIN_EPOCHS (6),
-# FINETUNE_EPOCHS (6), FINETUNE_LR (1e-3), PATIENCE (2), FOLDS (4), MIX_STRIDE (16), THREADS (2), ASCENT_BIN
+# Environment (defaults): FIELDS (48), FIELD_HOURS (3), COVERAGE_KM (40; 5 is TrajAir's area),
+# ARCHIVE_SHARE (0), KBTP_HOURS (40), PRETRAIN_EPOCHS (6), FINETUNE_EPOCHS (6), FINETUNE_LR (3e-4),
+# PATIENCE (2), FOLDS (4), MIX_STRIDE (4), THREADS (2), ASCENT_BIN
 # (target/release/ascent, built if missing), PYTHON (training/.venv/bin/python). The defaults took
 # 80 minutes on the 2-core machine of docs/TRAINING.md. Everything it writes is SIMULATED except
 # step 3's recordings; the models are written under OUT, never into weights/.
@@ -25,9 +27,10 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 WHEEL="${1:?usage: scripts/generalist.sh WHEEL [OUT] (WHEEL: pip download traffic==2.13 --no-deps)}"
 OUT="$(realpath -m "${2:-$ROOT/runs/generalist}")"
-FIELDS="${FIELDS:-48}" FIELD_HOURS="${FIELD_HOURS:-3}" KBTP_HOURS="${KBTP_HOURS:-40}" ARCHIVE_SHARE="${ARCHIVE_SHARE:-0.5}"
+FIELDS="${FIELDS:-48}" FIELD_HOURS="${FIELD_HOURS:-3}" KBTP_HOURS="${KBTP_HOURS:-40}"
+COVERAGE_KM="${COVERAGE_KM:-40}" ARCHIVE_SHARE="${ARCHIVE_SHARE:-0}"
 PRETRAIN_EPOCHS="${PRETRAIN_EPOCHS:-6}" FINETUNE_EPOCHS="${FINETUNE_EPOCHS:-6}" PATIENCE="${PATIENCE:-2}"
-FOLDS="${FOLDS:-4}" MIX_STRIDE="${MIX_STRIDE:-16}" THREADS="${THREADS:-2}" FINETUNE_LR="${FINETUNE_LR:-1e-3}"
+FOLDS="${FOLDS:-4}" MIX_STRIDE="${MIX_STRIDE:-4}" THREADS="${THREADS:-2}" FINETUNE_LR="${FINETUNE_LR:-3e-4}"
 ASCENT_BIN="${ASCENT_BIN:-$ROOT/target/release/ascent}"
 PYTHON="${PYTHON:-$ROOT/training/.venv/bin/python}"
 [ -f "$WHEEL" ] || { echo "error: $WHEEL: no such file (pip download traffic==2.13 --no-deps -d DIR)" >&2; exit 2; }
@@ -42,7 +45,7 @@ step() { echo "== [$1/4] $2 ($((SECONDS - start)) s so far)" >&2; }
 
 step 1 "simulating $FIELDS made-up fields x $FIELD_HOURS h and $KBTP_HOURS h of KBTP (SIMULATED)"
 "$ASCENT_BIN" simulate --fields "$FIELDS" --hours "$FIELD_HOURS" --test-hours 1 --seed 11 \
-  --archive-share "$ARCHIVE_SHARE" --out "$OUT/sim/fields"
+  --coverage-km "$COVERAGE_KM" --archive-share "$ARCHIVE_SHARE" --out "$OUT/sim/fields"
 "$ASCENT_BIN" simulate --out "$OUT/sim/kbtp" --hours "$KBTP_HOURS" --test-hours 4 --seed 12
 "$ASCENT_BIN" simulate --out "$OUT/sim/kbtp-test" --hours 0 --test-hours 20 --seed 2
 # Validation for pretraining: the test hours of the first fields (all four kinds) and KBTP's.
@@ -60,7 +63,7 @@ pretrained="$OUT/pretrain-h11-k5.safetensors"
   --val-data "$OUT/sim/val" --config configs/kbtp-h11-k5.json "${extra[@]}" --out "$pretrained" \
   --epochs "$PRETRAIN_EPOCHS" --batch 64 --stride 2 --extra-stride 2 --val-stride 2 \
   --threads "$THREADS" --seed 1 --quiet \
-  --note "SIMULATED: $KBTP_HOURS h KBTP + $FIELDS made-up fields x $FIELD_HOURS h (ascent simulate --fields, seed 11, archive share $ARCHIVE_SHARE); generalist pretraining (scripts/generalist.sh)")
+  --note "SIMULATED: $KBTP_HOURS h KBTP + $FIELDS made-up fields x $FIELD_HOURS h (ascent simulate --fields, seed 11, coverage $COVERAGE_KM km, archive share $ARCHIVE_SHARE); generalist pretraining (scripts/generalist.sh)")
 
 step 3 "the real calibration flights onto their airports' runway frames"
 python3 "$ROOT/scripts/ils-scenes.py" "$WHEEL" "$OUT/real" --ascent "$ASCENT_BIN"

@@ -871,3 +871,49 @@ fn archive_sampling_keeps_one_report_every_five_seconds_interpolated_between() {
     }
     assert!(opts(0.5).validate().is_ok());
 }
+
+#[test]
+fn a_receivers_coverage_records_distant_traffic_out_to_its_radius() {
+    use ascent::sim::coverage::{Coverage, WIDE_CEILING_AGL_FT};
+    let mut field = Airfield::kbtp();
+    field.coverage = Coverage::receiver(40.0);
+    let s: Vec<Sample> = (0..4)
+        .flat_map(|h| simulate_hour(&field, derive_seed(&[SEED, 31]), h, 3600, 6, false))
+        .collect();
+    let ceiling = (field.field_ft + WIDE_CEILING_AGL_FT) * FT_KM;
+    let (mut beyond_20, mut high) = (0, 0);
+    for x in &s {
+        let r = field.distance_to_runway_ends([x.truth[0], x.truth[1]]);
+        assert!(
+            r <= 40.0 + 1e-9 && x.truth[2] < ceiling,
+            "{x:?} outside the coverage"
+        );
+        beyond_20 += usize::from(r > 20.0);
+        high += usize::from(x.truth[2] > field.ceiling_km() - 1.0);
+    }
+    assert!(
+        beyond_20 * 10 > s.len(),
+        "{beyond_20} of {} samples beyond 20 km",
+        s.len()
+    );
+    assert!(high > 0, "no traffic in the top kilometre of the coverage");
+    // Ground speeds (exact positions, wind below 4 m/s) of light aircraft to jets below 250 kt.
+    let mut fast = 0;
+    for t in tracks(&s).values() {
+        for w in t.windows(2).filter(|w| w[1].frame == w[0].frame + 1) {
+            let v = (w[1].truth[0] - w[0].truth[0]).hypot(w[1].truth[1] - w[0].truth[1]) / KT;
+            assert!(v < 260.0, "aircraft {} at {v:.0} kt", w[0].id);
+            fast += usize::from(v > 200.0);
+        }
+    }
+    assert!(fast > 0, "no jet");
+    // TrajAir's area stays the default, and a radius outside 5-100 km is refused.
+    assert_eq!(Airfield::kbtp().coverage, Coverage::TRAJAIR);
+    assert_eq!(Coverage::receiver(5.0), Coverage::TRAJAIR);
+    for bad in [4.0, 150.0, f64::NAN] {
+        assert!(
+            Coverage::receiver(bad).validate().is_err(),
+            "{bad} km accepted"
+        );
+    }
+}

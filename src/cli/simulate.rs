@@ -44,6 +44,11 @@ pub struct Args {
     /// aircraft measured every second.
     #[arg(long, default_value_t = 0.0, conflicts_with_all = ["sbs", "region"])]
     archive_share: f64,
+    /// Record what a receiver at the field hears out to R km (more than 5, at most 100) and up
+    /// to 10,000 ft above the field, with distant traffic in it (crossings, arrivals from the
+    /// edge, departures to it, holds far out), instead of TrajAir's 5 km and 6,000 ft.
+    #[arg(long, value_name = "R", conflicts_with_all = ["sbs", "region"])]
+    coverage_km: Option<f64>,
     /// The field to simulate: a scene file with its runway and elevation (`ascent scene`,
     /// `scenes/*.json`); default KBTP.
     #[arg(long, value_name = "FILE", conflicts_with = "fields")]
@@ -80,12 +85,23 @@ pub struct Args {
 /// The field and its frame: KBTP, or those of `--scene`.
 fn field(a: &Args) -> anyhow::Result<(Airfield, Option<SceneDef>)> {
     let Some(path) = &a.scene else {
-        return Ok((Airfield::kbtp(), None));
+        return Ok((with_coverage(Airfield::kbtp(), a)?, None));
     };
     let def = scene_json::read_def(path)?;
     let field =
         Airfield::from_scene(&def).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    Ok((field, Some(def)))
+    Ok((with_coverage(field, a)?, Some(def)))
+}
+
+/// `field` with the coverage of `--coverage-km`, checked against its limits.
+fn with_coverage(mut field: Airfield, a: &Args) -> anyhow::Result<Airfield> {
+    if let Some(r) = a.coverage_km {
+        let c = ascent::sim::coverage::Coverage::receiver(r);
+        c.validate()
+            .map_err(|e| anyhow::anyhow!("--coverage-km {r}: {e} (docs/LIMITS.md)"))?;
+        field.coverage = c;
+    }
+    Ok(field)
 }
 
 /// Writes the scene next to the data it framed, so the data set says where it is.
@@ -160,7 +176,7 @@ fn fields(a: &Args, n: usize) -> anyhow::Result<()> {
             max_aircraft: a.max_aircraft,
             noise: !a.no_noise,
             archive_share: a.archive_share,
-            airfield: Airfield::from_scene(&def)?,
+            airfield: with_coverage(Airfield::from_scene(&def)?, a)?,
         };
         opts.validate().map_err(|e| {
             anyhow::anyhow!("{e} (--hours, --test-hours, --max-aircraft, --archive-share)")

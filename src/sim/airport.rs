@@ -9,6 +9,7 @@
 use crate::data::scene_json::{PatternSide, SceneDef};
 use crate::error::{Error, Result};
 use crate::geo::FT_KM;
+pub use crate::sim::coverage::Coverage;
 
 /// KBTP's field elevation, ft MSL.
 pub const KBTP_FIELD_FT: f64 = 1248.0;
@@ -118,6 +119,9 @@ pub struct Airfield {
     /// Pattern side for landings towards +x (first threshold) and towards −x.
     pub sides: [Side; 2],
     pub rates: Rates,
+    /// Where samples are recorded (TrajAir's 5 km and 6,000 ft unless asked otherwise); a wide
+    /// coverage also brings distant traffic ([`crate::sim::coverage`]).
+    pub coverage: Coverage,
 }
 
 impl Airfield {
@@ -130,6 +134,7 @@ impl Airfield {
             pattern_agl_ft: PATTERN_AGL_FT,
             sides: [Side::Left, Side::Left],
             rates: Rates::KBTP,
+            coverage: Coverage::TRAJAIR,
         }
     }
 
@@ -155,6 +160,7 @@ impl Airfield {
             pattern_agl_ft: pattern.altitude_agl_ft,
             sides: [pattern.sides[0].into(), pattern.sides[1].into()],
             rates: def.operations_per_hour.unwrap_or_default(),
+            coverage: Coverage::TRAJAIR,
         };
         f.validate()?;
         Ok(f)
@@ -172,6 +178,9 @@ impl Airfield {
         }
         crate::data::scene_json::check_elevation(self.field_ft)?;
         crate::data::scene_json::check_pattern_altitude(self.pattern_agl_ft)?;
+        self.coverage
+            .validate()
+            .map_err(|e| Error::Config(format!("scene `{}`: {e}", self.name)))?;
         let all = self
             .rates
             .in_order()
@@ -201,7 +210,7 @@ impl Airfield {
 
     /// Recording ceiling, km MSL.
     pub fn ceiling_km(&self) -> f64 {
-        (self.field_ft + CEILING_AGL_FT) * FT_KM
+        (self.field_ft + self.coverage.ceiling_agl_ft) * FT_KM
     }
 
     /// `lo..hi` ft above the field, as ft MSL (KBTP's historical MSL bands, moved with the
@@ -230,9 +239,10 @@ impl Airfield {
         d0.min(d1)
     }
 
-    /// Whether TrajAir would keep a sample at `p` (km): within 5 km of a runway end, below the
-    /// ceiling.
+    /// Whether a sample at `p` (km) is kept: within the coverage radius of a runway end (TrajAir's
+    /// 5 km by default), below the ceiling.
     pub fn recorded(&self, p: [f64; 3]) -> bool {
-        self.distance_to_runway_ends([p[0], p[1]]) <= AREA_RADIUS_KM && p[2] < self.ceiling_km()
+        self.distance_to_runway_ends([p[0], p[1]]) <= self.coverage.radius_km
+            && p[2] < self.ceiling_km()
     }
 }

@@ -118,6 +118,8 @@ pub struct Aircraft {
     pub glider: Option<Glider>,
     /// Circling in the thermal of the current waypoint.
     pub circling: bool,
+    /// Distant traffic of a wide coverage ([`crate::sim::coverage`]), not the field's own.
+    pub distant: bool,
     /// Has gone around once (no second go-around is drawn for it).
     pub went_around: bool,
 }
@@ -166,6 +168,7 @@ impl Aircraft {
             glider: None,
             circling: false,
             went_around: false,
+            distant: false,
         }
     }
 

@@ -9,6 +9,7 @@
 
 pub mod airport;
 pub mod archive;
+pub mod coverage;
 pub mod fields;
 pub mod flight;
 pub mod glider;
@@ -29,7 +30,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use crate::data::scene_writer::push_row;
 use crate::error::{Error, Result};
 use crate::rng::Rng;
-use airport::{Airfield, Runway, AREA_RADIUS_KM};
+use airport::{Airfield, Runway};
 use flight::{Aircraft, Leg};
 use noise::Measurement;
 use routes::Operation;
@@ -261,7 +262,8 @@ impl<'a> HourSim<'a> {
         others.retain(|&(_, since)| t - since < 600);
         if let Some(&(kind, _)) = others.first() {
             let uses_runway = kind != OtherKind::Helicopter;
-            if flying.len() + 2 <= max_aircraft
+            let own = flying.iter().filter(|(a, _)| !a.distant).count();
+            if own + 2 <= max_aircraft
                 && (!uses_runway || clear_to_spawn(Operation::StraightOut, field, runway, flying))
                 && next_id + 2 < hour * 1000 + 999
             {
@@ -277,12 +279,24 @@ impl<'a> HourSim<'a> {
                 others.remove(0);
             }
         }
+        // Distant traffic, only with a wide coverage (no draws otherwise), on top of the
+        // field's own aircraft.
+        if field.coverage.wide()
+            && rng.chance(coverage::DISTANT_PER_HOUR * intensity / 3600.0)
+            && flying.iter().filter(|(a, _)| a.distant).count() < coverage::MAX_DISTANT
+            && next_id < hour * 1000 + 999
+        {
+            let mut a = coverage::distant(next_id, field, runway, rng);
+            a.distant = true;
+            next_id += 1;
+            flying.push((a, Measurement::random(rng)));
+        }
         // Spawn what is clear to go; requests wait up to 10 minutes, then are given up.
         pending.retain(|&(_, since)| t - since < 600);
         let mut i = 0;
         while i < pending.len() {
             let (op, _) = pending[i];
-            if flying.len() < max_aircraft
+            if flying.iter().filter(|(a, _)| !a.distant).count() < max_aircraft
                 && clear_to_spawn(op, field, runway, flying)
                 && next_id < hour * 1000 + 999
             {
@@ -319,8 +333,9 @@ impl<'a> HourSim<'a> {
         }
         for (a, m) in flying.iter_mut() {
             let from_ends = field.distance_to_runway_ends([a.pos[0], a.pos[1]]);
-            a.entered |= from_ends <= AREA_RADIUS_KM;
-            if a.entered && from_ends > AREA_RADIUS_KM + 0.5 {
+            let radius = field.coverage.radius_km;
+            a.entered |= from_ends <= radius;
+            if a.entered && from_ends > radius + 0.5 {
                 a.done = true;
             }
             let measured = if noise {
