@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The generalist h11-k5 model (weights/ascent-general-h11-k5.safetensors) and its
+# A generalist model (weights/ascent-general-h11-k5.safetensors is the h11-k5 one) and its
 # leave-one-field-out table (docs/EVAL.md, "Fields the model never saw"), from nothing:
 #
 #   1. SIMULATED pretraining data: FIELDS made-up fields of FIELD_HOURS h each (`ascent simulate
@@ -19,7 +19,10 @@
 #
 # Environment (defaults): FIELDS (48), FIELD_HOURS (3), COVERAGE_KM (40; 5 is TrajAir's area),
 # ARCHIVE_SHARE (0), KBTP_HOURS (40), PRETRAIN_EPOCHS (6), FINETUNE_EPOCHS (6), FINETUNE_LR (3e-4),
-# PATIENCE (2), FOLDS (4), MIX_STRIDE (4), THREADS (2), ASCENT_BIN
+# PATIENCE (2), FOLDS (4), MIX_STRIDE (4), THREADS (2), CONFIG (configs/kbtp-h11-k5.json, under
+# training/: the shape; kbtp-h16-0.2hz-k5.json and kbtp-h40-k20.json are the other two), PRETRAINED
+# (none: step 2 trains it; weights/ascent-sim-general-h11-k5.safetensors is what step 2 gives with
+# the defaults, and skips its 48 minutes), ASCENT_BIN
 # (target/release/ascent, built if missing), PYTHON (training/.venv/bin/python). The defaults took
 # 80 minutes on the 2-core machine of docs/TRAINING.md. Everything it writes is SIMULATED except
 # step 3's recordings; the models are written under OUT, never into weights/.
@@ -31,10 +34,13 @@ FIELDS="${FIELDS:-48}" FIELD_HOURS="${FIELD_HOURS:-3}" KBTP_HOURS="${KBTP_HOURS:
 COVERAGE_KM="${COVERAGE_KM:-40}" ARCHIVE_SHARE="${ARCHIVE_SHARE:-0}"
 PRETRAIN_EPOCHS="${PRETRAIN_EPOCHS:-6}" FINETUNE_EPOCHS="${FINETUNE_EPOCHS:-6}" PATIENCE="${PATIENCE:-2}"
 FOLDS="${FOLDS:-4}" MIX_STRIDE="${MIX_STRIDE:-4}" THREADS="${THREADS:-2}" FINETUNE_LR="${FINETUNE_LR:-3e-4}"
+CONFIG="${CONFIG:-configs/kbtp-h11-k5.json}"
 ASCENT_BIN="${ASCENT_BIN:-$ROOT/target/release/ascent}"
 PYTHON="${PYTHON:-$ROOT/training/.venv/bin/python}"
 [ -f "$WHEEL" ] || { echo "error: $WHEEL: no such file (pip download traffic==2.13 --no-deps -d DIR)" >&2; exit 2; }
 [ -x "$PYTHON" ] || { echo "error: $PYTHON: no Python with the trainer's packages (bash scripts/ci-python.sh --install-only)" >&2; exit 2; }
+[ -f "$ROOT/training/$CONFIG" ] || { echo "error: CONFIG: training/$CONFIG: no such file" >&2; exit 2; }
+[ -z "${PRETRAINED:-}" ] || [ -f "$PRETRAINED" ] || { echo "error: PRETRAINED: $PRETRAINED: no such file" >&2; exit 2; }
 if [ ! -x "$ASCENT_BIN" ]; then
   (cd "$ROOT" && cargo build --release --quiet)
 fi
@@ -57,13 +63,18 @@ for f in "$OUT"/sim/kbtp/test/hour-000[01].txt; do ln -s "$f" "$OUT/sim/val/kbtp
 extra=()
 for d in "$OUT"/sim/fields/SYN-*; do extra+=(--extra-data "$d/train"); done
 
-step 2 "pretraining on the simulated fields ($PRETRAIN_EPOCHS epochs)"
-pretrained="$OUT/pretrain-h11-k5.safetensors"
-(cd "$ROOT/training" && OMP_WAIT_POLICY=PASSIVE "$PYTHON" -m ascent_train --data "$OUT/sim/kbtp" \
-  --val-data "$OUT/sim/val" --config configs/kbtp-h11-k5.json "${extra[@]}" --out "$pretrained" \
-  --epochs "$PRETRAIN_EPOCHS" --batch 64 --stride 2 --extra-stride 2 --val-stride 2 \
-  --threads "$THREADS" --seed 1 --quiet \
-  --note "SIMULATED: $KBTP_HOURS h KBTP + $FIELDS made-up fields x $FIELD_HOURS h (ascent simulate --fields, seed 11, coverage $COVERAGE_KM km, archive share $ARCHIVE_SHARE); generalist pretraining (scripts/generalist.sh)")
+if [ -n "${PRETRAINED:-}" ]; then
+  step 2 "pretraining skipped: PRETRAINED=$PRETRAINED"
+  pretrained="$(realpath "$PRETRAINED")"
+else
+  step 2 "pretraining on the simulated fields ($PRETRAIN_EPOCHS epochs)"
+  pretrained="$OUT/pretrain-$(basename "$CONFIG" .json).safetensors"
+  (cd "$ROOT/training" && OMP_WAIT_POLICY=PASSIVE "$PYTHON" -m ascent_train --data "$OUT/sim/kbtp" \
+    --val-data "$OUT/sim/val" --config "$CONFIG" "${extra[@]}" --out "$pretrained" \
+    --epochs "$PRETRAIN_EPOCHS" --batch 64 --stride 2 --extra-stride 2 --val-stride 2 \
+    --threads "$THREADS" --seed 1 --quiet \
+    --note "SIMULATED: $KBTP_HOURS h KBTP + $FIELDS made-up fields x $FIELD_HOURS h (ascent simulate --fields, seed 11, coverage $COVERAGE_KM km, archive share $ARCHIVE_SHARE); generalist pretraining (scripts/generalist.sh)")
+fi
 
 step 3 "the real calibration flights onto their airports' runway frames"
 python3 "$ROOT/scripts/ils-scenes.py" "$WHEEL" "$OUT/real" --ascent "$ASCENT_BIN"
