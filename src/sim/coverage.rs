@@ -198,7 +198,7 @@ pub fn distant(id: u64, field: &Airfield, rwy: Runway, rng: &mut Rng) -> Aircraf
     };
     let first = route[0].p;
     let heading = (first[1] - start[1]).atan2(first[0] - start[0]);
-    Aircraft::new(
+    let mut a = Aircraft::new(
         id,
         [start[0], start[1], z0],
         heading,
@@ -207,5 +207,7 @@ pub fn distant(id: u64, field: &Airfield, rwy: Runway, rng: &mut Rng) -> Aircraf
         p,
         rwy,
         in_pattern,
-    )
+    );
+    a.distant = true;
+    a
 }

@@ -286,8 +286,7 @@ impl<'a> HourSim<'a> {
             && flying.iter().filter(|(a, _)| a.distant).count() < coverage::MAX_DISTANT
             && next_id < hour * 1000 + 999
         {
-            let mut a = coverage::distant(next_id, field, runway, rng);
-            a.distant = true;
+            let a = coverage::distant(next_id, field, runway, rng);
             next_id += 1;
             flying.push((a, Measurement::random(rng)));
         }
