@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# A model for a new field in one command: simulate the field's pattern traffic, pretrain on it,
-# convert the recorded tracks onto the field's frame, hold out the last part of the recording
-# (TEST_FRACTION, a third) untouched, fine-tune on the rest with a validation split by time from
-# its end, write the weights, and print minADE/minFDE beside constant velocity's twice: on the
-# validation windows (which chose the epoch and the temperature) and on the held-out part (which
-# chose nothing) (docs/TRAINING.md, "A model for another field").
+# A model for a new field in one command: start from the generalist (the embedded default, trained
+# on simulated traffic at many fields and on real recordings; or PRETRAINED), or simulate the
+# field's pattern traffic and pretrain on it (PRETRAINED=none), convert the recorded tracks onto the
+# field's frame, hold out the last part of the recording (TEST_FRACTION, a third) untouched,
+# fine-tune on the rest with a validation split by time from its end, write the weights, and print
+# minADE/minFDE beside constant velocity's twice: on the validation windows (which chose the epoch
+# and the temperature) and on the held-out part (which chose nothing) (docs/TRAINING.md, "A model
+# for another field").
 #
 # Usage: scripts/new-airport.sh SCENE.json TRACKS.csv OUT.safetensors
 #   SCENE.json  a scene with its runway and elevation (scenes/*.json, `ascent scene`)
@@ -12,11 +14,14 @@
 #               writes one from the `traffic` package's samples), or any track file `ascent
 #               convert` reads (an SBS-1 log, for one)
 #
-# Environment (defaults in brackets; the defaults take about 20-30 min on a 2-core CPU):
+# Environment (defaults in brackets):
 #   ASCENT_BIN        the ascent binary [target/release/ascent, built when missing]
 #   PYTHON            Python with the trainer's requirements [training/.venv/bin/python]
 #   WORK              folder for the simulated data, the split and the logs [runs/new-airport/NAME]
 #   CONFIG            the model shape [training/configs/kbtp-h11-k5.json]; its scene is replaced
+#   PRETRAINED        weights to fine-tune from, skipping steps 1-2 [for the h11-k5 shape the
+#                     generalist weights/ascent-general-h11-k5.safetensors; none for others];
+#                     none: simulate the field and pretrain on it (about 20-30 min on 2 cores)
 #   SIM_HOURS         simulated hours for pretraining [60] (+ a tenth for its validation)
 #   PRETRAIN_EPOCHS   [8]     PRETRAIN_STRIDE [2]     PRETRAIN_INIT  weights to start from [none]
 #   FINETUNE_EPOCHS   [30]    FINETUNE_LR [0.0003]    PATIENCE [4]
@@ -27,10 +32,10 @@
 #                     runway frames of their own (scripts/ils-scenes.py writes one), separated by ':'
 #                     [none]; they never validate. EXTRA_STRIDE [2]
 #   SEED [1]  THREADS [all cores]  BATCH [64]
-# A quick try: SIM_HOURS=4 PRETRAIN_EPOCHS=1 FINETUNE_EPOCHS=2 scripts/new-airport.sh ...
+# A quick try: FINETUNE_EPOCHS=2 scripts/new-airport.sh ... (from the generalist: a few minutes)
 set -euo pipefail
 if [ $# -ne 3 ]; then
-  sed -n '2,29p' "$0" | sed 's/^# \{0,1\}//' >&2
+  sed -n '2,35p' "$0" | sed 's/^# \{0,1\}//' >&2
   exit 2
 fi
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -74,6 +79,21 @@ if [ -z "${ASCENT_BIN:-}" ]; then
   fi
 fi
 [ -x "$PYTHON" ] || { echo "error: no Python at $PYTHON (see docs/TRAINING.md, Setup; or set PYTHON)" >&2; exit 2; }
+# The shape of CONFIG: the embedded model of the same windows, and whether the generalist fits it.
+read -r HL HS FL FS K < <("$PYTHON" -c 'import json,sys; c=json.load(open(sys.argv[1]))
+print(c["hist_len"], round(c["hist_dt_s"]), c["fut_len"], round(c["fut_dt_s"]), c["modes"])' "$CONFIG") \
+  || { echo "error: CONFIG: $CONFIG: not a model config" >&2; exit 2; }
+case "$HL $HS $FL $FS $K" in
+  "11 1 12 10 5") shipped=kbtp-h11-k5 generalist=$ROOT/weights/ascent-general-h11-k5.safetensors ;;
+  "4 5 24 5 5") shipped=h16-k5 generalist= ;;
+  "40 1 12 10 20") shipped=h40-k20 generalist= ;;
+  *) shipped= generalist= ;;
+esac
+PRETRAINED=${PRETRAINED:-${generalist:-none}}
+if [ "$PRETRAINED" != none ]; then
+  PRETRAINED=$(abs "$PRETRAINED")
+  [ -f "$PRETRAINED" ] || { echo "error: PRETRAINED: $PRETRAINED: no such file" >&2; exit 2; }
+fi
 NAME=$("$PYTHON" -c 'import json,sys; print(json.load(open(sys.argv[1]))["name"])' "$SCENE")
 WORK=$(abs "${WORK:-$ROOT/runs/new-airport/$NAME}")
 mkdir -p "$WORK"
@@ -81,20 +101,27 @@ START=$(date +%s)
 step() { echo "== [$1/5] $2 ($(( $(date +%s) - START )) s so far)" >&2; }
 export OMP_WAIT_POLICY=PASSIVE  # idle trainer threads sleep instead of spinning
 
-step 1 "simulating $SIM_HOURS h of $NAME pattern traffic (SIMULATED data) into $WORK/sim"
-TEST_HOURS=$("$PYTHON" -c "import sys; print(max(1.0, float(sys.argv[1]) / 10))" "$SIM_HOURS")
-rm -rf "$WORK/sim"
-"$ASCENT_BIN" simulate --scene "$SCENE" --out "$WORK/sim" --hours "$SIM_HOURS" \
-  --test-hours "$TEST_HOURS" --seed "$SEED"
+if [ "$PRETRAINED" != none ]; then
+  step 1 "no simulation: fine-tuning starts from PRETRAINED=$PRETRAINED"
+  step 2 "no pretraining (PRETRAINED=none simulates $NAME and pretrains on it)"
+  START_WEIGHTS=$PRETRAINED START_NAME="the starting model, as it is"
+else
+  step 1 "simulating $SIM_HOURS h of $NAME pattern traffic (SIMULATED data) into $WORK/sim"
+  TEST_HOURS=$("$PYTHON" -c "import sys; print(max(1.0, float(sys.argv[1]) / 10))" "$SIM_HOURS")
+  rm -rf "$WORK/sim"
+  "$ASCENT_BIN" simulate --scene "$SCENE" --out "$WORK/sim" --hours "$SIM_HOURS" \
+    --test-hours "$TEST_HOURS" --seed "$SEED"
 
-step 2 "pretraining on the simulated traffic ($PRETRAIN_EPOCHS epochs)"
-init=()
-if [ -n "${PRETRAIN_INIT:-}" ]; then init=(--init "$(abs "$PRETRAIN_INIT")"); fi
-(cd "$ROOT/training" && "$PYTHON" -m ascent_train --data "$WORK/sim" --config "$CONFIG" \
-  "${init[@]}" --scene "$SCENE" --out "$WORK/pretrained.safetensors" \
-  --epochs "$PRETRAIN_EPOCHS" --batch "$BATCH" --stride "$PRETRAIN_STRIDE" --val-stride "$PRETRAIN_STRIDE" \
-  --threads "$THREADS" --seed "$SEED" \
-  --note "pretrained on SIMULATED $NAME traffic (ascent simulate --scene, $SIM_HOURS h, seed $SEED)")
+  step 2 "pretraining on the simulated traffic ($PRETRAIN_EPOCHS epochs)"
+  init=()
+  if [ -n "${PRETRAIN_INIT:-}" ]; then init=(--init "$(abs "$PRETRAIN_INIT")"); fi
+  (cd "$ROOT/training" && "$PYTHON" -m ascent_train --data "$WORK/sim" --config "$CONFIG" \
+    "${init[@]}" --scene "$SCENE" --out "$WORK/pretrained.safetensors" \
+    --epochs "$PRETRAIN_EPOCHS" --batch "$BATCH" --stride "$PRETRAIN_STRIDE" --val-stride "$PRETRAIN_STRIDE" \
+    --threads "$THREADS" --seed "$SEED" \
+    --note "pretrained on SIMULATED $NAME traffic (ascent simulate --scene, $SIM_HOURS h, seed $SEED)")
+  START_WEIGHTS=$WORK/pretrained.safetensors START_NAME="pretrained on simulation only"
+fi
 
 step 3 "converting $TRACKS onto the $NAME frame; its last $TEST_FRACTION in time held out"
 rm -rf "$WORK/tracks" "$WORK/split" "$WORK/all" "$WORK/test"
@@ -126,15 +153,24 @@ print(f"held out for the final score: frames {cut + gap} to {hi} ({n_test} rows;
 EOF
 
 step 4 "fine-tuning on the recorded tracks before the held-out part${EXTRA_DATA:+ and EXTRA_DATA} (their last $VAL_FRACTION in time validate; then a temperature for the probabilities)"
-(cd "$ROOT/training" && "$PYTHON" -m ascent_train --data "$WORK/tracks" \
-  --init "$WORK/pretrained.safetensors" --scene "$SCENE" --out "$OUT" \
+# --config: a PRETRAINED of another shape than CONFIG is refused before any data is read.
+(cd "$ROOT/training" && "$PYTHON" -m ascent_train --data "$WORK/tracks" --config "$CONFIG" \
+  --init "$START_WEIGHTS" --scene "$SCENE" --out "$OUT" \
   --epochs "$FINETUNE_EPOCHS" --lr "$FINETUNE_LR" --patience "$PATIENCE" --batch "$BATCH" --stride 1 \
   --val-split-time "$VAL_FRACTION" --write-split "$WORK/split" --calibrate --threads "$THREADS" --seed "$SEED" \
   "${extra[@]}" \
-  --note "fine-tuned on $(basename "$TRACKS") (recorded)${EXTRA_DATA:+ and $EXTRA_DATA} from $NAME pretraining on SIMULATED traffic")
+  --note "fine-tuned on $(basename "$TRACKS") (recorded)${EXTRA_DATA:+ and $EXTRA_DATA} from $(if [ "$PRETRAINED" = none ]; then echo "$NAME pretraining on SIMULATED traffic"; else echo "$(basename "$PRETRAINED")"; fi)")
 
 step 5 "scoring with ascent eval: on the validation windows ($WORK/split/val) and on the held-out part ($WORK/test)"
-score() { "$ASCENT_BIN" eval --json --backend cpu "$@" 2>/dev/null; }
+# The JSON on stdout; its stderr (the backend line) only when it fails, as the reason.
+score() {
+  local err rc=0
+  err=$(mktemp)
+  "$ASCENT_BIN" eval --json --backend cpu "$@" 2>"$err" || rc=$?
+  [ "$rc" = 0 ] || { echo "error: ascent eval $*:" >&2; grep -v '^backend:' "$err" >&2; }
+  rm -f "$err"
+  return "$rc"
+}
 report() {
   "$PYTHON" - "$@" <<'EOF'
 import json, sys
@@ -155,22 +191,14 @@ print(f"mode probabilities of OUT on {sys.argv[1]}: NLL of the "
       f"closest mode {c['as_given']['nll']:.3f} (ln K = {c['nll_uniform']:.3f}), ECE {c['as_given']['ece']:.3f}")
 EOF
 }
-# Constant velocity on the model's windows, and the embedded KBTP model of the same windows.
-read -r HL HS FL FS < <("$PYTHON" -c 'import json,sys; c=json.load(open(sys.argv[1]))
-print(c["hist_len"], round(c["hist_dt_s"]), c["fut_len"], round(c["fut_dt_s"]))' "$CONFIG")
-case "$HL $HS $FL $FS" in
-  "11 1 12 10") shipped=h11-k5 ;;
-  "4 5 24 5") shipped=h16-k5 ;;
-  "40 1 12 10") shipped=h40-k20 ;;
-  *) shipped= ;;
-esac
+# Constant velocity on the model's windows, and the embedded KBTP-only model of the same windows.
 table() { # table TITLE DIR WHERE: the rows on the windows of DIR, then the calibration there
   local tuned rows
   tuned=$(score --weights "$OUT" --calibration "$2")
   rows=("fine-tuned (OUT)" "$tuned"
-    "pretrained on simulation only" "$(score --weights "$WORK/pretrained.safetensors" "$2")")
+    "$START_NAME" "$(score --weights "$START_WEIGHTS" "$2")")
   if [ -n "$shipped" ]; then
-    rows+=("shipped KBTP $shipped, as it is" "$(score --model "$shipped" "$2")")
+    rows+=("KBTP-only $shipped, as it is" "$(score --model "$shipped" "$2")")
   fi
   rows+=("constant velocity (K = 1)" "$(score --baseline cv --hist-len "$HL" --hist-step "$HS" \
     --fut-len "$FL" --fut-step "$FS" "$2")")

@@ -1,6 +1,7 @@
-"""scripts/new-airport.sh end to end at a tiny size: simulate, pretrain, convert, fine-tune with the
-time split, score with `ascent eval`. The recorded tracks are stood in for by a SIMULATED SBS-1
-log of another seed (the script reads any track format `ascent convert` reads)."""
+"""scripts/new-airport.sh end to end at a tiny size, both ways it starts: from the shipped generalist
+(the default), and from its own simulation (PRETRAINED=none: simulate, pretrain); then convert,
+fine-tune with the time split, score with `ascent eval`. The recorded tracks are stood in for by a
+SIMULATED SBS-1 log of another seed (the script reads any track format `ascent convert` reads)."""
 
 import os
 import subprocess
@@ -13,20 +14,27 @@ from safetensors import safe_open
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def test_new_airport_runs_the_whole_path_and_reports_against_constant_velocity(tmp_path):
+def recorded_klax(tmp_path, seed):
+    """The CLI, the KLAX scene, and half an hour of SIMULATED KLAX traffic as an SBS-1 log standing
+    in for a recording (skips without ASCENT_BIN)."""
     binary = os.environ.get("ASCENT_BIN")
     if not binary:
         pytest.skip("ASCENT_BIN is not set: the script needs the Rust CLI")
     scene = ROOT / "scenes" / "klax.json"
     tracks = tmp_path / "recorded.sbs"
     subprocess.run([binary, "simulate", "--scene", str(scene), "--sbs", str(tracks), "--hours", "0.5",
-                    "--seed", "77"], check=True, capture_output=True)
+                    "--seed", str(seed)], check=True, capture_output=True)
+    return binary, scene, tracks
+
+
+def test_new_airport_from_its_own_simulation_runs_the_whole_path_and_reports_against_constant_velocity(tmp_path):
+    binary, scene, tracks = recorded_klax(tmp_path, seed=77)
     # EXTRA_DATA stands in for other recordings on frames of their own: simulated KBTP traffic.
     subprocess.run([binary, "simulate", "--out", str(tmp_path / "extra"), "--hours", "0.3", "--test-hours", "0.1",
                     "--seed", "78"], check=True, capture_output=True)
     out = tmp_path / "klax.safetensors"
     env = {**os.environ, "ASCENT_BIN": binary, "PYTHON": sys.executable, "EXTRA_DATA": str(tmp_path / "extra"),
-           "WORK": str(tmp_path / "work"), "SIM_HOURS": "1", "PRETRAIN_EPOCHS": "1", "PRETRAIN_STRIDE": "8",
+           "WORK": str(tmp_path / "work"), "PRETRAINED": "none", "SIM_HOURS": "1", "PRETRAIN_EPOCHS": "1", "PRETRAIN_STRIDE": "8",
            "FINETUNE_EPOCHS": "2", "PATIENCE": "1", "THREADS": "1", "VAL_FRACTION": "0.3"}
     r = subprocess.run(["bash", str(ROOT / "scripts" / "new-airport.sh"), str(scene), str(tracks), str(out)],
                        env=env, capture_output=True, text=True, timeout=600)
@@ -49,7 +57,7 @@ def test_new_airport_runs_the_whole_path_and_reports_against_constant_velocity(t
     assert report[7].startswith("HELD OUT:") and "which chose nothing" in report[7], report
     for top in (0, 7):
         names = [line[:34].strip() for line in report[top + 2:top + 6]]
-        assert names == ["fine-tuned (OUT)", "pretrained on simulation only", "shipped KBTP h11-k5, as it is",
+        assert names == ["fine-tuned (OUT)", "pretrained on simulation only", "KBTP-only kbtp-h11-k5, as it is",
                          "constant velocity (K = 1)"], report
         assert report[top + 5].split()[-2] == "1.000"  # the FDE ratio column of CV itself
         assert report[top + 6].startswith("mode probabilities of OUT") and "ECE" in report[top + 6]
@@ -59,6 +67,29 @@ def test_new_airport_runs_the_whole_path_and_reports_against_constant_velocity(t
     train, test = frames(tmp_path / "work" / "tracks" / "tracks.txt"), frames(tmp_path / "work" / "test" / "tracks.txt")
     assert test and min(test) >= max(train) + 11 + 120, (max(train), min(test))
     assert "held out for the final score" in r.stderr
+
+
+def test_new_airport_starts_from_the_generalist_by_default(tmp_path):
+    binary, scene, tracks = recorded_klax(tmp_path, seed=79)
+    out = tmp_path / "klax.safetensors"
+    env = {**os.environ, "ASCENT_BIN": binary, "PYTHON": sys.executable, "WORK": str(tmp_path / "work"),
+           "FINETUNE_EPOCHS": "1", "PATIENCE": "1", "THREADS": "1", "VAL_FRACTION": "0.3"}
+    env.pop("PRETRAINED", None)
+    r = subprocess.run(["bash", str(ROOT / "scripts" / "new-airport.sh"), str(scene), str(tracks), str(out)],
+                       env=env, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "no simulation: fine-tuning starts from PRETRAINED=" in r.stderr
+    assert not (tmp_path / "work" / "sim").exists() and not (tmp_path / "work" / "pretrained.safetensors").exists()
+    with safe_open(str(out), framework="pt") as f:
+        meta = f.metadata()
+    assert meta["ascent.training.init"].endswith("weights/ascent-general-h11-k5.safetensors"), meta["ascent.training.init"]
+    assert '"name": "KLAX"' in meta["ascent.config"]
+    assert "ascent-general-h11-k5.safetensors" in meta["ascent.training.note"]
+    report = (tmp_path / "work" / "report.txt").read_text().splitlines()
+    for top in (0, 7):
+        names = [line[:34].strip() for line in report[top + 2:top + 6]]
+        assert names == ["fine-tuned (OUT)", "the starting model, as it is", "KBTP-only kbtp-h11-k5, as it is",
+                         "constant velocity (K = 1)"], report
 
 
 def test_new_airport_refuses_missing_inputs(tmp_path):
@@ -75,3 +106,10 @@ def test_new_airport_refuses_missing_inputs(tmp_path):
                        env={**os.environ, "EXTRA_DATA": f"{tmp_path}:{tmp_path / 'missing'}"},
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "EXTRA_DATA" in r.stderr and "missing: no such folder" in r.stderr
+    # A PRETRAINED that is not there is refused before anything runs (ASCENT_BIN given: no build).
+    r = subprocess.run(["bash", str(ROOT / "scripts" / "new-airport.sh"), str(tmp_path / "scene.json"),
+                        str(tmp_path / "tracks.csv"), str(tmp_path / "out.safetensors")],
+                       env={**os.environ, "PYTHON": sys.executable, "ASCENT_BIN": "/bin/false",
+                            "PRETRAINED": str(tmp_path / "gone.safetensors")},
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "PRETRAINED" in r.stderr and "gone.safetensors: no such file" in r.stderr, r.stderr
