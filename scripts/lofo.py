@@ -23,7 +23,7 @@ assignment looks at nothing but the names. For each group G:
    docs/EVAL.md);
 2. `python -m ascent_train --init PRETRAINED` fine-tunes on that (OUT/fold-G/);
 3. `ascent eval` scores each field of G, all of its windows, with that model, with PRETRAINED,
-   with the embedded default, and with constant velocity (`--baseline cv`), plus the fine-tuned
+   with the embedded KBTP-only model of its shape, and with constant velocity (`--baseline cv`), plus the fine-tuned
    model's NLL and ECE (`--calibration`).
 
 Nothing in G chose anything. OUT/report.md gets the table per field, the median over fields, the
@@ -77,9 +77,10 @@ def write_whole(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-#: The embedded models by window shape (hist_len, hist_dt_s, fut_len, fut_dt_s): the "default"
-#: column scores the one of the fine-tuned model's shape.
-SHIPPED = {(11, 1, 12, 10): "h11-k5", (4, 5, 24, 5): "h16-k5", (40, 1, 12, 10): "h40-k20"}
+#: The embedded models trained on SIMULATED KBTP traffic only, by window shape (hist_len,
+#: hist_dt_s, fut_len, fut_dt_s): the "KBTP-only" column scores the one of the fine-tuned model's
+#: shape (`h11-k5` itself is the generalist this script's final model becomes).
+SHIPPED = {(11, 1, 12, 10): "kbtp-h11-k5", (4, 5, 24, 5): "h16-k5", (40, 1, 12, 10): "h40-k20"}
 
 
 def weights_config(weights: Path) -> dict:
@@ -269,7 +270,7 @@ def main(argv=None) -> int:
 def report(a, rows: list[dict], timings: dict, sim: dict) -> None:
     rows.sort(key=lambda r: r["field"])
     lines = ["| field | fold | windows | CV minADE / minFDE (km) | fine-tuned minADE / minFDE (km) | "
-             "ADE / CV | FDE / CV | pretrained FDE / CV | default FDE / CV |",
+             "ADE / CV | FDE / CV | pretrained FDE / CV | KBTP-only FDE / CV |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     fde_ratio, ade_ratio, pre_ratio, def_ratio = [], [], [], []
     for r in rows:

@@ -1,7 +1,7 @@
 //! What storing the linear weights as f16 would cost in accuracy, measured without a GPU: the
 //! f64 reference run with the linear weight matrices rounded to f16 (the `half` crate's
 //! round-to-nearest-even, what an f16 upload would hold; accumulation stays f32/f64) against the
-//! reference with the weights as shipped, on the three embedded models. Mesa's CPU drivers offer
+//! reference with the weights as shipped, on every embedded model. Mesa's CPU drivers offer
 //! no `shader-f16`, so this fixes the tolerance a future f16 path (issue 14) is held to: it must
 //! stay within F16_TOLERANCE_KM of the f32 forecasts, which the rounding alone stays well inside.
 //! tests/gpu_f16.rs runs the kernel's f16 path against both references.
@@ -17,7 +17,7 @@ const F16_TOLERANCE_KM: f64 = 0.02;
 
 #[test]
 fn f16_linear_weights_move_the_forecasts_by_little_and_not_by_nothing() {
-    for m in [Embedded::H11K5, Embedded::H16K5, Embedded::H40K20] {
+    for m in Embedded::ALL {
         let w = m.load().expect("embedded model");
         let r = rounded(&w);
         let hs = ascent::bench::random_tracks(&w.config, 64, 3);

@@ -285,7 +285,12 @@ fn gpu_and_reference_backends_agree_on_the_example_with_the_embedded_model() {
 /// 1e-4 km. Without an adapter the GPU leg skips loudly unless `ASCENT_REQUIRE_GPU=1`.
 #[test]
 fn every_embedded_model_predicts_alike_on_every_backend() {
-    for (model, k, steps) in [("h11-k5", 5, 12), ("h16-k5", 5, 24), ("h40-k20", 20, 12)] {
+    for (model, k, steps) in [
+        ("h11-k5", 5, 12),
+        ("h16-k5", 5, 24),
+        ("h40-k20", 20, 12),
+        ("kbtp-h11-k5", 5, 12),
+    ] {
         let run =
             |backend: &str| ascent(&["predict", "--model", model, "--backend", backend, SAMPLE]);
         let (c, r) = (json_of(&run("cpu")), json_of(&run("reference")));

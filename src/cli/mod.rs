@@ -75,8 +75,10 @@ pub struct ModelArgs {
     /// Weights file (safetensors); default: the embedded model of --model.
     #[arg(long, conflicts_with = "model")]
     pub weights: Option<PathBuf>,
-    /// Embedded model: h11-k5 (default; 11 s at 1 Hz, K = 5), h16-k5 (16 s at 0.2 Hz, 24 × 5 s
-    /// ahead) or h40-k20 (40 s at 1 Hz, K = 20); all trained on SIMULATED KBTP traffic.
+    /// Embedded model: h11-k5 (default; 11 s at 1 Hz, K = 5: the generalist, trained on SIMULATED
+    /// traffic at many fields and on real recordings at 19 airports), h16-k5 (16 s at 0.2 Hz,
+    /// 24 × 5 s ahead), h40-k20 (40 s at 1 Hz, K = 20) or kbtp-h11-k5 (the h11-k5 setting); the
+    /// last three trained on SIMULATED KBTP traffic only.
     #[arg(long, value_name = "NAME")]
     pub model: Option<ascent::weights::Embedded>,
 }

@@ -47,13 +47,14 @@ impl Weights {
 }
 
 /// The default model file shipped in `weights/`, compiled into the binary.
-pub const EMBEDDED_NAME: &str = "weights/ascent-kbtp-h11-k5.safetensors";
-const EMBEDDED: &[u8] = include_bytes!("../../weights/ascent-kbtp-h11-k5.safetensors");
+pub const EMBEDDED_NAME: &str = "weights/ascent-general-h11-k5.safetensors";
+const EMBEDDED: &[u8] = include_bytes!("../../weights/ascent-general-h11-k5.safetensors");
 
-/// The default weights shipped in `weights/` and embedded in the binary: the KBTP model with the
-/// default config, trained on SIMULATED traffic (`docs/TRAINING.md`). Parsed once, on first use;
-/// `tests/weights.rs` checks that they load. (The web build calls only this, so the other
-/// [`Embedded`] models stay out of it.)
+/// The default weights shipped in `weights/` and embedded in the binary: the generalist with the
+/// default config, pretrained on SIMULATED traffic at KBTP and 48 made-up fields, then fine-tuned
+/// on the real recordings of 19 airports with the simulated data mixed in (`docs/TRAINING.md`,
+/// `docs/EVAL.md`). Parsed once, on first use; `tests/weights.rs` checks that they load. (The
+/// web build calls only this, so the other [`Embedded`] models stay out of it.)
 pub fn embedded() -> Option<Weights> {
     static PARSED: std::sync::OnceLock<Option<Weights>> = std::sync::OnceLock::new();
     PARSED
@@ -61,20 +62,30 @@ pub fn embedded() -> Option<Weights> {
         .clone()
 }
 
-/// The models embedded in the binary, one per setting of the paper, all trained on SIMULATED
-/// KBTP traffic (`docs/TRAINING.md`, `docs/EVAL.md`); `--model NAME` picks one.
+/// The models embedded in the binary, one per setting of the paper (`docs/TRAINING.md`,
+/// `docs/EVAL.md`); `--model NAME` picks one.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Embedded {
-    /// 11 s of history at 1 Hz, 12 × 10 s ahead, K = 5 (the default).
+    /// 11 s of history at 1 Hz, 12 × 10 s ahead, K = 5 (the default): the generalist, for any
+    /// field in its own runway frame ([`embedded`]).
     H11K5,
-    /// 16 s of history at 0.2 Hz (4 samples 5 s apart), 24 × 5 s ahead, K = 5.
+    /// 16 s of history at 0.2 Hz (4 samples 5 s apart), 24 × 5 s ahead, K = 5; trained on
+    /// SIMULATED KBTP traffic only.
     H16K5,
-    /// 40 s of history at 1 Hz, 12 × 10 s ahead, K = 20.
+    /// 40 s of history at 1 Hz, 12 × 10 s ahead, K = 20; trained on SIMULATED KBTP traffic only.
     H40K20,
+    /// The h11-k5 setting trained on SIMULATED KBTP traffic only: ahead of the generalist on
+    /// simulated KBTP traffic, behind it on real traffic elsewhere (`docs/EVAL.md`).
+    KbtpH11K5,
 }
 
 impl Embedded {
-    pub const ALL: [Embedded; 3] = [Embedded::H11K5, Embedded::H16K5, Embedded::H40K20];
+    pub const ALL: [Embedded; 4] = [
+        Embedded::H11K5,
+        Embedded::H16K5,
+        Embedded::H40K20,
+        Embedded::KbtpH11K5,
+    ];
 
     /// The name `--model` takes.
     pub fn name(self) -> &'static str {
@@ -82,6 +93,7 @@ impl Embedded {
             Embedded::H11K5 => "h11-k5",
             Embedded::H16K5 => "h16-k5",
             Embedded::H40K20 => "h40-k20",
+            Embedded::KbtpH11K5 => "kbtp-h11-k5",
         }
     }
 
@@ -91,6 +103,7 @@ impl Embedded {
             Embedded::H11K5 => EMBEDDED_NAME,
             Embedded::H16K5 => "weights/ascent-kbtp-h16-0.2hz-k5.safetensors",
             Embedded::H40K20 => "weights/ascent-kbtp-h40-k20.safetensors",
+            Embedded::KbtpH11K5 => "weights/ascent-kbtp-h11-k5.safetensors",
         }
     }
 
@@ -98,6 +111,7 @@ impl Embedded {
     pub fn load(self) -> Option<Weights> {
         static H16: std::sync::OnceLock<Option<Weights>> = std::sync::OnceLock::new();
         static H40: std::sync::OnceLock<Option<Weights>> = std::sync::OnceLock::new();
+        static KBTP: std::sync::OnceLock<Option<Weights>> = std::sync::OnceLock::new();
         let (cell, bytes): (&std::sync::OnceLock<Option<Weights>>, &[u8]) = match self {
             Embedded::H11K5 => return embedded(),
             Embedded::H16K5 => (
@@ -107,6 +121,10 @@ impl Embedded {
             Embedded::H40K20 => (
                 &H40,
                 include_bytes!("../../weights/ascent-kbtp-h40-k20.safetensors"),
+            ),
+            Embedded::KbtpH11K5 => (
+                &KBTP,
+                include_bytes!("../../weights/ascent-kbtp-h11-k5.safetensors"),
             ),
         };
         cell.get_or_init(|| Weights::from_bytes(bytes, self.file()).ok())

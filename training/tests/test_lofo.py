@@ -35,7 +35,7 @@ def test_the_weights_shape_chooses_the_windows_and_the_shipped_model(tmp_path):
     default = Config()
     save_weights(Ascent(default), tmp_path / "h11.safetensors")
     cfg11 = lofo.weights_config(tmp_path / "h11.safetensors")
-    assert lofo.SHIPPED[lofo.shape(cfg11)] == "h11-k5"
+    assert lofo.SHIPPED[lofo.shape(cfg11)] == "kbtp-h11-k5"
     assert lofo.window_frames(cfg11) == 10 + 120 + 1
 
 
