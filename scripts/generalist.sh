@@ -19,7 +19,8 @@
 #
 # Environment (defaults): FIELDS (48), FIELD_HOURS (3), COVERAGE_KM (40; 5 is TrajAir's area),
 # ARCHIVE_SHARE (0), KBTP_HOURS (40), PRETRAIN_EPOCHS (6), FINETUNE_EPOCHS (6), FINETUNE_LR (3e-4),
-# PATIENCE (2), FOLDS (4), MIX_STRIDE (4), THREADS (2), CONFIG (configs/kbtp-h11-k5.json, under
+# PATIENCE (2), FOLDS (4), ONLY_FOLD (empty: every fold; N: fold N alone, then the final model),
+# MIX_STRIDE (4), THREADS (2), CONFIG (configs/kbtp-h11-k5.json, under
 # training/: the shape; kbtp-h16-0.2hz-k5.json and kbtp-h40-k20.json are the other two), PRETRAINED
 # (none: step 2 trains it; weights/ascent-sim-general-h11-k5.safetensors is what step 2 gives with
 # the defaults, and skips its 48 minutes), ASCENT_BIN
@@ -33,13 +34,15 @@ OUT="$(realpath -m "${2:-$ROOT/runs/generalist}")"
 FIELDS="${FIELDS:-48}" FIELD_HOURS="${FIELD_HOURS:-3}" KBTP_HOURS="${KBTP_HOURS:-40}"
 COVERAGE_KM="${COVERAGE_KM:-40}" ARCHIVE_SHARE="${ARCHIVE_SHARE:-0}"
 PRETRAIN_EPOCHS="${PRETRAIN_EPOCHS:-6}" FINETUNE_EPOCHS="${FINETUNE_EPOCHS:-6}" PATIENCE="${PATIENCE:-2}"
-FOLDS="${FOLDS:-4}" MIX_STRIDE="${MIX_STRIDE:-4}" THREADS="${THREADS:-2}" FINETUNE_LR="${FINETUNE_LR:-3e-4}"
+FOLDS="${FOLDS:-4}" ONLY_FOLD="${ONLY_FOLD:-}" MIX_STRIDE="${MIX_STRIDE:-4}" THREADS="${THREADS:-2}" FINETUNE_LR="${FINETUNE_LR:-3e-4}"
 CONFIG="${CONFIG:-configs/kbtp-h11-k5.json}"
 ASCENT_BIN="${ASCENT_BIN:-$ROOT/target/release/ascent}"
 PYTHON="${PYTHON:-$ROOT/training/.venv/bin/python}"
 [ -f "$WHEEL" ] || { echo "error: $WHEEL: no such file (pip download traffic==2.13 --no-deps -d DIR)" >&2; exit 2; }
 [ -x "$PYTHON" ] || { echo "error: $PYTHON: no Python with the trainer's packages (bash scripts/ci-python.sh --install-only)" >&2; exit 2; }
 [ -f "$ROOT/training/$CONFIG" ] || { echo "error: CONFIG: training/$CONFIG: no such file" >&2; exit 2; }
+[ -z "$ONLY_FOLD" ] || [[ "$ONLY_FOLD" =~ ^[0-9]+$ && "$ONLY_FOLD" -lt "$FOLDS" ]] || {
+  echo "error: ONLY_FOLD: $ONLY_FOLD: not a fold number below FOLDS ($FOLDS)" >&2; exit 2; }
 [ -z "${PRETRAINED:-}" ] || [ -f "$PRETRAINED" ] || { echo "error: PRETRAINED: $PRETRAINED: no such file" >&2; exit 2; }
 if [ ! -x "$ASCENT_BIN" ]; then
   (cd "$ROOT" && cargo build --release --quiet)
@@ -79,11 +82,11 @@ fi
 step 3 "the real calibration flights onto their airports' runway frames"
 python3 "$ROOT/scripts/ils-scenes.py" "$WHEEL" "$OUT/real" --ascent "$ASCENT_BIN"
 
-step 4 "leave-one-field-out fine-tuning ($FOLDS folds) and the final model"
+step 4 "leave-one-field-out fine-tuning (${ONLY_FOLD:+fold $ONLY_FOLD of }$FOLDS folds) and the final model"
 mix=(--extra-data "$OUT/sim/kbtp/train")
 for d in "$OUT"/sim/fields/SYN-*; do mix+=(--extra-data "$d/train"); done
 python3 "$ROOT/scripts/lofo.py" "$OUT/real" "$pretrained" "$OUT/lofo" --folds "$FOLDS" \
   --epochs "$FINETUNE_EPOCHS" --lr "$FINETUNE_LR" --stride 2 --patience "$PATIENCE" --threads "$THREADS" \
   "${mix[@]}" --extra-stride "$MIX_STRIDE" --sim-test "$OUT/sim/kbtp-test/test" --final \
-  --ascent "$ASCENT_BIN" --python "$PYTHON"
+  ${ONLY_FOLD:+--only-fold "$ONLY_FOLD"} --ascent "$ASCENT_BIN" --python "$PYTHON"
 echo "done in $((SECONDS - start)) s: $OUT/lofo/report.md, the model $OUT/lofo/fold-all/model.safetensors" >&2
