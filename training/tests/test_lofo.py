@@ -28,7 +28,7 @@ def test_the_weights_shape_chooses_the_windows_and_the_shipped_model(tmp_path):
     save_weights(Ascent(h16), path)
     cfg = lofo.weights_config(path)
     assert lofo.shape(cfg) == (4, 5, 24, 5)
-    assert lofo.SHIPPED[lofo.shape(cfg)] == "h16-k5"
+    assert lofo.SHIPPED[lofo.shape(cfg)] == "kbtp-h16-k5"
     assert lofo.window_frames(cfg) == 3 * 5 + 24 * 5 + 1
     assert lofo.cv_args(cfg) == ["--baseline", "cv", "--hist-len", "4", "--hist-step", "5",
                                  "--fut-len", "24", "--fut-step", "5"]
