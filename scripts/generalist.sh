@@ -7,7 +7,7 @@
 #      it; ARCHIVE_SHARE of their aircraft kept as the archives of the real recordings keep them:
 #      a report every 5 s, interpolated) and KBTP_HOURS h of KBTP (TrajAir's 5 km, every
 #      aircraft every second); a second KBTP test set (seed 2) that nothing trains on;
-#   2. pretraining on all of it from random weights (PRETRAIN_EPOCHS at stride 2), validated on
+#   2. pretraining on all of it from random weights (PRETRAIN_EPOCHS at PRETRAIN_STRIDE), validated on
 #      the test hours of the first 8 fields and of KBTP (the last epoch is kept: nothing chosen);
 #   3. the REAL recordings: the `traffic` package's calibration flights, each on a runway frame
 #      of its own airport (`scripts/ils-scenes.py`; WHEEL is `pip download traffic==2.13 --no-deps`);
@@ -18,12 +18,14 @@
 #   scripts/generalist.sh WHEEL [OUT]        # OUT: runs/generalist
 #
 # Environment (defaults): FIELDS (48), FIELD_HOURS (3), COVERAGE_KM (40; 5 is TrajAir's area),
-# ARCHIVE_SHARE (0), KBTP_HOURS (40), PRETRAIN_EPOCHS (6), FINETUNE_EPOCHS (6), FINETUNE_LR (3e-4),
+# ARCHIVE_SHARE (0), KBTP_HOURS (40), PRETRAIN_EPOCHS (6), PRETRAIN_STRIDE (2), FINETUNE_EPOCHS (6),
+# FINETUNE_LR (3e-4), FINETUNE_STRIDE (2: the real windows' training and validation stride),
 # PATIENCE (2), FOLDS (4), ONLY_FOLD (empty: every fold; N: fold N alone, then the final model),
 # MIX_STRIDE (4), THREADS (2), CONFIG (configs/kbtp-h11-k5.json, under
 # training/: the shape; kbtp-h16-0.2hz-k5.json and kbtp-h40-k20.json are the other two), PRETRAINED
 # (none: step 2 trains it; weights/ascent-sim-general-h11-k5.safetensors is what step 2 gives with
-# the defaults, and skips its 48 minutes), ASCENT_BIN
+# the defaults, and skips its 48 minutes; ascent-sim-general-h16-0.2hz-k5 the same for the h16-k5
+# CONFIG, 28 minutes), ASCENT_BIN
 # (target/release/ascent, built if missing), PYTHON (training/.venv/bin/python). The defaults took
 # 80 minutes on the 2-core machine of docs/TRAINING.md. Everything it writes is SIMULATED except
 # step 3's recordings; the models are written under OUT, never into weights/.
@@ -33,7 +35,8 @@ WHEEL="${1:?usage: scripts/generalist.sh WHEEL [OUT] (WHEEL: pip download traffi
 OUT="$(realpath -m "${2:-$ROOT/runs/generalist}")"
 FIELDS="${FIELDS:-48}" FIELD_HOURS="${FIELD_HOURS:-3}" KBTP_HOURS="${KBTP_HOURS:-40}"
 COVERAGE_KM="${COVERAGE_KM:-40}" ARCHIVE_SHARE="${ARCHIVE_SHARE:-0}"
-PRETRAIN_EPOCHS="${PRETRAIN_EPOCHS:-6}" FINETUNE_EPOCHS="${FINETUNE_EPOCHS:-6}" PATIENCE="${PATIENCE:-2}"
+PRETRAIN_EPOCHS="${PRETRAIN_EPOCHS:-6}" PRETRAIN_STRIDE="${PRETRAIN_STRIDE:-2}" FINETUNE_STRIDE="${FINETUNE_STRIDE:-2}"
+FINETUNE_EPOCHS="${FINETUNE_EPOCHS:-6}" PATIENCE="${PATIENCE:-2}"
 FOLDS="${FOLDS:-4}" ONLY_FOLD="${ONLY_FOLD:-}" MIX_STRIDE="${MIX_STRIDE:-4}" THREADS="${THREADS:-2}" FINETUNE_LR="${FINETUNE_LR:-3e-4}"
 CONFIG="${CONFIG:-configs/kbtp-h11-k5.json}"
 ASCENT_BIN="${ASCENT_BIN:-$ROOT/target/release/ascent}"
@@ -41,6 +44,9 @@ PYTHON="${PYTHON:-$ROOT/training/.venv/bin/python}"
 [ -f "$WHEEL" ] || { echo "error: $WHEEL: no such file (pip download traffic==2.13 --no-deps -d DIR)" >&2; exit 2; }
 [ -x "$PYTHON" ] || { echo "error: $PYTHON: no Python with the trainer's packages (bash scripts/ci-python.sh --install-only)" >&2; exit 2; }
 [ -f "$ROOT/training/$CONFIG" ] || { echo "error: CONFIG: training/$CONFIG: no such file" >&2; exit 2; }
+for v in PRETRAIN_STRIDE FINETUNE_STRIDE MIX_STRIDE; do
+  [[ "${!v}" =~ ^[1-9][0-9]?$ ]] || { echo "error: $v: ${!v}: not a stride from 1 to 99" >&2; exit 2; }
+done
 [ -z "$ONLY_FOLD" ] || [[ "$ONLY_FOLD" =~ ^[0-9]+$ && "$ONLY_FOLD" -lt "$FOLDS" ]] || {
   echo "error: ONLY_FOLD: $ONLY_FOLD: not a fold number below FOLDS ($FOLDS)" >&2; exit 2; }
 [ -z "${PRETRAINED:-}" ] || [ -f "$PRETRAINED" ] || { echo "error: PRETRAINED: $PRETRAINED: no such file" >&2; exit 2; }
@@ -74,7 +80,7 @@ else
   pretrained="$OUT/pretrain-$(basename "$CONFIG" .json).safetensors"
   (cd "$ROOT/training" && OMP_WAIT_POLICY=PASSIVE "$PYTHON" -m ascent_train --data "$OUT/sim/kbtp" \
     --val-data "$OUT/sim/val" --config "$CONFIG" "${extra[@]}" --out "$pretrained" \
-    --epochs "$PRETRAIN_EPOCHS" --batch 64 --stride 2 --extra-stride 2 --val-stride 2 \
+    --epochs "$PRETRAIN_EPOCHS" --batch 64 --stride "$PRETRAIN_STRIDE" --extra-stride "$PRETRAIN_STRIDE" --val-stride 2 \
     --threads "$THREADS" --seed 1 --quiet \
     --note "SIMULATED: $KBTP_HOURS h KBTP + $FIELDS made-up fields x $FIELD_HOURS h (ascent simulate --fields, seed 11, coverage $COVERAGE_KM km, archive share $ARCHIVE_SHARE); generalist pretraining (scripts/generalist.sh)")
 fi
@@ -86,7 +92,7 @@ step 4 "leave-one-field-out fine-tuning (${ONLY_FOLD:+fold $ONLY_FOLD of }$FOLDS
 mix=(--extra-data "$OUT/sim/kbtp/train")
 for d in "$OUT"/sim/fields/SYN-*; do mix+=(--extra-data "$d/train"); done
 python3 "$ROOT/scripts/lofo.py" "$OUT/real" "$pretrained" "$OUT/lofo" --folds "$FOLDS" \
-  --epochs "$FINETUNE_EPOCHS" --lr "$FINETUNE_LR" --stride 2 --patience "$PATIENCE" --threads "$THREADS" \
+  --epochs "$FINETUNE_EPOCHS" --lr "$FINETUNE_LR" --stride "$FINETUNE_STRIDE" --patience "$PATIENCE" --threads "$THREADS" \
   "${mix[@]}" --extra-stride "$MIX_STRIDE" --sim-test "$OUT/sim/kbtp-test/test" --final \
   ${ONLY_FOLD:+--only-fold "$ONLY_FOLD"} --ascent "$ASCENT_BIN" --python "$PYTHON"
 echo "done in $((SECONDS - start)) s: $OUT/lofo/report.md, the model $OUT/lofo/fold-all/model.safetensors" >&2
