@@ -1,8 +1,9 @@
 """`python -m ascent_train.blend`: the weights (1 - alpha) * A + alpha * B of two fine-tunings of one start.
 
 Interpolating the weights of a model and of a further fine-tuning of it on one kind of traffic
-(WiSE-FT, Wortsman et al. 2022) keeps most of what each knows when both descend from the same
-weights: here the generalist and its KBTP specialization (docs/TRAINING.md). The two must have the
+(WiSE-FT, Wortsman et al. 2022) can keep much of what each knows when both descend from the same
+weights. Tried on the generalist and its KBTP specialization, it traded real accuracy for KBTP's
+faster than mixing KBTP into the fine-tuning did, and was not adopted (docs/EVAL.md). The two must have the
 same config and the same tensors; the blend drops the calibration (a temperature folded into
 either one's score logits is not the blend's), so calibrate it again (`ascent_train.calibrate`).
 """
