@@ -149,6 +149,9 @@ def main(argv=None) -> int:
                          "so the model keeps what pretraining taught it: fine-tuned on calibration flights "
                          "alone it forgets pattern traffic (docs/EVAL.md). Repeatable")
     ap.add_argument("--extra-stride", type=int, default=16, help="stride of --extra-data")
+    ap.add_argument("--top-k", type=int, default=None, metavar="N",
+                    help="also score each fine-tuned model on its N most probable modes (`ascent eval --top-k`): "
+                         "minFDE_N of a K-mode model, comparable with an N-mode model's (h40-k20's 5 beside K = 5)")
     ap.add_argument("--sim-test", type=Path, default=None, metavar="DIR",
                     help="a SIMULATED test set (KBTP's, say) each fold's model is also scored on, against "
                          "constant velocity: what fine-tuning on real flights costs on pattern traffic")
@@ -173,6 +176,8 @@ def main(argv=None) -> int:
         raise SystemExit(f"error: {len(codes)} fields cannot fill {a.folds} folds")
     fold_of = {c: i % a.folds for i, c in enumerate(codes)}
     cfg = weights_config(a.pretrained)
+    if a.top_k is not None and not 1 <= a.top_k < cfg["modes"]:
+        raise SystemExit(f"error: --top-k {a.top_k}: the model has {cfg['modes']} modes (1 to {cfg['modes'] - 1})")
     gap = window_frames(cfg)
     shipped = SHIPPED.get(shape(cfg))
     a.cfg = cfg
@@ -244,6 +249,9 @@ def main(argv=None) -> int:
             m = eval_json(a.ascent, a.sim_test, "--weights", str(model))
             cv = eval_json(a.ascent, a.sim_test, *cv_args(cfg))
             sim[g] = (m["min_ade_km"], m["min_fde_km"], m["min_fde_km"] / cv["min_fde_km"])
+            if a.top_k is not None:
+                top = eval_json(a.ascent, a.sim_test, "--weights", str(model), "--top-k", str(a.top_k))
+                sim[g] += (top["min_fde_km"] / cv["min_fde_km"],)
 
         for code in held:
             score = fold / "score" / code
@@ -256,11 +264,13 @@ def main(argv=None) -> int:
                    "tuned": eval_json(a.ascent, score, "--weights", str(model), "--calibration"),
                    "pretrained": eval_json(a.ascent, score, "--weights", str(a.pretrained)),
                    "default": eval_json(a.ascent, score, "--model", shipped) if shipped else None,
-                   "cv": eval_json(a.ascent, score, *cv_args(cfg))}
+                   "cv": eval_json(a.ascent, score, *cv_args(cfg)),
+                   "top": eval_json(a.ascent, score, "--weights", str(model), "--top-k", str(a.top_k))
+                   if a.top_k is not None else None}
             row["tuned"]["calibration"].pop("best", None)  # a temperature chosen on the scored field
             rows.append(row)
             r = row
-            print(f"fold {g} {code}: {r['tuned']['windows']} windows; minFDE_5 {r['tuned']['min_fde_km']:.3f} km "
+            print(f"fold {g} {code}: {r['tuned']['windows']} windows; minFDE_{cfg['modes']} {r['tuned']['min_fde_km']:.3f} km "
                   f"= {r['tuned']['min_fde_km'] / r['cv']['min_fde_km']:.3f} x CV", file=sys.stderr, flush=True)
 
     report(a, rows, timings, sim)
@@ -269,10 +279,12 @@ def main(argv=None) -> int:
 
 def report(a, rows: list[dict], timings: dict, sim: dict) -> None:
     rows.sort(key=lambda r: r["field"])
+    k, top = a.cfg["modes"], a.top_k
     lines = ["| field | fold | windows | CV minADE / minFDE (km) | fine-tuned minADE / minFDE (km) | "
-             "ADE / CV | FDE / CV | pretrained FDE / CV | KBTP-only FDE / CV |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-    fde_ratio, ade_ratio, pre_ratio, def_ratio = [], [], [], []
+             "ADE / CV | FDE / CV | pretrained FDE / CV | KBTP-only FDE / CV |"
+             + (f" fine-tuned, {top} most probable: ADE / CV | FDE / CV |" if top else ""),
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |" + (" --- | --- |" if top else "")]
+    fde_ratio, ade_ratio, pre_ratio, def_ratio, top_ade, top_fde = [], [], [], [], [], []
     for r in rows:
         cv, t = r["cv"], r["tuned"]
         fr, ar = t["min_fde_km"] / cv["min_fde_km"], t["min_ade_km"] / cv["min_ade_km"]
@@ -281,20 +293,27 @@ def report(a, rows: list[dict], timings: dict, sim: dict) -> None:
         fde_ratio.append(fr), ade_ratio.append(ar), pre_ratio.append(pr)
         if dr is not None:
             def_ratio.append(dr)
+        extra = ""
+        if top:
+            ta, tf = r["top"]["min_ade_km"] / cv["min_ade_km"], r["top"]["min_fde_km"] / cv["min_fde_km"]
+            top_ade.append(ta), top_fde.append(tf)
+            extra = f" {ta:.3f} | {tf:.3f} |"
         lines.append(f"| {r['field']} | {r['fold']} | {t['windows']} | {cv['min_ade_km']:.3f} / {cv['min_fde_km']:.3f} | "
                      f"{t['min_ade_km']:.3f} / {t['min_fde_km']:.3f} | {ar:.3f} | {fr:.3f} | {pr:.3f} | "
-                     f"{'—' if dr is None else f'{dr:.3f}'} |")
+                     f"{'—' if dr is None else f'{dr:.3f}'} |" + extra)
     if rows:
         med = statistics.median
         lines.append(f"| **median over {len(rows)} fields** | | | | | **{med(ade_ratio):.3f}** | "
                      f"**{med(fde_ratio):.3f}** | {med(pre_ratio):.3f} | "
-                     f"{f'{med(def_ratio):.3f}' if def_ratio else '—'} |")
+                     f"{f'{med(def_ratio):.3f}' if def_ratio else '—'} |"
+                     + (f" **{med(top_ade):.3f}** | **{med(top_fde):.3f}** |" if top else ""))
         n = sum(r["tuned"]["windows"] for r in rows)
         steps = len(rows[0]["tuned"]["per_step_km"])
         lines += ["", "Error per horizon, pooled over every field's windows (km):", "",
                   "| s ahead | " + " | ".join(str(round(a.cfg["fut_dt_s"] * (i + 1))) for i in range(steps)) + " |",
                   "| --- |" + " --- |" * steps]
-        for v, label in (("tuned", "fine-tuned (min of 5)"), ("cv", "constant velocity")):
+        for v, label in ((("tuned", f"fine-tuned (min of {k})"),) + ((("top", f"its {top} most probable (min of {top})"),) if top else ())
+                         + (("cv", "constant velocity"),)):
             pooled = [sum(r[v]["per_step_km"][i] * r[v]["windows"] for r in rows) / n for i in range(steps)]
             lines.append(f"| {label} | " + " | ".join(f"{x:.2f}" for x in pooled) + " |")
         # Pooled reliability: the fields' bins added up (count, hits, sum of p), then the ECE of that.
@@ -315,8 +334,10 @@ def report(a, rows: list[dict], timings: dict, sim: dict) -> None:
                       f"{nll / total:.3f} (uniform: ln {a.cfg['modes']} = {math.log(a.cfg['modes']):.3f}), ECE {ece:.3f} (10 bins of the top mode's "
                       f"probability)."]
     if sim:
-        lines += ["", f"Each fold's model on the SIMULATED test set {a.sim_test} (minADE_5 / minFDE_5 km, "
-                      "minFDE / CV): " + "; ".join(f"fold {g}: {x:.3f} / {y:.3f}, {r:.3f}" for g, (x, y, r) in sorted(sim.items(), key=lambda kv: str(kv[0])))]
+        lines += ["", f"Each fold's model on the SIMULATED test set {a.sim_test} (minADE_{k} / minFDE_{k} km, "
+                      "minFDE / CV" + (f"; minFDE_{top} of the {top} most probable / CV" if top else "") + "): "
+                      + "; ".join(f"fold {g}: {v[0]:.3f} / {v[1]:.3f}, " + ", ".join(f"{x:.3f}" for x in v[2:])
+                                  for g, v in sorted(sim.items(), key=lambda kv: str(kv[0])))]
     lines += ["", "Validation (the epoch and the temperature): " + (
         "the whole recordings of the next fold's fields (--val-fields)" if a.val_fields else
         f"the last {1 - TRAIN_FRACTION:.0%} of every training recording")]

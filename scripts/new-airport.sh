@@ -179,9 +179,9 @@ title = sys.argv[1]
 rows = [(sys.argv[i], json.loads(sys.argv[i + 1])) for i in range(2, len(sys.argv), 2)]
 cv = rows[-1][1]
 print(title)
-print(f"{'':34s} {'minADE (km)':>12s} {'minFDE (km)':>12s} {'FDE / CV':>9s}  samples")
+print(f"{'':38s} {'K':>3s} {'minADE (km)':>12s} {'minFDE (km)':>12s} {'FDE / CV':>9s}  samples")
 for name, r in rows:
-    print(f"{name:34s} {r['min_ade_km']:12.4f} {r['min_fde_km']:12.4f} {r['min_fde_km'] / cv['min_fde_km']:9.3f}  {r['aircraft']}")
+    print(f"{name:38s} {r['k']:3d} {r['min_ade_km']:12.4f} {r['min_fde_km']:12.4f} {r['min_fde_km'] / cv['min_fde_km']:9.3f}  {r['aircraft']}")
 EOF
 }
 calibration() {
@@ -198,6 +198,10 @@ table() { # table TITLE DIR WHERE: the rows on the windows of DIR, then the cali
   tuned=$(score --weights "$OUT" --calibration "$2")
   rows=("fine-tuned (OUT)" "$tuned"
     "$START_NAME" "$(score --weights "$START_WEIGHTS" "$2")")
+  # A K = 20 model also on its 5 most probable modes: minFDE_5, comparable with a K = 5 model's.
+  if [ "$K" -gt 5 ]; then
+    rows+=("fine-tuned (OUT), 5 most probable" "$(score --weights "$OUT" --top-k 5 "$2")")
+  fi
   if [ -n "$shipped" ]; then
     rows+=("KBTP-only $shipped, as it is" "$(score --model "$shipped" "$2")")
   fi

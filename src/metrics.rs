@@ -60,6 +60,40 @@ pub fn distances<T: Copy + Into<f64>>(
     d
 }
 
+/// The `n` most probable of each aircraft's `k` modes, most probable first (ties: the lower mode
+/// index), as `aircraft × n × t` points: what a K-mode forecast scores as a K = n one
+/// (`ascent eval --top-k`), so a K = 20 model and a K = 5 one are compared on five modes each.
+/// `positions` is `aircraft × k × t` and `probabilities` `aircraft × k` (the layout of
+/// [`crate::Predictions`]); `n` must be 1 to `k`.
+pub fn most_probable<T: Copy>(
+    positions: &[[T; 3]],
+    probabilities: &[f32],
+    k: usize,
+    t: usize,
+    n: usize,
+) -> Vec<[T; 3]> {
+    assert!((1..=k).contains(&n), "top {n} of {k} modes");
+    let aircraft = probabilities.len() / k;
+    assert_eq!(
+        positions.len(),
+        aircraft * k * t,
+        "positions do not match probabilities"
+    );
+    let mut out = Vec::with_capacity(aircraft * n * t);
+    let mut order: Vec<usize> = Vec::with_capacity(k);
+    for a in 0..aircraft {
+        let p = &probabilities[a * k..(a + 1) * k];
+        order.clear();
+        order.extend(0..k);
+        // Stable: equal probabilities keep the lower index first.
+        order.sort_by(|&x, &y| p[y].total_cmp(&p[x]));
+        for &m in &order[..n] {
+            out.extend_from_slice(&positions[(a * k + m) * t..(a * k + m + 1) * t]);
+        }
+    }
+    out
+}
+
 /// Running sums of the errors.
 #[derive(Clone, Debug)]
 pub struct Metrics {

@@ -14,7 +14,7 @@ use crate::data::windows::{Window, WindowSpec};
 use crate::data::Envelope;
 use crate::error::{Error, Result};
 use crate::forecast::{History, Predictions};
-use crate::metrics::{Metrics, Protocol};
+use crate::metrics::{most_probable, Metrics, Protocol};
 
 /// The most aircraft one forward pass of a scoring run takes (docs/LIMITS.md).
 pub const MAX_BATCH: usize = 65_536;
@@ -70,6 +70,10 @@ pub struct Scorer {
     /// Aircraft-windows left out because a point lies outside the envelope.
     pub outside: usize,
     pub calibration: Option<Calibration>,
+    /// The forecaster's modes (K).
+    modes: usize,
+    /// Modes scored: the `top` most probable of the K ([`Scorer::top_modes`]); K when unset.
+    top: Option<usize>,
 }
 
 impl Scorer {
@@ -98,7 +102,28 @@ impl Scorer {
             buffered: 0,
             outside: 0,
             calibration: calibration.then(|| Calibration::new(k, spec.fut_len)),
+            modes: k,
+            top: None,
         })
+    }
+
+    /// Scores only the `n` most probable of the K modes (1 to K): minADE_n / minFDE_n of a K-mode
+    /// forecaster, comparable with an n-mode one. The calibration, if measured, stays over all K.
+    pub fn top_modes(mut self, n: usize) -> Result<Scorer> {
+        if !(1..=self.modes).contains(&n) {
+            return Err(Error::Config(format!(
+                "top {n} modes: the forecaster has {} (1 to {} may be scored)",
+                self.modes, self.modes
+            )));
+        }
+        self.metrics = Metrics::new(self.metrics.protocol(), n, self.spec.fut_len);
+        self.top = (n < self.modes).then_some(n);
+        Ok(self)
+    }
+
+    /// The modes scored per aircraft (K, or the `n` of [`Scorer::top_modes`]).
+    pub fn scored_modes(&self) -> usize {
+        self.top.unwrap_or(self.modes)
     }
 
     /// The window shape scored.
@@ -145,7 +170,15 @@ impl Scorer {
             return Ok(());
         }
         let p = forward(&histories)?;
-        let per = p.modes * p.fut_len;
+        let scored = match self.top {
+            Some(n) => most_probable(&p.positions, &p.probabilities, p.modes, p.fut_len, n),
+            None => Vec::new(),
+        };
+        let (positions, modes) = match self.top {
+            Some(n) => (&scored[..], n),
+            None => (&p.positions[..], p.modes),
+        };
+        let per = modes * p.fut_len;
         if let Some(c) = &mut self.calibration {
             let truth: Vec<[f64; 3]> = self
                 .buffer
@@ -164,7 +197,7 @@ impl Scorer {
                 .collect();
             let n = w.agents.len();
             self.metrics
-                .add_window(&truth, &p.positions[first * per..(first + n) * per]);
+                .add_window(&truth, &positions[first * per..(first + n) * per]);
             first += n;
         }
         self.buffered = 0;
@@ -172,8 +205,9 @@ impl Scorer {
     }
 
     /// What `ascent eval --json` prints: `model` and `backend` say what was scored, `files` how
-    /// many files the windows came from.
-    pub fn json(&self, model: &str, backend: &str, k: usize, files: usize) -> Value {
+    /// many files the windows came from; `k` is the modes scored, `model_modes` the forecaster's.
+    pub fn json(&self, model: &str, backend: &str, files: usize) -> Value {
+        let k = self.scored_modes();
         let s = self.metrics.summary();
         let spec = &self.spec;
         let mut v = json!({
@@ -181,6 +215,7 @@ impl Scorer {
             "backend": backend,
             "protocol": self.metrics.protocol(),
             "k": k,
+            "model_modes": self.modes,
             "files": files,
             "windows": s.windows,
             "aircraft": s.aircraft,

@@ -7,7 +7,7 @@ use ascent::baseline::constant_velocity;
 use ascent::data::dataset::scene_files;
 use ascent::data::windows::{windows, WindowSpec};
 use ascent::data::SceneFile;
-use ascent::metrics::{Metrics, Protocol};
+use ascent::metrics::{most_probable, Metrics, Protocol};
 use ascent::History;
 
 mod common;
@@ -127,6 +127,100 @@ fn metrics_match_a_hand_computed_example() {
     assert_eq!(s.per_step_km, [1.0, 0.75]);
 }
 
+#[test]
+fn the_most_probable_modes_are_picked_in_order_of_probability() {
+    // Two aircraft, K = 3, T = 2; mode m of aircraft a sits at x = 10 a + m + step / 10.
+    let pos: Vec<[f64; 3]> = (0..2)
+        .flat_map(|a| {
+            (0..3).flat_map(move |m| {
+                (0..2).map(move |j| [f64::from(10 * a + m) + f64::from(j) / 10.0, 0.0, 0.0])
+            })
+        })
+        .collect();
+    // Aircraft 0: mode 1 most probable, then 2, then 0. Aircraft 1: modes 0 and 2 tie (the lower
+    // index first), mode 1 last.
+    let probs = [0.2, 0.5, 0.3, 0.4, 0.2, 0.4];
+    let xs = |v: Vec<[f64; 3]>| v.iter().map(|p| p[0]).collect::<Vec<_>>();
+    assert_eq!(
+        xs(most_probable(&pos, &probs, 3, 2, 1)),
+        [1.0, 1.1, 10.0, 10.1]
+    );
+    assert_eq!(
+        xs(most_probable(&pos, &probs, 3, 2, 2)),
+        [1.0, 1.1, 2.0, 2.1, 10.0, 10.1, 12.0, 12.1]
+    );
+    assert_eq!(most_probable(&pos, &probs, 3, 2, 3).len(), pos.len());
+    // Scored as K = 1: aircraft 0's most probable mode is 1 km off a truth at its mode 0.
+    let truth: Vec<[f64; 3]> = [along_x(&[0.0, 0.1]), along_x(&[10.0, 10.1])].concat();
+    let mut m = Metrics::new(Protocol::Agent, 1, 2);
+    m.add_window(&truth, &most_probable(&pos, &probs, 3, 2, 1));
+    let s = m.summary();
+    assert!(
+        (s.min_ade_km - 0.5).abs() < 1e-12 && (s.min_fde_km - 0.5).abs() < 1e-12,
+        "{s:?}"
+    );
+}
+
+#[test]
+fn eval_top_k_scores_the_most_probable_modes_only() {
+    // Simulated pattern traffic: many aircraft, every phase of flight.
+    let dir = temp_dir("top-k");
+    let d = dir.to_str().unwrap();
+    simulate(d, "0", "0.3", "5");
+    let test = format!("{d}/test");
+    let d = test.as_str();
+    let model = "tests/fixtures/random-small.safetensors"; // K = 3
+    let run = |top: Option<&str>| {
+        let mut args = vec!["--weights", model, "--backend", "cpu", "--stride", "5"];
+        if let Some(n) = top {
+            args.extend(["--top-k", n]);
+        }
+        args.push(d);
+        eval_json(&args)
+    };
+    let all = run(None);
+    let fde = |v: &serde_json::Value| v["min_fde_km"].as_f64().unwrap();
+    let ade = |v: &serde_json::Value| v["min_ade_km"].as_f64().unwrap();
+    let (one, two, three) = (run(Some("1")), run(Some("2")), run(Some("3")));
+    assert_eq!(
+        [&one["k"], &two["k"], &three["k"]].map(|v| v.as_u64()),
+        [Some(1), Some(2), Some(3)]
+    );
+    assert_eq!(one["model_modes"].as_u64(), Some(3));
+    // All three modes are the model as it is; fewer modes can only score worse or the same.
+    assert_eq!((fde(&three), ade(&three)), (fde(&all), ade(&all)));
+    assert!(
+        fde(&one) >= fde(&two) && fde(&two) >= fde(&three),
+        "{} {} {}",
+        fde(&one),
+        fde(&two),
+        fde(&three)
+    );
+    assert!(ade(&one) >= ade(&two) && ade(&two) >= ade(&three));
+    assert!(
+        fde(&one) > fde(&three),
+        "random modes differ: the top one alone must lose something"
+    );
+    for (args, want) in [
+        (
+            vec!["--weights", model, "--top-k", "4", d],
+            "the forecaster has 3",
+        ),
+        (
+            vec!["--weights", model, "--top-k", "0", d],
+            "the forecaster has 3",
+        ),
+        (
+            vec!["--baseline", "cv", "--top-k", "1", d],
+            "cannot be used with",
+        ),
+    ] {
+        let out = ascent(&[&["eval"], &args[..]].concat());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && err.contains(want), "{err}");
+    }
+}
+
 /// A straight, constant-velocity climb: 50 m/s along (0.6, 0.8), 3 m/s up, frames 0..=199.
 fn straight_file() -> String {
     (0..200)
@@ -168,6 +262,24 @@ fn ascent(args: &[&str]) -> std::process::Output {
         .args(args)
         .output()
         .unwrap()
+}
+
+/// Runs `ascent simulate` into `dir`, which must succeed.
+fn simulate(dir: &str, hours: &str, test_hours: &str, seed: &str) -> std::process::Output {
+    let out = ascent(&[
+        "simulate",
+        "--out",
+        dir,
+        "--hours",
+        hours,
+        "--test-hours",
+        test_hours,
+        "--seed",
+        seed,
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    out
 }
 
 /// Runs `ascent eval --json ARGS`, which must succeed, and parses its output.
@@ -254,22 +366,7 @@ fn bad_scene_files_name_the_file_and_line() {
 fn simulate_then_eval_end_to_end() {
     let dir = temp_dir("sim");
     let d = dir.to_str().unwrap();
-    let out = ascent(&[
-        "simulate",
-        "--out",
-        d,
-        "--hours",
-        "1",
-        "--test-hours",
-        "0.5",
-        "--seed",
-        "3",
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = simulate(d, "1", "0.5", "3");
     assert!(String::from_utf8_lossy(&out.stderr).contains("simulated data"));
     let v = eval_json(&["--baseline", "cv", &format!("{d}/test")]);
     assert!(v["windows"].as_u64().unwrap() > 100);

@@ -58,6 +58,11 @@ pub struct Args {
     /// closest mode, and the best temperature (docs/EVAL.md).
     #[arg(long, conflicts_with = "baseline")]
     calibration: bool,
+    /// Score only the N most probable of the model's K modes (1 to K): minADE_N / minFDE_N,
+    /// comparable with an N-mode model (h40-k20's 5 most probable beside a K = 5 model's five).
+    /// The calibration, if asked, stays over all K modes.
+    #[arg(long, value_name = "N", conflicts_with = "baseline")]
+    top_k: Option<usize>,
     /// Data set folder (all *.txt scene files below it) or one track file of any format.
     dir: PathBuf,
 }
@@ -125,6 +130,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     let ran = runner.as_ref().map_or("none".to_string(), |r| r.describe());
     let mut scorer = Scorer::new(spec, a.protocol, k, envelope, a.batch, a.calibration)?;
+    if let Some(n) = a.top_k {
+        scorer = scorer
+            .top_modes(n)
+            .with_context(|| format!("--top-k {n}"))?;
+    }
+    let scored = scorer.scored_modes();
     let mut cv = ascent::scoring::constant_velocity_for::<ascent::Error>(spec);
     let mut forward = |h: &[History]| -> ascent::Result<Predictions> {
         match &mut runner {
@@ -168,19 +179,26 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     let calibration = scorer.calibration.as_ref().and_then(Calibration::report);
     if a.json {
-        let v = scorer.json(&model, &ran, k, files.len());
+        let v = scorer.json(&model, &ran, files.len());
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         println!("model      {model}");
-        println!("protocol   {:?}, K = {k}", a.protocol);
+        if scored < k {
+            println!(
+                "protocol   {:?}, K = {scored} (the {scored} most probable of {k} modes)",
+                a.protocol
+            );
+        } else {
+            println!("protocol   {:?}, K = {k}", a.protocol);
+        }
         println!(
             "data       {} files, {} windows, {} aircraft",
             files.len(),
             s.windows,
             s.aircraft
         );
-        println!("minADE_{k}   {:.4} km", s.min_ade_km);
-        println!("minFDE_{k}   {:.4} km", s.min_fde_km);
+        println!("minADE_{scored}   {:.4} km", s.min_ade_km);
+        println!("minFDE_{scored}   {:.4} km", s.min_fde_km);
         println!("step   t (s)   error (km)");
         for (j, e) in s.per_step_km.iter().enumerate() {
             println!("{:>4} {:>7} {:>12.4}", j + 1, (j + 1) * spec.fut_step, e);

@@ -49,7 +49,7 @@ def test_the_report_uses_the_shape_and_leaves_out_a_missing_default(tmp_path):
         tuned = scored(1.0 * ratio, 2.0 * ratio, 24) | {"calibration": calib}
         rows.append({"field": field, "fold": 0, "tuned": tuned, "pretrained": scored(0.9, 1.8, 24),
                      "default": None, "cv": scored(1.0, 2.0, 24)})
-    a = Namespace(out=tmp_path, cfg=cfg, sim_test=None, val_fields=False, no_folds=False)
+    a = Namespace(out=tmp_path, cfg=cfg, sim_test=None, val_fields=False, no_folds=False, top_k=None)
     lofo.report(a, rows, {0: 12}, {})
     md = (tmp_path / "report.md").read_text()
     assert "| **median over 3 fields** | | | | | **0.500** | **0.500** | 0.900 | — |" in md
@@ -57,3 +57,22 @@ def test_the_report_uses_the_shape_and_leaves_out_a_missing_default(tmp_path):
     assert f"ln 7 = {math.log(7):.3f}" in md
     # ECE of the pooled bins: (60·0.05 + 40·0.03) / 100 (each field adds the same bins).
     assert "ECE 0.042" in md
+
+
+def test_the_report_adds_the_most_probable_modes_of_a_k20_model(tmp_path):
+    cfg = {"hist_len": 40, "hist_dt_s": 1.0, "fut_len": 12, "fut_dt_s": 10.0, "modes": 20}
+    calib = {"samples": 100, "as_given": {"nll": 2.5, "bins": [
+        {"lo": 0.1, "count": 100, "hit_rate": 0.15, "mean_p": 0.12}]}}
+    rows = []
+    for field, ratio, top in (("AAAA", 0.2, 0.3), ("BBBB", 0.3, 0.5), ("CCCC", 0.25, 0.4)):
+        rows.append({"field": field, "fold": 0, "tuned": scored(ratio, 2.0 * ratio, 12) | {"calibration": calib},
+                     "pretrained": scored(0.9, 1.8, 12), "default": scored(1.0, 1.0, 12),
+                     "cv": scored(1.0, 2.0, 12), "top": scored(top, 2.0 * top, 12)})
+    a = Namespace(out=tmp_path, cfg=cfg, sim_test=Path("sim"), val_fields=False, no_folds=False, top_k=5)
+    lofo.report(a, rows, {0: 12}, {0: (0.1, 0.2, 0.05, 0.08)})
+    md = (tmp_path / "report.md").read_text()
+    assert "fine-tuned, 5 most probable: ADE / CV | FDE / CV |" in md
+    assert "| AAAA | 0 | 100 | 1.000 / 2.000 | 0.200 / 0.400 | 0.200 | 0.200 | 0.900 | 0.500 | 0.300 | 0.300 |" in md
+    assert "| **median over 3 fields** | | | | | **0.250** | **0.250** | 0.900 | 0.500 | **0.400** | **0.400** |" in md
+    assert "| fine-tuned (min of 20) |" in md and "| its 5 most probable (min of 5) |" in md
+    assert "minADE_20 / minFDE_20 km" in md and "fold 0: 0.100 / 0.200, 0.050, 0.080" in md

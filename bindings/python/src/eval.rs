@@ -96,7 +96,7 @@ pub fn evaluate(
             spec.span()
         )));
     }
-    Ok(scorer.json(&label, &backend, k, files))
+    Ok(scorer.json(&label, &backend, files))
 }
 
 /// `protocol="agent"|"scene"`.
