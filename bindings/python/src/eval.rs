@@ -39,6 +39,8 @@ pub struct Options {
     pub stride: usize,
     pub batch: usize,
     pub envelope: Envelope,
+    /// Score only this many of the most probable modes (`ascent eval --top-k`).
+    pub top_k: Option<usize>,
 }
 
 /// Scores the model (`model`: its engine and weights, with `label` naming it) or, without one,
@@ -65,7 +67,15 @@ pub fn evaluate(
         Some((e, _, label)) => (label.to_string(), e.predictor.describe()),
         None => ("constant velocity".to_string(), "none".to_string()),
     };
+    if model.is_none() && o.top_k.is_some() {
+        return Err(Failure::Value(
+            "top_k: the constant-velocity baseline has one mode; top_k needs a model".into(),
+        ));
+    }
     let mut scorer = Scorer::new(spec, o.protocol, k, o.envelope, o.batch, o.calibration)?;
+    if let Some(n) = o.top_k {
+        scorer = scorer.top_modes(n)?;
+    }
     let mut model = model.map(|(e, w, _)| (e, w));
     let mut cv = constant_velocity_for::<Failure>(spec);
     let mut forward = |h: &[History]| -> Result<Predictions> {

@@ -31,6 +31,7 @@ fn evaluate(
     stride: usize,
     batch: usize,
     envelope: EnvelopeArgs,
+    top_k: Option<usize>,
 ) -> PyResult<String> {
     let protocol = protocol.to_string();
     let run = move |model: Option<(&mut predictor::Engine, &ascent::Weights, &str)>| {
@@ -48,6 +49,7 @@ fn evaluate(
             stride,
             batch,
             envelope: tracks::envelope(envelope)?,
+            top_k,
         };
         let v = eval::evaluate(model, &data, &scene, &o)?;
         serde_json::to_string(&v).map_err(|e| Failure::Value(format!("to JSON: {e}")))
@@ -92,7 +94,7 @@ enum DataArg {
 
 /// `evaluate` over a data set folder (every `*.txt` below it) or one track file of any format.
 #[pyfunction]
-#[pyo3(signature = (predictor, path, scene_json=None, protocol="agent", calibration=false, stride=1, batch=1024, envelope=(None, None, None, None)))]
+#[pyo3(signature = (predictor, path, scene_json=None, protocol="agent", calibration=false, stride=1, batch=1024, envelope=(None, None, None, None), top_k=None))]
 #[allow(clippy::too_many_arguments)]
 fn evaluate_path(
     py: Python<'_>,
@@ -104,6 +106,7 @@ fn evaluate_path(
     stride: usize,
     batch: usize,
     envelope: EnvelopeArgs,
+    top_k: Option<usize>,
 ) -> PyResult<String> {
     evaluate(
         py,
@@ -115,12 +118,13 @@ fn evaluate_path(
         stride,
         batch,
         envelope,
+        top_k,
     )
 }
 
 /// `evaluate` over geodetic rows (the columns `predict_samples` takes).
 #[pyfunction]
-#[pyo3(signature = (predictor, time_s, code, ids, lat, lon, alt_ft, scene_json=None, protocol="agent", calibration=false, stride=1, batch=1024, envelope=(None, None, None, None)))]
+#[pyo3(signature = (predictor, time_s, code, ids, lat, lon, alt_ft, scene_json=None, protocol="agent", calibration=false, stride=1, batch=1024, envelope=(None, None, None, None), top_k=None))]
 #[allow(clippy::too_many_arguments)]
 fn evaluate_samples<'py>(
     py: Python<'py>,
@@ -137,6 +141,7 @@ fn evaluate_samples<'py>(
     stride: usize,
     batch: usize,
     envelope: EnvelopeArgs,
+    top_k: Option<usize>,
 ) -> PyResult<String> {
     let c = Columns::from_arrays(&time_s, &code, &lat, &lon, &alt_ft, ids)?;
     let owned = OwnedColumns {
@@ -157,6 +162,7 @@ fn evaluate_samples<'py>(
         stride,
         batch,
         envelope,
+        top_k,
     )
 }
 

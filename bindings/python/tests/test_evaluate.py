@@ -43,6 +43,13 @@ def test_a_folder_and_the_baseline(cli, tmp_path):
     mine = ascent.evaluate(str(one), baseline="cv", protocol="scene", stride=3)
     assert_same_scores(mine, want)
     assert mine["model"] == "constant velocity" and mine["k"] == 1
+    # A K = 20 model on its 5 most probable modes, as `ascent eval --top-k 5` scores it.
+    want = cli_json(cli, "eval", "--json", "--backend", "cpu", "--model", "h40-k20", "--top-k", "5", tmp_path)
+    mine = ascent.evaluate(tmp_path, model="h40-k20", backend="cpu", top_k=5)
+    assert_same_scores(mine, want)
+    assert (mine["k"], mine["model_modes"]) == (5, 20)
+    every = ascent.evaluate(tmp_path, model="h40-k20", backend="cpu")
+    assert every["min_fde_km"] < mine["min_fde_km"]
 
 
 def test_evaluate_errors(cpu, tracks, tmp_path):
@@ -54,5 +61,9 @@ def test_evaluate_errors(cpu, tracks, tmp_path):
         cpu.evaluate(SAMPLE, batch=0)
     with pytest.raises(ValueError, match="'cv'"):
         ascent.evaluate(SAMPLE, baseline="kalman")
+    with pytest.raises(ascent.ConfigError, match="the forecaster has 5"):
+        cpu.evaluate(SAMPLE, top_k=6)
+    with pytest.raises(ValueError, match="top_k= needs a model"):
+        ascent.evaluate(SAMPLE, baseline="cv", top_k=1)
     with pytest.raises(ValueError, match="no window"):
         cpu.evaluate(tracks.iloc[:30], scene=LFBO)

@@ -418,14 +418,17 @@ class Predictor:
         floor_ft: Optional[float] = None,
         ceiling_ft: Optional[float] = None,
         max_speed_kt: Optional[float] = None,
+        top_k: Optional[int] = None,
     ) -> Dict[str, Any]:
         """What ``ascent eval --json`` reports for this model, as a dict: ``min_ade_km``,
         ``min_fde_km``, ``per_step_km``, ``windows``, ``aircraft``, ... (and ``calibration``
         when asked). ``data``: a data set folder (every ``*.txt`` scene file below it), one track
-        file of any format ``ascent`` reads, or tracks as ``predict_tracks`` takes them."""
+        file of any format ``ascent`` reads, or tracks as ``predict_tracks`` takes them.
+        ``top_k``: score only the ``top_k`` most probable of the K modes (``ascent eval
+        --top-k``; ``k`` in the result is then ``top_k``, ``model_modes`` K)."""
         return _evaluate(
             self._p, data, scene, protocol, calibration, stride, batch,
-            _envelope(radius_km, floor_ft, ceiling_ft, max_speed_kt),
+            _envelope(radius_km, floor_ft, ceiling_ft, max_speed_kt), top_k,
         )
 
 
@@ -438,13 +441,15 @@ def _evaluate(
     stride: int,
     batch: int,
     env: Tuple[Optional[float], ...],
+    top_k: Optional[int] = None,
 ) -> Dict[str, Any]:
     scene_json = _scene_json(scene)
     if isinstance(data, (str, os.PathLike)):
         text = _with_path(
             scene,
             lambda: _ascent.evaluate_path(
-                predictor, os.fspath(data), scene_json, protocol, calibration, stride, batch, env
+                predictor, os.fspath(data), scene_json, protocol, calibration, stride, batch, env,
+                top_k,
             ),
         )
         return json.loads(text)
@@ -455,7 +460,7 @@ def _evaluate(
             scene,
             lambda: _ascent.evaluate_samples(
                 predictor, cols["time_s"], cols["code"], cols["ids"], cols["lat"], cols["lon"],
-                cols["alt_ft"], scene_json, protocol, calibration, stride, batch, env,
+                cols["alt_ft"], scene_json, protocol, calibration, stride, batch, env, top_k,
             ),
         )
     except InvalidRowError as e:
@@ -479,6 +484,7 @@ def evaluate(
     floor_ft: Optional[float] = None,
     ceiling_ft: Optional[float] = None,
     max_speed_kt: Optional[float] = None,
+    top_k: Optional[int] = None,
 ) -> Dict[str, Any]:
     """``ascent eval --json`` as a dict, for a model (``model``/``weights``, as
     :class:`Predictor` takes them) or ``baseline="cv"`` (constant velocity, K = 1). See
@@ -491,6 +497,8 @@ def evaluate(
             raise ValueError("baseline= scores the baseline: give no model= or weights=")
         if calibration:
             raise ValueError("calibration= needs a model: the baseline has one mode")
+        if top_k is not None:
+            raise ValueError("top_k= needs a model: the baseline has one mode")
         return _evaluate(None, data, scene, protocol, calibration, stride, batch, env)
     p = Predictor(model=model, weights=weights, backend=backend)
-    return _evaluate(p._p, data, scene, protocol, calibration, stride, batch, env)
+    return _evaluate(p._p, data, scene, protocol, calibration, stride, batch, env, top_k)
