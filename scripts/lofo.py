@@ -29,6 +29,10 @@ assignment looks at nothing but the names. For each group G:
 Nothing in G chose anything. OUT/report.md gets the table per field, the median over fields, the
 error per horizon and the calibration, pooled over all windows; OUT/report.json the numbers.
 Fine-tuning runs one after another (each uses `--threads`).
+A fold whose model exists is not fine-tuned again, and each field's scores are kept in
+OUT/fold-G/score/CODE.json under what made them (the models, the binary, the options): a run without
+`--only-fold` after the folds ran one by one assembles the whole report without scoring again.
+`--top-k N` adds each fine-tuned model's N most probable modes (a K = 20 model beside K = 5 ones).
 """
 
 from __future__ import annotations
@@ -110,6 +114,28 @@ def cv_args(cfg: dict) -> list[str]:
     hl, hs, fl, fs = shape(cfg)
     return ["--baseline", "cv", "--hist-len", str(hl), "--hist-step", str(hs), "--fut-len", str(fl),
             "--fut-step", str(fs)]
+
+
+def stamp(path: Path) -> list:
+    """What identifies a file's version for the score cache: its path, size and modification time."""
+    st = Path(path).stat()
+    return [str(Path(path).resolve()), st.st_size, st.st_mtime_ns]
+
+
+def cached(path: Path, key: dict, compute):
+    """`compute()`, or what an earlier run wrote to `path` under the same `key` (the models, the
+    binary and the options that made it): assembling the report of every fold again costs no
+    `ascent eval` of a fold already scored."""
+    if path.is_file():
+        try:
+            old = json.loads(path.read_text())
+            if old.get("key") == key:
+                return old["value"]
+        except (ValueError, KeyError):
+            pass
+    value = compute()
+    write_whole(path, json.dumps({"key": key, "value": value}))
+    return value
 
 
 def eval_json(ascent: str, target: Path, *args: str) -> dict:
@@ -245,13 +271,19 @@ def main(argv=None) -> int:
             if rc != 0:
                 raise SystemExit(f"error: fold {g}: the trainer failed (exit {rc}); see {fold / 'train.log'}")
         timings[g] = round(time.time() - t0)
+        key = {"model": stamp(model), "pretrained": stamp(a.pretrained), "ascent": stamp(Path(a.ascent)),
+               "shipped": shipped, "top_k": a.top_k}
         if a.sim_test is not None:
-            m = eval_json(a.ascent, a.sim_test, "--weights", str(model))
-            cv = eval_json(a.ascent, a.sim_test, *cv_args(cfg))
-            sim[g] = (m["min_ade_km"], m["min_fde_km"], m["min_fde_km"] / cv["min_fde_km"])
-            if a.top_k is not None:
-                top = eval_json(a.ascent, a.sim_test, "--weights", str(model), "--top-k", str(a.top_k))
-                sim[g] += (top["min_fde_km"] / cv["min_fde_km"],)
+            def sim_scores():
+                m = eval_json(a.ascent, a.sim_test, "--weights", str(model))
+                cv = eval_json(a.ascent, a.sim_test, *cv_args(cfg))
+                v = [m["min_ade_km"], m["min_fde_km"], m["min_fde_km"] / cv["min_fde_km"]]
+                if a.top_k is not None:
+                    top = eval_json(a.ascent, a.sim_test, "--weights", str(model), "--top-k", str(a.top_k))
+                    v.append(top["min_fde_km"] / cv["min_fde_km"])
+                return v
+            sim[g] = tuple(cached(fold / "sim-scores.json", key | {"sim_test": str(a.sim_test.resolve())},
+                                  sim_scores))
 
         for code in held:
             score = fold / "score" / code
@@ -260,14 +292,18 @@ def main(argv=None) -> int:
                 link = score / f"{stem}.txt"
                 if not link.exists():
                     link.symlink_to((a.real / "train" / f"{stem}.txt").resolve())
-            row = {"field": code, "fold": g, "recordings": fields[code],
-                   "tuned": eval_json(a.ascent, score, "--weights", str(model), "--calibration"),
-                   "pretrained": eval_json(a.ascent, score, "--weights", str(a.pretrained)),
-                   "default": eval_json(a.ascent, score, "--model", shipped) if shipped else None,
-                   "cv": eval_json(a.ascent, score, *cv_args(cfg)),
-                   "top": eval_json(a.ascent, score, "--weights", str(model), "--top-k", str(a.top_k))
-                   if a.top_k is not None else None}
-            row["tuned"]["calibration"].pop("best", None)  # a temperature chosen on the scored field
+            def field_scores():
+                v = {"field": code, "fold": g, "recordings": fields[code],
+                     "tuned": eval_json(a.ascent, score, "--weights", str(model), "--calibration"),
+                     "pretrained": eval_json(a.ascent, score, "--weights", str(a.pretrained)),
+                     "default": eval_json(a.ascent, score, "--model", shipped) if shipped else None,
+                     "cv": eval_json(a.ascent, score, *cv_args(cfg)),
+                     "top": eval_json(a.ascent, score, "--weights", str(model), "--top-k", str(a.top_k))
+                     if a.top_k is not None else None}
+                v["tuned"]["calibration"].pop("best", None)  # a temperature chosen on the scored field
+                return v
+            recordings = [stamp(a.real / "train" / f"{stem}.txt") for stem in fields[code]]
+            row = cached(fold / "score" / f"{code}.json", key | {"recordings": recordings}, field_scores)
             rows.append(row)
             r = row
             print(f"fold {g} {code}: {r['tuned']['windows']} windows; minFDE_{cfg['modes']} {r['tuned']['min_fde_km']:.3f} km "

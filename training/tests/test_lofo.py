@@ -76,3 +76,25 @@ def test_the_report_adds_the_most_probable_modes_of_a_k20_model(tmp_path):
     assert "| **median over 3 fields** | | | | | **0.250** | **0.250** | 0.900 | 0.500 | **0.400** | **0.400** |" in md
     assert "| fine-tuned (min of 20) |" in md and "| its 5 most probable (min of 5) |" in md
     assert "minADE_20 / minFDE_20 km" in md and "fold 0: 0.100 / 0.200, 0.050, 0.080" in md
+
+
+def test_scores_are_reused_only_under_the_same_key(tmp_path):
+    calls = []
+
+    def compute():
+        calls.append(1)
+        return {"min_fde_km": float(len(calls))}
+
+    model = tmp_path / "model.safetensors"
+    model.write_bytes(b"one")
+    key = {"model": lofo.stamp(model), "top_k": 5}
+    path = tmp_path / "score" / "AAAA.json"
+    path.parent.mkdir()
+    assert lofo.cached(path, key, compute) == {"min_fde_km": 1.0}
+    assert lofo.cached(path, dict(key), compute) == {"min_fde_km": 1.0} and len(calls) == 1
+    # Another option, or the model written again: scored again.
+    assert lofo.cached(path, key | {"top_k": None}, compute) == {"min_fde_km": 2.0}
+    model.write_bytes(b"two, longer")
+    assert lofo.cached(path, {"model": lofo.stamp(model), "top_k": 5}, compute) == {"min_fde_km": 3.0}
+    path.write_text("torn")
+    assert lofo.cached(path, key, compute) == {"min_fde_km": 4.0}
