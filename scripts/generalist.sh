@@ -25,7 +25,8 @@
 # training/: the shape; kbtp-h16-0.2hz-k5.json and kbtp-h40-k20.json are the other two), PRETRAINED
 # (none: step 2 trains it; weights/ascent-sim-general-h11-k5.safetensors is what step 2 gives with
 # the defaults, and skips its 48 minutes; ascent-sim-general-h16-0.2hz-k5 the same for the h16-k5
-# CONFIG, 28 minutes), ASCENT_BIN
+# CONFIG, 28 minutes; ascent-sim-general-h40-k20 for the h40-k20 CONFIG with PRETRAIN_EPOCHS=4
+# PRETRAIN_STRIDE=4, 19 minutes), ASCENT_BIN
 # (target/release/ascent, built if missing), PYTHON (training/.venv/bin/python). The defaults took
 # 80 minutes on the 2-core machine of docs/TRAINING.md. Everything it writes is SIMULATED except
 # step 3's recordings; the models are written under OUT, never into weights/.

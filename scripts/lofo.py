@@ -84,7 +84,7 @@ def write_whole(path: Path, text: str) -> None:
 #: The embedded models trained on SIMULATED KBTP traffic only, by window shape (hist_len,
 #: hist_dt_s, fut_len, fut_dt_s): the "KBTP-only" column scores the one of the fine-tuned model's
 #: shape (`h11-k5` and `h16-k5` themselves are generalists, this script's final models).
-SHIPPED = {(11, 1, 12, 10): "kbtp-h11-k5", (4, 5, 24, 5): "kbtp-h16-k5", (40, 1, 12, 10): "h40-k20"}
+SHIPPED = {(11, 1, 12, 10): "kbtp-h11-k5", (4, 5, 24, 5): "kbtp-h16-k5", (40, 1, 12, 10): "kbtp-h40-k20"}
 
 
 def weights_config(weights: Path) -> dict:

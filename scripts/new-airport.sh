@@ -20,8 +20,8 @@
 #   WORK              folder for the simulated data, the split and the logs [runs/new-airport/NAME]
 #   CONFIG            the model shape [training/configs/kbtp-h11-k5.json]; its scene is replaced
 #   PRETRAINED        weights to fine-tune from, skipping steps 1-2 [the shape's generalist:
-#                     weights/ascent-general-h11-k5.safetensors, ascent-general-h16-0.2hz-k5;
-#                     none for others];
+#                     weights/ascent-general-h11-k5.safetensors, ascent-general-h16-0.2hz-k5,
+#                     ascent-general-h40-k20; none for others];
 #                     none: simulate the field and pretrain on it (about 20-30 min on 2 cores)
 #   SIM_HOURS         simulated hours for pretraining [60] (+ a tenth for its validation)
 #   PRETRAIN_EPOCHS   [8]     PRETRAIN_STRIDE [2]     PRETRAIN_INIT  weights to start from [none]
@@ -36,7 +36,7 @@
 # A quick try: FINETUNE_EPOCHS=2 scripts/new-airport.sh ... (from the generalist: a few minutes)
 set -euo pipefail
 if [ $# -ne 3 ]; then
-  sed -n '2,35p' "$0" | sed 's/^# \{0,1\}//' >&2
+  sed -n '2,36p' "$0" | sed 's/^# \{0,1\}//' >&2
   exit 2
 fi
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -87,7 +87,7 @@ print(c["hist_len"], round(c["hist_dt_s"]), c["fut_len"], round(c["fut_dt_s"]), 
 case "$HL $HS $FL $FS $K" in
   "11 1 12 10 5") shipped=kbtp-h11-k5 generalist=$ROOT/weights/ascent-general-h11-k5.safetensors ;;
   "4 5 24 5 5") shipped=kbtp-h16-k5 generalist=$ROOT/weights/ascent-general-h16-0.2hz-k5.safetensors ;;
-  "40 1 12 10 20") shipped=h40-k20 generalist= ;;
+  "40 1 12 10 20") shipped=kbtp-h40-k20 generalist=$ROOT/weights/ascent-general-h40-k20.safetensors ;;
   *) shipped= generalist= ;;
 esac
 PRETRAINED=${PRETRAINED:-${generalist:-none}}

@@ -291,6 +291,7 @@ fn every_embedded_model_predicts_alike_on_every_backend() {
         ("h40-k20", 20, 12),
         ("kbtp-h11-k5", 5, 12),
         ("kbtp-h16-k5", 5, 24),
+        ("kbtp-h40-k20", 20, 12),
     ] {
         let run =
             |backend: &str| ascent(&["predict", "--model", model, "--backend", backend, SAMPLE]);

@@ -296,6 +296,7 @@ fn every_embedded_model_loads_with_the_setting_its_name_gives_and_equals_its_fil
         (Embedded::H40K20, (40, 1.0, 12, 10.0, 20)),
         (Embedded::KbtpH11K5, (11, 1.0, 12, 10.0, 5)),
         (Embedded::KbtpH16K5, (4, 5.0, 24, 5.0, 5)),
+        (Embedded::KbtpH40K20, (40, 1.0, 12, 10.0, 20)),
     ];
     assert_eq!(want.len(), Embedded::ALL.len());
     for (m, (hl, hdt, fl, fdt, k)) in want {
@@ -325,7 +326,7 @@ fn every_embedded_model_loads_with_the_setting_its_name_gives_and_equals_its_fil
     }
     let e = "h12-k5".parse::<Embedded>().unwrap_err();
     assert!(
-        e.contains("h11-k5, h16-k5, h40-k20, kbtp-h11-k5, kbtp-h16-k5"),
+        e.contains("h11-k5, h16-k5, h40-k20, kbtp-h11-k5, kbtp-h16-k5, kbtp-h40-k20"),
         "{e}"
     );
 }

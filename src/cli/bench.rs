@@ -30,7 +30,8 @@ pub struct Args {
     /// Weights file (safetensors); default: random weights with the default config.
     #[arg(long, conflicts_with = "model")]
     weights: Option<PathBuf>,
-    /// An embedded model instead of random weights (h11-k5, h16-k5, h40-k20, kbtp-h11-k5, kbtp-h16-k5).
+    /// An embedded model instead of random weights (h11-k5, h16-k5, h40-k20, kbtp-h11-k5, kbtp-h16-k5,
+    /// kbtp-h40-k20).
     #[arg(long, value_name = "NAME")]
     model: Option<ascent::weights::Embedded>,
     /// At least this many timed calls per batch size.

@@ -75,10 +75,10 @@ pub struct ModelArgs {
     /// Weights file (safetensors); default: the embedded model of --model.
     #[arg(long, conflicts_with = "model")]
     pub weights: Option<PathBuf>,
-    /// Embedded model: h11-k5 (default; 11 s at 1 Hz, K = 5) and h16-k5 (16 s at 0.2 Hz, 24 × 5 s
-    /// ahead), the generalists, trained on SIMULATED traffic at many fields and on real
-    /// recordings at 19 airports; h40-k20 (40 s at 1 Hz, K = 20), kbtp-h11-k5 and kbtp-h16-k5
-    /// (the same settings as the generalists), trained on SIMULATED KBTP traffic only.
+    /// Embedded model: h11-k5 (default; 11 s at 1 Hz, K = 5), h16-k5 (16 s at 0.2 Hz, 24 × 5 s
+    /// ahead) and h40-k20 (40 s at 1 Hz, K = 20), the generalists, trained on SIMULATED traffic
+    /// at many fields and on real recordings at 19 airports; kbtp-h11-k5, kbtp-h16-k5 and
+    /// kbtp-h40-k20 (the same settings), trained on SIMULATED KBTP traffic only.
     #[arg(long, value_name = "NAME")]
     pub model: Option<ascent::weights::Embedded>,
 }

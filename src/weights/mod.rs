@@ -72,22 +72,26 @@ pub enum Embedded {
     /// 16 s of history at 0.2 Hz (4 samples 5 s apart), 24 × 5 s ahead, K = 5: the generalist of
     /// that setting, for any field in its own runway frame.
     H16K5,
-    /// 40 s of history at 1 Hz, 12 × 10 s ahead, K = 20; trained on SIMULATED KBTP traffic only.
+    /// 40 s of history at 1 Hz, 12 × 10 s ahead, K = 20: the generalist of that setting, for any
+    /// field in its own runway frame.
     H40K20,
     /// The h11-k5 setting trained on SIMULATED KBTP traffic only: ahead of the generalist on
     /// simulated KBTP traffic, behind it on real traffic elsewhere (`docs/EVAL.md`).
     KbtpH11K5,
     /// The h16-k5 setting trained on SIMULATED KBTP traffic only (`docs/EVAL.md`).
     KbtpH16K5,
+    /// The h40-k20 setting trained on SIMULATED KBTP traffic only (`docs/EVAL.md`).
+    KbtpH40K20,
 }
 
 impl Embedded {
-    pub const ALL: [Embedded; 5] = [
+    pub const ALL: [Embedded; 6] = [
         Embedded::H11K5,
         Embedded::H16K5,
         Embedded::H40K20,
         Embedded::KbtpH11K5,
         Embedded::KbtpH16K5,
+        Embedded::KbtpH40K20,
     ];
 
     /// The name `--model` takes.
@@ -98,6 +102,7 @@ impl Embedded {
             Embedded::H40K20 => "h40-k20",
             Embedded::KbtpH11K5 => "kbtp-h11-k5",
             Embedded::KbtpH16K5 => "kbtp-h16-k5",
+            Embedded::KbtpH40K20 => "kbtp-h40-k20",
         }
     }
 
@@ -106,9 +111,10 @@ impl Embedded {
         match self {
             Embedded::H11K5 => EMBEDDED_NAME,
             Embedded::H16K5 => "weights/ascent-general-h16-0.2hz-k5.safetensors",
-            Embedded::H40K20 => "weights/ascent-kbtp-h40-k20.safetensors",
+            Embedded::H40K20 => "weights/ascent-general-h40-k20.safetensors",
             Embedded::KbtpH11K5 => "weights/ascent-kbtp-h11-k5.safetensors",
             Embedded::KbtpH16K5 => "weights/ascent-kbtp-h16-0.2hz-k5.safetensors",
+            Embedded::KbtpH40K20 => "weights/ascent-kbtp-h40-k20.safetensors",
         }
     }
 
@@ -118,6 +124,7 @@ impl Embedded {
         static H40: std::sync::OnceLock<Option<Weights>> = std::sync::OnceLock::new();
         static KBTP: std::sync::OnceLock<Option<Weights>> = std::sync::OnceLock::new();
         static KBTP16: std::sync::OnceLock<Option<Weights>> = std::sync::OnceLock::new();
+        static KBTP40: std::sync::OnceLock<Option<Weights>> = std::sync::OnceLock::new();
         let (cell, bytes): (&std::sync::OnceLock<Option<Weights>>, &[u8]) = match self {
             Embedded::H11K5 => return embedded(),
             Embedded::H16K5 => (
@@ -126,7 +133,7 @@ impl Embedded {
             ),
             Embedded::H40K20 => (
                 &H40,
-                include_bytes!("../../weights/ascent-kbtp-h40-k20.safetensors"),
+                include_bytes!("../../weights/ascent-general-h40-k20.safetensors"),
             ),
             Embedded::KbtpH11K5 => (
                 &KBTP,
@@ -135,6 +142,10 @@ impl Embedded {
             Embedded::KbtpH16K5 => (
                 &KBTP16,
                 include_bytes!("../../weights/ascent-kbtp-h16-0.2hz-k5.safetensors"),
+            ),
+            Embedded::KbtpH40K20 => (
+                &KBTP40,
+                include_bytes!("../../weights/ascent-kbtp-h40-k20.safetensors"),
             ),
         };
         cell.get_or_init(|| Weights::from_bytes(bytes, self.file()).ok())

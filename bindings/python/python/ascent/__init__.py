@@ -234,8 +234,9 @@ def _raise_row(df: pd.DataFrame, e: InvalidRowError) -> None:
 class Predictor:
     """A model and the backend that runs it.
 
-    ``model`` names an embedded model (``"h11-k5"``, the default generalist; ``"h16-k5"``, the
-    generalist of that setting; ``"h40-k20"``; ``"kbtp-h11-k5"`` and ``"kbtp-h16-k5"``, KBTP-only),
+    ``model`` names an embedded model (``"h11-k5"``, the default generalist; ``"h16-k5"`` and
+    ``"h40-k20"``, the generalists of those settings; ``"kbtp-h11-k5"``, ``"kbtp-h16-k5"`` and
+    ``"kbtp-h40-k20"``, KBTP-only),
     ``weights`` a safetensors file instead. ``backend`` is ``"auto"`` (a hardware GPU when wgpu
     finds one, otherwise the native CPU backend), ``"cpu"``, ``"gpu"`` (any adapter, software
     ones included) or ``"reference"`` (the f64 oracle, slow). ``threads``: CPU worker threads
