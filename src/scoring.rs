@@ -109,6 +109,7 @@ impl Scorer {
 
     /// Scores only the `n` most probable of the K modes (1 to K): minADE_n / minFDE_n of a K-mode
     /// forecaster, comparable with an n-mode one. The calibration, if measured, stays over all K.
+    /// A setting of the scorer as made: it starts the sums afresh, so it comes before any window.
     pub fn top_modes(mut self, n: usize) -> Result<Scorer> {
         if !(1..=self.modes).contains(&n) {
             return Err(Error::Config(format!(
