@@ -21,7 +21,8 @@
 # ARCHIVE_SHARE (0), KBTP_HOURS (40), PRETRAIN_EPOCHS (6), PRETRAIN_STRIDE (2), FINETUNE_EPOCHS (6),
 # FINETUNE_LR (3e-4), FINETUNE_STRIDE (2: the real windows' training and validation stride),
 # PATIENCE (2), FOLDS (4), ONLY_FOLD (empty: every fold; N: fold N alone, then the final model),
-# MIX_STRIDE (4), THREADS (2), CONFIG (configs/kbtp-h11-k5.json, under
+# MIX_STRIDE (4), TOP_K (empty; N: lofo.py --top-k N, the N most probable modes beside all K),
+# THREADS (2), CONFIG (configs/kbtp-h11-k5.json, under
 # training/: the shape; kbtp-h16-0.2hz-k5.json and kbtp-h40-k20.json are the other two), PRETRAINED
 # (none: step 2 trains it; weights/ascent-sim-general-h11-k5.safetensors is what step 2 gives with
 # the defaults, and skips its 48 minutes; ascent-sim-general-h16-0.2hz-k5 the same for the h16-k5
@@ -38,7 +39,7 @@ FIELDS="${FIELDS:-48}" FIELD_HOURS="${FIELD_HOURS:-3}" KBTP_HOURS="${KBTP_HOURS:
 COVERAGE_KM="${COVERAGE_KM:-40}" ARCHIVE_SHARE="${ARCHIVE_SHARE:-0}"
 PRETRAIN_EPOCHS="${PRETRAIN_EPOCHS:-6}" PRETRAIN_STRIDE="${PRETRAIN_STRIDE:-2}" FINETUNE_STRIDE="${FINETUNE_STRIDE:-2}"
 FINETUNE_EPOCHS="${FINETUNE_EPOCHS:-6}" PATIENCE="${PATIENCE:-2}"
-FOLDS="${FOLDS:-4}" ONLY_FOLD="${ONLY_FOLD:-}" MIX_STRIDE="${MIX_STRIDE:-4}" THREADS="${THREADS:-2}" FINETUNE_LR="${FINETUNE_LR:-3e-4}"
+FOLDS="${FOLDS:-4}" ONLY_FOLD="${ONLY_FOLD:-}" TOP_K="${TOP_K:-}" MIX_STRIDE="${MIX_STRIDE:-4}" THREADS="${THREADS:-2}" FINETUNE_LR="${FINETUNE_LR:-3e-4}"
 CONFIG="${CONFIG:-configs/kbtp-h11-k5.json}"
 ASCENT_BIN="${ASCENT_BIN:-$ROOT/target/release/ascent}"
 PYTHON="${PYTHON:-$ROOT/training/.venv/bin/python}"
@@ -48,6 +49,7 @@ PYTHON="${PYTHON:-$ROOT/training/.venv/bin/python}"
 for v in PRETRAIN_STRIDE FINETUNE_STRIDE MIX_STRIDE; do
   [[ "${!v}" =~ ^[1-9][0-9]?$ ]] || { echo "error: $v: ${!v}: not a stride from 1 to 99" >&2; exit 2; }
 done
+[ -z "$TOP_K" ] || [[ "$TOP_K" =~ ^[1-9][0-9]?$ ]] || { echo "error: TOP_K: $TOP_K: not a number of modes from 1 to 99" >&2; exit 2; }
 [ -z "$ONLY_FOLD" ] || [[ "$ONLY_FOLD" =~ ^[0-9]+$ && "$ONLY_FOLD" -lt "$FOLDS" ]] || {
   echo "error: ONLY_FOLD: $ONLY_FOLD: not a fold number below FOLDS ($FOLDS)" >&2; exit 2; }
 [ -z "${PRETRAINED:-}" ] || [ -f "$PRETRAINED" ] || { echo "error: PRETRAINED: $PRETRAINED: no such file" >&2; exit 2; }
@@ -95,5 +97,5 @@ for d in "$OUT"/sim/fields/SYN-*; do mix+=(--extra-data "$d/train"); done
 python3 "$ROOT/scripts/lofo.py" "$OUT/real" "$pretrained" "$OUT/lofo" --folds "$FOLDS" \
   --epochs "$FINETUNE_EPOCHS" --lr "$FINETUNE_LR" --stride "$FINETUNE_STRIDE" --patience "$PATIENCE" --threads "$THREADS" \
   "${mix[@]}" --extra-stride "$MIX_STRIDE" --sim-test "$OUT/sim/kbtp-test/test" --final \
-  ${ONLY_FOLD:+--only-fold "$ONLY_FOLD"} --ascent "$ASCENT_BIN" --python "$PYTHON"
+  ${ONLY_FOLD:+--only-fold "$ONLY_FOLD"} ${TOP_K:+--top-k "$TOP_K"} --ascent "$ASCENT_BIN" --python "$PYTHON"
 echo "done in $((SECONDS - start)) s: $OUT/lofo/report.md, the model $OUT/lofo/fold-all/model.safetensors" >&2

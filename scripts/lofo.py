@@ -138,6 +138,20 @@ def cached(path: Path, key: dict, compute):
     return value
 
 
+def trained_for(model: Path) -> int | None:
+    """The seconds the trainer says it took (its log beside the model), for a fold trained by an
+    earlier run: the report's times stay those of the fine-tuning, not of this run."""
+    log = model.with_suffix(".log.jsonl")
+    try:
+        for line in log.read_text().splitlines():
+            e = json.loads(line)
+            if e.get("event") == "done" and isinstance(e.get("time_s"), (int, float)):
+                return round(e["time_s"])
+    except (OSError, ValueError):
+        return None
+    return None
+
+
 def eval_json(ascent: str, target: Path, *args: str) -> dict:
     cmd = [ascent, "eval", "--json", "--backend", "cpu", *args, str(target)]
     out = subprocess.run(cmd, capture_output=True, text=True)
@@ -270,7 +284,7 @@ def main(argv=None) -> int:
                                     env={**os.environ, "OMP_WAIT_POLICY": "PASSIVE"}).returncode
             if rc != 0:
                 raise SystemExit(f"error: fold {g}: the trainer failed (exit {rc}); see {fold / 'train.log'}")
-        timings[g] = round(time.time() - t0)
+        timings[g] = trained_for(model) or round(time.time() - t0)
         key = {"model": stamp(model), "pretrained": stamp(a.pretrained), "ascent": stamp(Path(a.ascent)),
                "shipped": shipped, "top_k": a.top_k}
         if a.sim_test is not None:

@@ -98,3 +98,12 @@ def test_scores_are_reused_only_under_the_same_key(tmp_path):
     assert lofo.cached(path, {"model": lofo.stamp(model), "top_k": 5}, compute) == {"min_fde_km": 3.0}
     path.write_text("torn")
     assert lofo.cached(path, key, compute) == {"min_fde_km": 4.0}
+
+
+def test_a_fold_trained_earlier_reports_the_trainers_time(tmp_path):
+    model = tmp_path / "model.safetensors"
+    assert lofo.trained_for(model) is None
+    (tmp_path / "model.log.jsonl").write_text('{"event": "start"}\n{"event": "done", "time_s": 1137.4}\n')
+    assert lofo.trained_for(model) == 1137
+    (tmp_path / "model.log.jsonl").write_text('{"event": "start"}\nnot json\n')
+    assert lofo.trained_for(model) is None
