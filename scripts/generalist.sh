@@ -8,7 +8,9 @@
 #      a report every 5 s, interpolated) and KBTP_HOURS h of KBTP (TrajAir's 5 km, every
 #      aircraft every second); a second KBTP test set (seed 2) that nothing trains on;
 #   2. pretraining on all of it from random weights (PRETRAIN_EPOCHS at PRETRAIN_STRIDE), validated on
-#      the test hours of the first 8 fields and of KBTP (the last epoch is kept: nothing chosen);
+#      the test hours of the first 8 fields and of KBTP (the last epoch is kept: nothing chosen),
+#      then, with KBTP_EXTRA_HOURS, continued for CONTINUE_EPOCHS at CONTINUE_STRIDE (lr 2.5e-4)
+#      with that many more hours of KBTP (seed 13) beside the rest, which the fine-tuning mixes in too;
 #   3. the REAL recordings: the `traffic` package's calibration flights, each on a runway frame
 #      of its own airport (`scripts/ils-scenes.py`; WHEEL is `pip download traffic==2.13 --no-deps`);
 #   4. `scripts/lofo.py`: FOLDS folds by field, each fine-tuned without its fields (with the
@@ -18,7 +20,8 @@
 #   scripts/generalist.sh WHEEL [OUT]        # OUT: runs/generalist
 #
 # Environment (defaults): FIELDS (48), FIELD_HOURS (3), COVERAGE_KM (40; 5 is TrajAir's area),
-# ARCHIVE_SHARE (0), KBTP_HOURS (40), PRETRAIN_EPOCHS (6), PRETRAIN_STRIDE (2), FINETUNE_EPOCHS (6),
+# ARCHIVE_SHARE (0), KBTP_HOURS (40), KBTP_EXTRA_HOURS (0: no continuation), CONTINUE_EPOCHS (4),
+# CONTINUE_STRIDE (4), PRETRAIN_EPOCHS (6), PRETRAIN_STRIDE (2), FINETUNE_EPOCHS (6),
 # FINETUNE_LR (3e-4), FINETUNE_STRIDE (2: the real windows' training and validation stride),
 # PATIENCE (2), FOLDS (4), ONLY_FOLD (empty: every fold; N: fold N alone, then the final model),
 # MIX_STRIDE (4), TOP_K (empty; N: lofo.py --top-k N, the N most probable modes beside all K),
@@ -36,6 +39,7 @@ ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 WHEEL="${1:?usage: scripts/generalist.sh WHEEL [OUT] (WHEEL: pip download traffic==2.13 --no-deps)}"
 OUT="$(realpath -m "${2:-$ROOT/runs/generalist}")"
 FIELDS="${FIELDS:-48}" FIELD_HOURS="${FIELD_HOURS:-3}" KBTP_HOURS="${KBTP_HOURS:-40}"
+KBTP_EXTRA_HOURS="${KBTP_EXTRA_HOURS:-0}" CONTINUE_EPOCHS="${CONTINUE_EPOCHS:-4}" CONTINUE_STRIDE="${CONTINUE_STRIDE:-4}"
 COVERAGE_KM="${COVERAGE_KM:-40}" ARCHIVE_SHARE="${ARCHIVE_SHARE:-0}"
 PRETRAIN_EPOCHS="${PRETRAIN_EPOCHS:-6}" PRETRAIN_STRIDE="${PRETRAIN_STRIDE:-2}" FINETUNE_STRIDE="${FINETUNE_STRIDE:-2}"
 FINETUNE_EPOCHS="${FINETUNE_EPOCHS:-6}" PATIENCE="${PATIENCE:-2}"
@@ -46,7 +50,9 @@ PYTHON="${PYTHON:-$ROOT/training/.venv/bin/python}"
 [ -f "$WHEEL" ] || { echo "error: $WHEEL: no such file (pip download traffic==2.13 --no-deps -d DIR)" >&2; exit 2; }
 [ -x "$PYTHON" ] || { echo "error: $PYTHON: no Python with the trainer's packages (bash scripts/ci-python.sh --install-only)" >&2; exit 2; }
 [ -f "$ROOT/training/$CONFIG" ] || { echo "error: CONFIG: training/$CONFIG: no such file" >&2; exit 2; }
-for v in PRETRAIN_STRIDE FINETUNE_STRIDE MIX_STRIDE; do
+[[ "$KBTP_EXTRA_HOURS" =~ ^[0-9]{1,4}$ ]] || { echo "error: KBTP_EXTRA_HOURS: $KBTP_EXTRA_HOURS: not a number of hours from 0 to 9999" >&2; exit 2; }
+[[ "$CONTINUE_EPOCHS" =~ ^[1-9][0-9]?$ ]] || { echo "error: CONTINUE_EPOCHS: $CONTINUE_EPOCHS: not a number of epochs from 1 to 99" >&2; exit 2; }
+for v in PRETRAIN_STRIDE FINETUNE_STRIDE MIX_STRIDE CONTINUE_STRIDE; do
   [[ "${!v}" =~ ^[1-9][0-9]?$ ]] || { echo "error: $v: ${!v}: not a stride from 1 to 99" >&2; exit 2; }
 done
 [ -z "$TOP_K" ] || [[ "$TOP_K" =~ ^[1-9][0-9]?$ ]] || { echo "error: TOP_K: $TOP_K: not a number of modes from 1 to 99" >&2; exit 2; }
@@ -66,6 +72,10 @@ step 1 "simulating $FIELDS made-up fields x $FIELD_HOURS h and $KBTP_HOURS h of 
   --coverage-km "$COVERAGE_KM" --archive-share "$ARCHIVE_SHARE" --out "$OUT/sim/fields"
 "$ASCENT_BIN" simulate --out "$OUT/sim/kbtp" --hours "$KBTP_HOURS" --test-hours 4 --seed 12
 "$ASCENT_BIN" simulate --out "$OUT/sim/kbtp-test" --hours 0 --test-hours 20 --seed 2
+if [ "$KBTP_EXTRA_HOURS" -gt 0 ]; then
+  "$ASCENT_BIN" simulate --out "$OUT/sim/kbtp-extra" --hours "$KBTP_EXTRA_HOURS" --test-hours 4 --seed 13
+  "$ASCENT_BIN" simulate --out "$OUT/sim/kbtp-extra2" --hours "$KBTP_EXTRA_HOURS" --test-hours 4 --seed 15
+fi
 # Validation for pretraining: the test hours of the first fields (all four kinds) and KBTP's.
 rm -rf "$OUT/sim/val" && mkdir -p "$OUT/sim/val"
 for d in $(ls -d "$OUT"/sim/fields/SYN-* | head -8); do
@@ -75,6 +85,8 @@ for f in "$OUT"/sim/kbtp/test/hour-000[01].txt; do ln -s "$f" "$OUT/sim/val/kbtp
 extra=()
 for d in "$OUT"/sim/fields/SYN-*; do extra+=(--extra-data "$d/train"); done
 
+kbtp_extra=()
+[ "$KBTP_EXTRA_HOURS" -eq 0 ] || kbtp_extra=(--extra-data "$OUT/sim/kbtp-extra/train" --extra-data "$OUT/sim/kbtp-extra2/train")
 if [ -n "${PRETRAINED:-}" ]; then
   step 2 "pretraining skipped: PRETRAINED=$PRETRAINED"
   pretrained="$(realpath "$PRETRAINED")"
@@ -86,13 +98,33 @@ else
     --epochs "$PRETRAIN_EPOCHS" --batch 64 --stride "$PRETRAIN_STRIDE" --extra-stride "$PRETRAIN_STRIDE" --val-stride 2 \
     --threads "$THREADS" --seed 1 --quiet \
     --note "SIMULATED: $KBTP_HOURS h KBTP + $FIELDS made-up fields x $FIELD_HOURS h (ascent simulate --fields, seed 11, coverage $COVERAGE_KM km, archive share $ARCHIVE_SHARE); generalist pretraining (scripts/generalist.sh)")
+  if [ "$KBTP_EXTRA_HOURS" -gt 0 ]; then
+    # KBTP's hours are about 5 % of the windows above (a 5 km area against a receiver's 40 km):
+    # more of it, at a lower rate, for pattern traffic, in two stages (the second set joins in the
+    # second, at half the rate; docs/TRAINING.md).
+    first="$OUT/pretrain-$(basename "$CONFIG" .json)-first.safetensors"
+    mv "$pretrained" "$first" && mv "${pretrained%.safetensors}.log.jsonl" "${first%.safetensors}.log.jsonl"
+    from="$first"
+    for stage in 1 2; do
+      sets=("${kbtp_extra[@]:0:$((2 * stage))}")
+      to="$OUT/pretrain-$(basename "$CONFIG" .json)-more-kbtp-$stage.safetensors"
+      lr=$([ $stage = 1 ] && echo 2.5e-4 || echo 1.25e-4)
+      (cd "$ROOT/training" && OMP_WAIT_POLICY=PASSIVE "$PYTHON" -m ascent_train --data "$OUT/sim/kbtp" \
+        --val-data "$OUT/sim/val" --init "$from" "${sets[@]}" "${extra[@]}" --out "$to" \
+        --epochs "$CONTINUE_EPOCHS" --batch 64 --lr "$lr" --stride "$CONTINUE_STRIDE" --extra-stride "$CONTINUE_STRIDE" --val-stride 2 \
+        --threads "$THREADS" --seed "$stage" --quiet \
+        --note "SIMULATED: the generalist pretraining continued (stage $stage of 2) with $((stage * KBTP_EXTRA_HOURS)) h more KBTP (ascent simulate --hours $KBTP_EXTRA_HOURS --test-hours 4, seeds 13 and 15) beside its $KBTP_HOURS h of KBTP and $FIELDS made-up fields (scripts/generalist.sh)")
+      from="$to"
+    done
+    cp "$from" "$pretrained"
+  fi
 fi
 
 step 3 "the real calibration flights onto their airports' runway frames"
 python3 "$ROOT/scripts/ils-scenes.py" "$WHEEL" "$OUT/real" --ascent "$ASCENT_BIN"
 
 step 4 "leave-one-field-out fine-tuning (${ONLY_FOLD:+fold $ONLY_FOLD of }$FOLDS folds) and the final model"
-mix=(--extra-data "$OUT/sim/kbtp/train")
+mix=(--extra-data "$OUT/sim/kbtp/train" "${kbtp_extra[@]}")
 for d in "$OUT"/sim/fields/SYN-*; do mix+=(--extra-data "$d/train"); done
 python3 "$ROOT/scripts/lofo.py" "$OUT/real" "$pretrained" "$OUT/lofo" --folds "$FOLDS" \
   --epochs "$FINETUNE_EPOCHS" --lr "$FINETUNE_LR" --stride "$FINETUNE_STRIDE" --patience "$PATIENCE" --threads "$THREADS" \
