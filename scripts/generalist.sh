@@ -9,8 +9,9 @@
 #      aircraft every second); a second KBTP test set (seed 2) that nothing trains on;
 #   2. pretraining on all of it from random weights (PRETRAIN_EPOCHS at PRETRAIN_STRIDE), validated on
 #      the test hours of the first 8 fields and of KBTP (the last epoch is kept: nothing chosen),
-#      then, with KBTP_EXTRA_HOURS, continued for CONTINUE_EPOCHS at CONTINUE_STRIDE (lr 2.5e-4)
-#      with that many more hours of KBTP (seed 13) beside the rest, which the fine-tuning mixes in too;
+#      then, with KBTP_EXTRA_HOURS, continued in two stages of CONTINUE_EPOCHS at CONTINUE_STRIDE:
+#      that many more hours of KBTP (seed 13) beside the rest at lr 2.5e-4, then a second set as
+#      large (seed 15) beside both at lr 1.25e-4; the fine-tuning mixes both sets in too;
 #   3. the REAL recordings: the `traffic` package's calibration flights, each on a runway frame
 #      of its own airport (`scripts/ils-scenes.py`; WHEEL is `pip download traffic==2.13 --no-deps`);
 #   4. `scripts/lofo.py`: FOLDS folds by field, each fine-tuned without its fields (with the
@@ -28,7 +29,7 @@
 # THREADS (2), CONFIG (configs/kbtp-h11-k5.json, under
 # training/: the shape; kbtp-h16-0.2hz-k5.json and kbtp-h40-k20.json are the other two), PRETRAINED
 # (none: step 2 trains it; weights/ascent-sim-general-h11-k5.safetensors is what step 2 gives with
-# the defaults, and skips its 48 minutes; ascent-sim-general-h16-0.2hz-k5 the same for the h16-k5
+# KBTP_EXTRA_HOURS=160, and skips its 72 minutes; ascent-sim-general-h16-0.2hz-k5 the same for the h16-k5
 # CONFIG, 28 minutes; ascent-sim-general-h40-k20 for the h40-k20 CONFIG with PRETRAIN_EPOCHS=4
 # PRETRAIN_STRIDE=4, 19 minutes), ASCENT_BIN
 # (target/release/ascent, built if missing), PYTHON (training/.venv/bin/python). The defaults took
