@@ -156,7 +156,7 @@ EOF
 step 4 "fine-tuning on the recorded tracks before the held-out part${EXTRA_DATA:+ and EXTRA_DATA} (their last $VAL_FRACTION in time validate; then a temperature for the probabilities)"
 # --config: a PRETRAINED of another shape than CONFIG is refused before any data is read.
 (cd "$ROOT/training" && "$PYTHON" -m ascent_train --data "$WORK/tracks" --config "$CONFIG" \
-  --init "$START_WEIGHTS" --scene "$SCENE" --out "$OUT" \
+  --init "$START_WEIGHTS" --scene "$SCENE" --field "$SCENE" --out "$OUT" \
   --epochs "$FINETUNE_EPOCHS" --lr "$FINETUNE_LR" --patience "$PATIENCE" --batch "$BATCH" --stride 1 \
   --val-split-time "$VAL_FRACTION" --write-split "$WORK/split" --calibrate --threads "$THREADS" --seed "$SEED" \
   "${extra[@]}" \

@@ -509,3 +509,52 @@ fn no_session_environment_prints_no_error_lines() {
         "stderr has error lines:\n{err}"
     );
 }
+
+#[test]
+fn a_scene_warns_only_where_the_model_never_trained() {
+    // LFBO is one of the generalist's 19 real fields (its weights' `ascent.fields`); Francazal,
+    // 9 km south of it, is not; the KBTP-only model trained in KBTP's frame alone.
+    let d = Scratch::new("scene-warnings");
+    let csv = d.join("lfbo.csv");
+    let rows: String = (0..20)
+        .map(|t| format!("{t},A1,{:.6},1.3500,2500\n", 43.60 + 0.001 * t as f64))
+        .collect();
+    std::fs::write(&csv, format!("time_s,id,lat,lon,alt_ft\n{rows}")).unwrap();
+    let csv = csv.to_str().unwrap();
+    let scenes = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes");
+    let kbtp_only = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/weights/ascent-kbtp-h11-k5.safetensors"
+    );
+    let warnings = |args: &[&str]| {
+        let o = ascent(args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stderr)
+            .lines()
+            .filter(|l| l.starts_with("warning:"))
+            .map(str::to_string)
+            .collect::<Vec<_>>()
+    };
+    let lfbo = format!("{scenes}/lfbo.json");
+    let lfbf = d.join("lfbf.json");
+    std::fs::write(
+        &lfbf,
+        r#"{"name": "LFBF", "origin_lat_deg": 43.5456, "origin_lon_deg": 1.3678, "x_bearing_deg": 146.0}"#,
+    )
+    .unwrap();
+    let lfbf = lfbf.to_str().unwrap();
+    assert_eq!(
+        warnings(&["convert", "--scene", &lfbo, csv]),
+        Vec::<String>::new()
+    );
+    let w = warnings(&["convert", "--scene", lfbf, csv]);
+    assert!(
+        w.len() == 1 && w[0].contains("19 real fields") && w[0].contains("`LFBF`"),
+        "{w:?}"
+    );
+    let w = warnings(&["convert", "--weights", kbtp_only, "--scene", &lfbo, csv]);
+    assert!(
+        w.len() == 1 && w[0].contains("untested") && w[0].contains("`KBTP`"),
+        "{w:?}"
+    );
+}

@@ -21,16 +21,22 @@ pub struct Args {
     input: PathBuf,
 }
 
-/// The scene frame for conversions: the weights' config, else KBTP.
-fn scene_of(weights: Option<&PathBuf>) -> anyhow::Result<Scene> {
-    match weights {
-        Some(_) => Ok(super::load_weights(weights)?.config.scene),
-        None => Ok(ascent::weights::embedded().map_or_else(Scene::kbtp, |w| w.config.scene)),
-    }
+/// The scene frame for conversions and the real fields of the model: the weights', else the
+/// embedded default's, else KBTP's.
+fn scene_of(weights: Option<&PathBuf>) -> anyhow::Result<(Scene, Vec<Scene>)> {
+    let w = match weights {
+        Some(_) => Some(super::load_weights(weights)?),
+        None => ascent::weights::embedded(),
+    };
+    Ok(w.map_or_else(
+        || (Scene::kbtp(), Vec::new()),
+        |w| (w.config.scene, w.fields),
+    ))
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let scene = a.input_args.scene(&scene_of(a.weights.as_ref())?)?;
+    let (model, fields) = scene_of(a.weights.as_ref())?;
+    let scene = a.input_args.scene(&model, Some(&fields))?;
     let t = a.input_args.read(&a.input, &scene)?;
     anyhow::ensure!(
         t.format != ascent::data::input::Format::SceneText,

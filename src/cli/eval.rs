@@ -115,7 +115,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         .map_or_else(Config::default, |w| w.config.clone());
     let spec = spec(&a, &config, weights.is_some())?;
     let envelope = a.envelope.envelope()?;
-    let frame = a.input_args.scene(&config.scene)?;
+    let frame = a
+        .input_args
+        .scene(&config.scene, weights.as_ref().map(|w| w.fields.as_slice()))?;
     let k = weights.as_ref().map_or(1, |w| w.config.modes);
     let files = scene_files(&a.dir)?;
     let bar = ProgressBar::new(files.len() as u64);

@@ -20,13 +20,15 @@ pub struct InputArgs {
 }
 
 impl InputArgs {
-    /// The scene to read onto: `--scene`, with a warning when it is not `model`'s, else `model`.
-    pub fn scene(&self, model: &Scene) -> anyhow::Result<Scene> {
+    /// The scene to read onto: `--scene`, else `model`'s. With `fields` (the real fields a
+    /// model was trained at; `None` for a baseline, which was trained nowhere), a warning when
+    /// `--scene` is neither `model` nor one of them.
+    pub fn scene(&self, model: &Scene, fields: Option<&[Scene]>) -> anyhow::Result<Scene> {
         let Some(p) = &self.scene else {
             return Ok(model.clone());
         };
         let s = scene_json::read(p)?;
-        if let Some(w) = scene_json::mismatch(&s, model) {
+        if let Some(w) = fields.and_then(|f| ascent::weights::fields::mismatch(&s, model, f)) {
             eprintln!("warning: {w}");
         }
         Ok(s)

@@ -44,7 +44,9 @@ pub struct Args {
 pub fn run(a: Args) -> anyhow::Result<()> {
     let envelope = a.envelope.envelope()?;
     let weights = a.model.load()?;
-    let frame = a.input_args.scene(&weights.config.scene)?;
+    let frame = a
+        .input_args
+        .scene(&weights.config.scene, Some(&weights.fields))?;
     let scene = a.input_args.read(&a.input, &frame)?.scene;
     let selection = select_histories_in(&scene, &weights.config, a.frame, &envelope)?;
     let histories: Vec<_> = selection.aircraft.iter().map(|(_, h)| h.clone()).collect();

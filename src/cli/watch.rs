@@ -249,7 +249,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let scene = match &a.scene {
         Some(p) => {
             let s = ascent::data::scene_json::read(p)?;
-            if let Some(w) = ascent::data::scene_json::mismatch(&s, &config.scene) {
+            if let Some(w) = ascent::weights::fields::mismatch(&s, &config.scene, &weights.fields) {
                 eprintln!("warning: {w}");
             }
             s

@@ -342,18 +342,3 @@ pub fn read_def(path: &Path) -> Result<SceneDef> {
     check_def(&def).map_err(|e| Error::Config(format!("{}: {e}", path.display())))?;
     Ok(def)
 }
-
-/// A warning when `data` is not the frame `model` was trained in (forecasts in another frame
-/// are extrapolations of the model), or `None`.
-pub fn mismatch(data: &Scene, model: &Scene) -> Option<String> {
-    let same = (data.origin_lat_deg - model.origin_lat_deg).abs() < 1e-6
-        && (data.origin_lon_deg - model.origin_lon_deg).abs() < 1e-6
-        && (data.x_bearing_deg - model.x_bearing_deg).abs() < 1e-4;
-    (!same).then(|| {
-        format!(
-            "the scene `{}` ({}, {}, x at {}°) is not the one the model was trained on, `{}` ({}, {}, x at {}°): its forecasts there are untested",
-            data.name, data.origin_lat_deg, data.origin_lon_deg, data.x_bearing_deg,
-            model.name, model.origin_lat_deg, model.origin_lon_deg, model.x_bearing_deg
-        )
-    })
-}

@@ -6,6 +6,7 @@ use std::path::Path;
 use safetensors::tensor::{Dtype, TensorView};
 use safetensors::SafeTensors;
 
+use super::fields::FIELDS_KEY;
 use super::{layout, Tensor, Weights};
 use crate::config::Config;
 use crate::error::{Error, Result};
@@ -42,6 +43,10 @@ impl Weights {
             ))
         })?;
         config.validate().map_err(|e| err(e.to_string()))?;
+        let fields = match meta.metadata().as_ref().and_then(|m| m.get(FIELDS_KEY)) {
+            Some(json) => super::fields::parse(json).map_err(err)?,
+            None => Vec::new(),
+        };
         let st = SafeTensors::deserialize(bytes)
             .map_err(|e| err(format!("not a safetensors file: {e}")))?;
 
@@ -79,16 +84,23 @@ impl Weights {
             }
             tensors.insert(name, Tensor { shape, data });
         }
-        Ok(Weights { config, tensors })
+        Ok(Weights {
+            config,
+            fields,
+            tensors,
+        })
     }
 
-    /// Serializes as F32 safetensors with the config (and `extra` metadata) attached.
+    /// Serializes as F32 safetensors with the config, the fields (and `extra` metadata) attached.
     pub fn to_bytes(&self, extra: &BTreeMap<String, String>) -> Result<Vec<u8>> {
         let mut meta: HashMap<String, String> = extra.clone().into_iter().collect();
         meta.insert(
             CONFIG_KEY.into(),
             serde_json::to_string(&self.config).expect("config serializes"),
         );
+        if !self.fields.is_empty() {
+            meta.insert(FIELDS_KEY.into(), super::fields::to_json(&self.fields)?);
+        }
         let raw: Vec<(String, Vec<usize>, Vec<u8>)> = self
             .tensors
             .iter()

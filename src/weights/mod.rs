@@ -1,5 +1,6 @@
 //! Model weights: the tensors of `docs/MODEL.md`, validated against the config they carry.
 
+pub mod fields;
 mod io;
 mod random;
 
@@ -21,6 +22,9 @@ pub struct Tensor {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Weights {
     pub config: Config,
+    /// The real fields whose recordings trained the model (metadata [`fields::FIELDS_KEY`]);
+    /// empty for a model trained only in its config's scene.
+    pub fields: Vec<crate::config::Scene>,
     tensors: BTreeMap<String, Tensor>,
 }
 

@@ -40,6 +40,7 @@ impl Weights {
         }
         Ok(Weights {
             config: config.clone(),
+            fields: Vec::new(),
             tensors,
         })
     }

@@ -24,7 +24,8 @@ from tqdm import tqdm
 
 from .config import Config, Scene
 from .data import WindowSpec, concat, load_windows
-from .export import load_weights, save_weights
+from . import fields
+from .export import load_weights, read_metadata, save_weights
 from .calibrate import calibrate, metadata as calibration_metadata
 from .split import split_by_time, write_split
 from .loss import DEFAULT_BETA_KM, min_ade_fde, wta_loss
@@ -99,6 +100,7 @@ def _metadata(a, ms, train_dir, val_dir, train, val, elapsed, metrics, epochs_do
         **({"ascent.training.split": a.split_note} if getattr(a, "split_note", None) else {}),
         **({"ascent.training.extra_data": a.extra_note} if getattr(a, "extra_note", None) else {}),
         **({"ascent.training.best_epoch": str(a.best_epoch)} if getattr(a, "best_epoch", None) else {}),
+        **fields.to_metadata(getattr(a, "fields", [])),
     }
 
 
@@ -109,6 +111,9 @@ def parse_args(argv=None):
     ap.add_argument("--config", help="model config JSON (see training/configs/); default: --init's config")
     ap.add_argument("--init", help="start from these weights (fine-tuning); their config unless --config")
     ap.add_argument("--scene", help="scene JSON (scenes/*.json, `ascent scene`): the frame the weights declare")
+    ap.add_argument("--field", action="append", default=[], metavar="SCENE",
+                    help="scene JSON of a real field whose recordings are in the training data (repeat); "
+                         "listed in the weights' ascent.fields with those --init lists (ascent_train.fields)")
     ap.add_argument("--val-split-time", type=float, default=None, metavar="FRACTION",
                     help="validate on the last FRACTION of DATA's windows in time (whole flights; a single "
                          "long flight is cut in time), instead of DATA/test or --val-data")
@@ -157,6 +162,11 @@ def main(argv=None) -> dict:
     if not a.config and not a.init:
         raise SystemExit("give --config CONFIG.json or --init WEIGHTS")
     init = load_weights(a.init) if a.init else None
+    try:
+        a.fields = fields.merge(fields.from_metadata(read_metadata(a.init)) if a.init else [],
+                                [fields.read_scene(p) for p in a.field])
+    except ValueError as e:
+        raise SystemExit(f"error: {e}")
     config = Config.load(a.config) if a.config else init.config
     if a.scene:
         config.scene = read_scene_frame(a.scene)

@@ -186,3 +186,45 @@ def test_extra_data_adds_training_windows_only(trained, tmp_path):
         src, j = (a, i) if i < len(a) else (more, i - len(a))
         assert c.files[c.file_index[i]] == src.files[src.file_index[j]]
         np.testing.assert_array_equal(c.hist[i], src.hist[j])
+
+
+def test_the_fields_of_the_recordings_are_listed_and_carried_through_fine_tuning(trained, tmp_path):
+    from ascent_train import fields
+    from ascent_train.export import read_metadata
+
+    generate(tmp_path / "rec", hours=0.6, seed=8, file_s=2160, test_frac=0.01, rate_per_h=40)
+
+    def scene(name, lat, lon, bearing):
+        p = tmp_path / f"{name}-{lat}.json"
+        p.write_text(json.dumps({"name": name, "origin_lat_deg": lat, "origin_lon_deg": lon,
+                                 "x_bearing_deg": bearing, "field_elevation_ft": 100.0}))
+        return str(p)
+
+    def tune(init, out, *field):
+        main(["--data", str(tmp_path / "rec" / "train"), "--init", str(init), "--out", str(out),
+              "--epochs", "1", "--batch", "16", "--max-steps", "1", "--stride", "4", "--val-split-time", "0.3",
+              "--threads", "1", "--seed", "2", "--quiet", "--no-cache",
+              *[x for f in field for x in ("--field", f)]])
+        return fields.from_metadata(read_metadata(out))
+
+    assert fields.from_metadata(read_metadata(trained)) == []  # simulated only: no real field
+    a = tune(trained, tmp_path / "a.safetensors", scene("LFBO", 43.6451, 1.3449, 142.9),
+             scene("EKRN", 55.0633, 14.7596, 290.0))
+    assert [f["name"] for f in a] == ["LFBO", "EKRN"]
+    # From `a`: its fields stay; LFBO's other runway (3 km away) is the same field, LFBO 60 km off is not.
+    b = tune(tmp_path / "a.safetensors", tmp_path / "b.safetensors", scene("LFBO", 43.62, 1.37, 322.9),
+             scene("LFBO", 44.2, 1.3449, 0.0))
+    assert [(f["name"], f["origin_lat_deg"]) for f in b] == [("LFBO", 43.6451), ("EKRN", 55.0633), ("LFBO", 44.2)]
+    with pytest.raises(SystemExit, match="missing origin_lon_deg"):
+        bad = tmp_path / "bad.json"
+        bad.write_text(json.dumps({"name": "X", "origin_lat_deg": 1.0, "x_bearing_deg": 0.0}))
+        tune(trained, tmp_path / "c.safetensors", str(bad))
+
+    # Weights made before: the tool adds fields and keeps the tensors and the other metadata as they were.
+    fields.main([str(trained), "--add", scene("YSSY", -33.9461, 151.1772, 160.0), "--out", str(tmp_path / "d.safetensors")])
+    meta, old = read_metadata(tmp_path / "d.safetensors"), read_metadata(trained)
+    assert [f["name"] for f in fields.from_metadata(meta)] == ["YSSY"]
+    assert {k: v for k, v in meta.items() if k != fields.FIELDS_KEY} == old
+    x, y = load_weights(trained), load_weights(tmp_path / "d.safetensors")
+    for k, v in x.state_dict().items():
+        torch.testing.assert_close(v, y.state_dict()[k], rtol=0, atol=0)

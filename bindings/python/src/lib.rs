@@ -38,7 +38,7 @@ fn evaluate(
         let model_scene = model
             .as_ref()
             .map_or_else(ascent::Scene::kbtp, |(_, w, _)| w.config.scene.clone());
-        let (scene, _) = tracks::scene(&model_scene, scene_json.as_deref())?;
+        let (scene, _) = tracks::scene(&model_scene, &[], scene_json.as_deref())?;
         let data = match data {
             DataArg::Path(p) => eval::Data::Path(p),
             DataArg::Rows(cols) => eval::Data::Rows(tracks::convert(&cols.borrow(), &scene)?.scene),

@@ -52,8 +52,13 @@ pub fn envelope(a: EnvelopeArgs) -> Result<Envelope> {
 
 /// The scene to project onto: `json` (a scene definition's JSON; the keys `ascent scene` adds
 /// are ignored, as `--scene` ignores them) or the model's. The second value warns when the
-/// scene is not the model's, as `ascent predict --scene` does.
-pub fn scene(model: &Scene, json: Option<&str>) -> Result<(Scene, Option<String>)> {
+/// scene is neither the model's nor one of the real `fields` it was trained at, as `ascent
+/// predict --scene` does.
+pub fn scene(
+    model: &Scene,
+    fields: &[Scene],
+    json: Option<&str>,
+) -> Result<(Scene, Option<String>)> {
     let Some(text) = json else {
         return Ok((model.clone(), None));
     };
@@ -63,7 +68,7 @@ pub fn scene(model: &Scene, json: Option<&str>) -> Result<(Scene, Option<String>
         ))
     })?;
     s.validate()?;
-    let warning = ascent::data::scene_json::mismatch(&s, model);
+    let warning = ascent::weights::fields::mismatch(&s, model, fields);
     Ok((s, warning))
 }
 
@@ -342,7 +347,7 @@ pub fn predict(
 ) -> Result<Forecast> {
     let envelope = envelope(envelope_args)?;
     let config = &weights.config;
-    let (scene, warning) = scene(&config.scene, scene_json)?;
+    let (scene, warning) = scene(&config.scene, &weights.fields, scene_json)?;
     let rows = check(c, &scene)?;
     let (span, splits) = coverage(c, &rows);
     let Some((lo, hi)) = span else {

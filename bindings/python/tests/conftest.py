@@ -4,10 +4,12 @@ see fixtures/make_toulouse.py)."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
 import subprocess
+import warnings
 from pathlib import Path
 
 import pandas as pd
@@ -19,6 +21,16 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[2]
 FIXTURES = HERE / "fixtures"
 LFBO = REPO / "scenes" / "lfbo.json"
+
+
+@contextlib.contextmanager
+def no_scene_warning():
+    """LFBO is one of the embedded generalist's real fields (its weights' `ascent.fields`): a
+    forecast there warns about nothing."""
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        yield
+    assert not [w for w in seen if issubclass(w.category, UserWarning)], [str(w.message) for w in seen]
 
 
 def _find_cli() -> Path:

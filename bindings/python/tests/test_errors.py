@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 
 import ascent
-from conftest import LFBO, REPO
+from conftest import LFBO, REPO, no_scene_warning
 
 
 def with_value(tracks, position, column, value):
@@ -132,7 +132,7 @@ def test_bad_scenes_and_envelopes(cpu, tracks, tmp_path):
 
 
 def test_a_narrow_envelope_skips_with_the_reason(cpu, tracks):
-    with pytest.warns(UserWarning):
+    with no_scene_warning():
         df = cpu.predict_tracks(tracks, scene=LFBO, ceiling_ft=1200)
     reasons = {s["icao24"]: s["reason"] for s in df.attrs["skipped"]}
     assert "outside the plausibility envelope" in reasons["39b415"] or "outside the plausibility envelope" in reasons["39ac45"]

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import ascent
-from conftest import LFBO
+from conftest import LFBO, no_scene_warning
 from test_predict_array import histories
 
 
@@ -33,7 +33,7 @@ def test_the_gpu_engine_agrees_with_the_cpu_backend(gpu, cpu, tracks):
     a, pa = gpu.predict_array(h)
     b, pb = cpu.predict_array(h)
     assert np.abs(a - b).max() <= 1e-3 and np.abs(pa - pb).max() <= 1e-4
-    with pytest.warns(UserWarning):
+    with no_scene_warning():
         x = gpu.predict_tracks(tracks, scene=LFBO)
         y = cpu.predict_tracks(tracks, scene=LFBO)
     assert x.attrs["backend"].startswith("gpu: ")

@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 
 import ascent
-from conftest import LFBO, cli_json, run_cli, unix_seconds
+from conftest import LFBO, cli_json, no_scene_warning, run_cli, unix_seconds
 
 # Times to forecast from, seconds before the last whole second of the data (None: the latest).
 BEFORE_END = [None, 45, 200]
@@ -33,7 +33,7 @@ def at_and_frame(tracks, before):
 @pytest.mark.parametrize("before", BEFORE_END)
 def test_same_forecasts_as_the_cli(cli, cpu, tracks, tracks_csv, before):
     at, frame = at_and_frame(tracks, before)
-    with pytest.warns(UserWarning, match="not the one the model was trained on"):
+    with no_scene_warning():
         df = cpu.predict_tracks(tracks, scene=LFBO, at=at)
     want = cli_json(cli, "predict", "--backend", "cpu", "--scene", LFBO, *frame, tracks_csv)
     assert want["aircraft"], "the CLI forecast nobody: the comparison would be empty"
@@ -59,7 +59,7 @@ def test_same_forecasts_as_the_cli(cli, cpu, tracks, tracks_csv, before):
 
 
 def test_the_latest_second_is_the_default_and_one_aircraft_is_skipped(cpu, tracks):
-    with pytest.warns(UserWarning):
+    with no_scene_warning():
         df = cpu.predict_tracks(tracks, scene=LFBO)
     _, end = t0_and_end(tracks)
     assert df.attrs["at"] == pd.Timestamp(end, unit="s", tz="UTC")
@@ -71,7 +71,7 @@ def test_the_latest_second_is_the_default_and_one_aircraft_is_skipped(cpu, track
 
 
 def test_geodetic_columns_match_the_cli_geojson(cli, cpu, tracks, tracks_csv):
-    with pytest.warns(UserWarning):
+    with no_scene_warning():
         df = cpu.predict_tracks(tracks, scene=LFBO)
     fc = cli_json(cli, "predict", "--backend", "cpu", "--scene", LFBO, "--format", "geojson", tracks_csv)
     forecasts = [f for f in fc["features"] if f["properties"]["kind"] == "forecast"]
@@ -90,7 +90,7 @@ def test_geodetic_columns_match_the_cli_geojson(cli, cpu, tracks, tracks_csv):
 
 def test_seconds_and_datetimes_give_the_same_forecasts(cpu, tracks):
     secs = tracks.assign(timestamp=unix_seconds(tracks.timestamp))
-    with pytest.warns(UserWarning):
+    with no_scene_warning():
         a = cpu.predict_tracks(tracks, scene=LFBO)
         b = cpu.predict_tracks(secs, scene=LFBO)
     cols = ["icao24", "mode", "probability", "x_km", "y_km", "z_km", "latitude", "longitude", "altitude"]
@@ -103,7 +103,7 @@ def test_a_traffic_flight_or_traffic_is_taken_through_its_data(cpu, tracks):
         def __init__(self, data):
             self.data = data
 
-    with pytest.warns(UserWarning):
+    with no_scene_warning():
         a = cpu.predict_tracks(Flight(tracks), scene=LFBO)
         b = cpu.predict_tracks(tracks, scene=LFBO)
     pd.testing.assert_frame_equal(a, b)
@@ -113,10 +113,20 @@ def test_a_scene_dict_is_a_scene_file(cpu, tracks):
     import json
 
     scene = json.loads(LFBO.read_text())
-    with pytest.warns(UserWarning):
+    with no_scene_warning():
         a = cpu.predict_tracks(tracks, scene=scene)
         b = cpu.predict_tracks(tracks, scene=str(LFBO))
     pd.testing.assert_frame_equal(a, b)
+
+
+def test_a_scene_warns_where_the_model_never_trained(tracks):
+    # The KBTP-only model learned KBTP's frame alone; for the generalist, Francazal (9 km from
+    # LFBO, not among its 19 real fields) is a field it never saw, and the warning says that.
+    with pytest.warns(UserWarning, match="untested"):
+        ascent.Predictor(model="kbtp-h11-k5", backend="cpu").predict_tracks(tracks, scene=LFBO)
+    lfbf = {"name": "LFBF", "origin_lat_deg": 43.5456, "origin_lon_deg": 1.3678, "x_bearing_deg": 146.0}
+    with pytest.warns(UserWarning, match="trained at 19 real fields.*`LFBF`"):
+        ascent.Predictor(backend="cpu").predict_tracks(tracks, scene=lfbf)
 
 
 def test_the_model_scene_is_the_default_and_far_tracks_are_refused(cpu, tracks):
@@ -130,7 +140,7 @@ def test_rows_in_any_aircraft_order_and_a_shuffled_index(cpu, tracks):
     shuffled = tracks.sort_values(["icao24", "timestamp"]).set_index(
         pd.Index([f"r{i}" for i in range(len(tracks))])
     )
-    with pytest.warns(UserWarning):
+    with no_scene_warning():
         a = cpu.predict_tracks(tracks, scene=LFBO)
         b = cpu.predict_tracks(shuffled, scene=LFBO)
     pd.testing.assert_frame_equal(a.drop(columns=[]), b)
@@ -138,7 +148,7 @@ def test_rows_in_any_aircraft_order_and_a_shuffled_index(cpu, tracks):
 
 
 def test_forecasts_are_finite_and_probabilities_sum_to_one(cpu, tracks):
-    with pytest.warns(UserWarning):
+    with no_scene_warning():
         df = cpu.predict_tracks(tracks, scene=LFBO, at=pd.Timestamp("2019-05-17 11:27:00", tz="UTC"))
     num = df.select_dtypes("number")
     assert np.isfinite(num.to_numpy()).all()
@@ -179,7 +189,7 @@ def test_every_kind_of_skip_is_reported_as_the_cli_reports_it(cli, cpu, tracks, 
     ).to_csv(csv, index=False)
     t0 = math.ceil(unix_seconds(df.timestamp).min())
     want = cli_json(cli, "predict", "--backend", "cpu", "--scene", LFBO, "--frame", str(at - t0), csv)
-    with pytest.warns(UserWarning):
+    with no_scene_warning():
         got = cpu.predict_tracks(df, scene=LFBO, at=pd.Timestamp(at, unit="s", tz="UTC"))
     assert [a["id"] for a in want["aircraft"]] == sorted(got.icao24.unique())
     assert len(want["skipped"]) >= 5
