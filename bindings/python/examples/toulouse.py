@@ -1,6 +1,8 @@
 """docs/PYTHON.md's worked example: a flight-inspection aircraft at Toulouse-Blagnac (the
 `traffic` package's `calibration/toulouse` sample), forecast two minutes ahead with ASCENT and
-with constant velocity, drawn over what it really flew.
+with constant velocity, drawn over what it really flew. The embedded default trained on the first
+75 % of this flight (LFBO is one of its 19 real fields): the forecast and the scores are from the
+last quarter, which it did not train on.
 
     pip install bindings/python traffic matplotlib
     python bindings/python/examples/toulouse.py [OUT.png]
@@ -19,7 +21,11 @@ from traffic.data.samples import toulouse  # noqa: E402  (a traffic Flight, 5 s 
 import ascent  # noqa: E402
 
 LFBO = Path(__file__).resolve().parents[3] / "scenes" / "lfbo.json"
-AT = pd.Timestamp("2017-06-16 08:26:00", tz="UTC")
+# The flight runs from 07:18:50 to 10:46:25. scripts/lofo.py trained the default on its first 75 %
+# (to 09:54:31); its windows from 09:56:42 (one window later) only validated. AT is the first
+# whole five minutes after that with the aircraft within 15 km of the threshold, below 4,000 ft.
+LAST_QUARTER = pd.Timestamp("2017-06-16 09:56:42", tz="UTC")
+AT = pd.Timestamp("2017-06-16 10:00:00", tz="UTC")
 
 p = ascent.Predictor(backend="cpu")  # the embedded h11-k5 model
 print(p.describe())
@@ -51,11 +57,12 @@ ax.set_aspect(1 / 0.72)
 ax.legend(loc="best", fontsize=8)
 fig.savefig(sys.argv[1] if len(sys.argv) > 1 else "toulouse.png", dpi=80, bbox_inches="tight")
 
-# 4. Over the whole flight, in the terminal area (within 15 km of the runway threshold, below
+# 4. Over the last quarter, in the terminal area (within 15 km of the runway threshold, below
 #    4,000 ft): minADE/minFDE (km) of the model against constant velocity.
 near = dict(scene=LFBO, radius_km=15, ceiling_ft=4000)
-model = ascent.evaluate(toulouse, backend="cpu", **near)
-cv_scores = ascent.evaluate(toulouse, baseline="cv", **near)
+last = toulouse.after(LAST_QUARTER)
+model = ascent.evaluate(last, backend="cpu", **near)
+cv_scores = ascent.evaluate(last, baseline="cv", **near)
 for name, s in (("ASCENT (K = 5)", model), ("constant velocity", cv_scores)):
     print(f"{name:18} minADE {s['min_ade_km']:.3f} km  minFDE {s['min_fde_km']:.3f} km  "
           f"({s['windows']} windows)")
