@@ -45,36 +45,31 @@ def test_python_runs_while_a_forward_pass_is_in_progress():
 
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="needs two cores to overlap")
 def test_two_threads_overlap_in_native_code():
-    """Two calls in two threads take less wall time than the two one after the other: they ran
-    at the same time. (With the GIL held the second could not enter native code before the
-    first returned, and the two would take as long as in sequence.) Five tries, for a machine
-    busy with something else."""
+    """While one thread is inside a long call, another completes many calls of its own: the two
+    ran in native code at the same time. With the GIL held through a call, the second thread could
+    not even start one until the first returned (at most a call or two slip in at the edges,
+    before the first takes the GIL back). Counted, not timed: a loaded machine slows both threads
+    alike and changes the count, not the verdict."""
     # One worker thread each (the reference would take every core for each call).
     a = ascent.Predictor(backend="cpu", threads=1)
     b = ascent.Predictor(backend="cpu", threads=1)
-    h = histories(2048)
-    ratios = []
-    for _ in range(5):
-        t = time.perf_counter()
-        a.predict_array(h)
-        b.predict_array(h)
-        serial = time.perf_counter() - t
-        out = {}
-        ts = [
-            threading.Thread(target=timed_call, args=(a, h, out, "a")),
-            threading.Thread(target=timed_call, args=(b, h, out, "b")),
-        ]
-        t = time.perf_counter()
-        for th in ts:
-            th.start()
-        for th in ts:
-            th.join()
-        together = time.perf_counter() - t
-        assert np.array_equal(out["a"][0], out["b"][0])
-        ratios.append(together / serial)
-        if ratios[-1] < 0.85:
-            return
-    pytest.fail(f"two threads took {min(ratios):.2f}x the time of two calls in a row: no overlap")
+    big, small = histories(4096), histories(2, seed=7)
+    want = b.predict_array(small)[0]
+    out = {}
+    worker = threading.Thread(target=timed_call, args=(a, big, out, "a"))
+    calls = []
+    worker.start()
+    while worker.is_alive():
+        t0 = time.perf_counter()
+        got = b.predict_array(small)[0]
+        calls.append((t0, time.perf_counter()))
+        assert np.array_equal(got, want)
+    worker.join()
+    start, end = out["a_start"], out["a_end"]
+    inside = sum(1 for t0, t1 in calls if start < t0 and t1 < end)
+    assert end - start > 0.02, f"the long call took {(end - start) * 1e3:.1f} ms: too short to tell"
+    assert inside > 20, f"{inside} calls completed during a call of {(end - start) * 1e3:.0f} ms"
+    assert np.array_equal(out["a"][0][:2], a.predict_array(big[:2])[0])
 
 
 def test_one_predictor_shared_by_threads_gives_each_its_answer():
