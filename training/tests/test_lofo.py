@@ -107,3 +107,34 @@ def test_a_fold_trained_earlier_reports_the_trainers_time(tmp_path):
     assert lofo.trained_for(model) == 1137
     (tmp_path / "model.log.jsonl").write_text('{"event": "start"}\nnot json\n')
     assert lofo.trained_for(model) is None
+
+
+def test_each_fold_lists_the_fields_it_trains_on_and_never_a_held_out_one(tmp_path):
+    import json
+    import pytest
+
+    real = tmp_path / "real"
+    (real / "scenes").mkdir(parents=True)
+    (real / "train").mkdir()
+    stems = {"aa": "EAAA", "bb": "EBBB", "bb2": "EBBB", "cc": "ECCC", "dd": "EDDD"}
+    for i, (stem, code) in enumerate(stems.items()):
+        (real / "scenes" / f"{stem}.json").write_text(json.dumps(
+            {"name": code, "origin_lat_deg": 50.0 + i, "origin_lon_deg": 4.0, "x_bearing_deg": 90.0}))
+        (real / "train" / f"{stem}.txt").write_text("".join(f"{t} A 1.0 2.0 0.5\n" for t in range(0, 2000, 5)))
+    pre = tmp_path / "pre.safetensors"
+    save_weights(Ascent(Config()), pre)
+    # A stand-in for the trainer: it writes down its arguments and fails, so the script stops there.
+    args = tmp_path / "args.txt"
+    stub = tmp_path / "python"
+    stub.write_text(f"#!/bin/sh\nprintf '%s\\n' \"$@\" > {args}\nexit 3\n")
+    stub.chmod(0o755)
+    for fold, held in ((0, {"EAAA"}), (1, {"EBBB"})):
+        with pytest.raises(SystemExit, match="the trainer failed"):
+            lofo.main([str(real), str(pre), str(tmp_path / "out"), "--folds", "4", "--only-fold", str(fold),
+                       "--python", str(stub), "--ascent", "/nonexistent"])
+        argv = args.read_text().splitlines()
+        listed = {json.loads(Path(argv[i + 1]).read_text())["name"]
+                  for i, a in enumerate(argv) if a == "--field"}
+        assert listed == set(stems.values()) - held, (fold, listed)
+        # One flag per training recording (EBBB has two; the trainer keeps one field of them).
+        assert argv.count("--field") == {0: 4, 1: 3}[fold], argv

@@ -3,6 +3,7 @@
 fine-tune with the time split, score with `ascent eval`. The recorded tracks are stood in for by a
 SIMULATED SBS-1 log of another seed (the script reads any track format `ascent convert` reads)."""
 
+import json
 import os
 import subprocess
 import sys
@@ -85,6 +86,9 @@ def test_new_airport_starts_from_the_generalist_by_default(tmp_path):
     assert meta["ascent.training.init"].endswith("weights/ascent-general-h11-k5.safetensors"), meta["ascent.training.init"]
     assert '"name": "KLAX"' in meta["ascent.config"]
     assert "ascent-general-h11-k5.safetensors" in meta["ascent.training.note"]
+    # The generalist's 19 real fields, and the new one (the recording is real to the script).
+    names = [f["name"] for f in json.loads(meta["ascent.fields"])]
+    assert len(names) == 20 and names[-1] == "KLAX" and "LFBO" in names, names
     report = (tmp_path / "work" / "report.txt").read_text().splitlines()
     for top in (0, 7):
         names = [line[:34].strip() for line in report[top + 2:top + 6]]
