@@ -270,8 +270,9 @@ def main(argv=None) -> int:
                    "--seed", str(a.seed), "--quiet",
                    *[x for d in a.extra_data for x in ("--extra-data", str(d.resolve()))],
                    *(["--extra-stride", str(a.extra_stride)] if a.extra_data else []),
-                   # The fields whose recordings train (or validate) this fold: the weights list them.
-                   *[x for c in codes if fold_of[c] != g for stem in fields[c]
+                   # The fields whose recordings train this fold (not those that only validate it):
+                   # the weights list them.
+                   *[x for c in codes if fold_of[c] != g and c not in validating for stem in fields[c]
                      for x in ("--field", str((a.real / "scenes" / f"{stem}.json").resolve()))],
                    "--note", (f"leave-one-field-out fold {g}: fine-tuned on real recordings of every field "
                               f"but {', '.join(held)}"

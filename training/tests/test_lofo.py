@@ -138,3 +138,10 @@ def test_each_fold_lists_the_fields_it_trains_on_and_never_a_held_out_one(tmp_pa
         assert listed == set(stems.values()) - held, (fold, listed)
         # One flag per training recording (EBBB has two; the trainer keeps one field of them).
         assert argv.count("--field") == {0: 4, 1: 3}[fold], argv
+    # With --val-fields the next group's fields only validate (whole): not listed either.
+    with pytest.raises(SystemExit, match="the trainer failed"):
+        lofo.main([str(real), str(pre), str(tmp_path / "out-vf"), "--folds", "4", "--only-fold", "0", "--val-fields",
+                   "--python", str(stub), "--ascent", "/nonexistent"])
+    argv = args.read_text().splitlines()
+    assert {json.loads(Path(argv[i + 1]).read_text())["name"] for i, a in enumerate(argv) if a == "--field"} \
+        == {"ECCC", "EDDD"}
