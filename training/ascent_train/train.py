@@ -58,16 +58,13 @@ def evaluate(model: Ascent, hist: np.ndarray, fut: np.ndarray, batch: int = 1024
     return {"minADE": torch.cat(ade).mean().item(), "minFDE": torch.cat(fde).mean().item(), "n": len(hist)}
 
 
-SCENE_FIELDS = ("name", "origin_lat_deg", "origin_lon_deg", "x_bearing_deg")
-
-
 def read_scene_frame(path: str | Path) -> Scene:
-    """The frame of a scene file (the other fields are the simulator's)."""
-    d = json.loads(Path(path).read_text())
-    missing = [k for k in SCENE_FIELDS if k not in d]
-    if missing:
-        raise SystemExit(f"{path}: not a scene file: missing {', '.join(missing)}")
-    return Scene(**{k: d[k] for k in SCENE_FIELDS})
+    """The frame of a scene file (the other fields are the simulator's), checked as the fields of
+    `ascent.fields` are."""
+    try:
+        return Scene(**fields.read_scene(path))
+    except ValueError as e:
+        raise SystemExit(f"error: {e}")
 
 
 def _deadline(hhmm: str | None) -> float | None:
