@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import torch
@@ -20,8 +21,26 @@ def save_weights(model: Ascent, path: str | Path, metadata: dict[str, str] | Non
     meta[CONFIG_KEY] = model.config.to_json()
     tensors = {k: v.detach().to(dtype).contiguous().cpu() for k, v in model.state_dict().items()}
     Path(path).parent.mkdir(parents=True, exist_ok=True)
+    write_safetensors(tensors, path, meta)
+
+
+def write_safetensors(tensors: dict[str, torch.Tensor], path: str | Path, metadata: dict[str, str]) -> None:
+    """Write a safetensors file whole or not at all, readable as any file the user writes.
+
+    safetensors creates its files owner-only (0600); a weights file is meant to be shared (a server
+    user, a container, a web page's folder), so it gets the mode of the file it replaces, or of a
+    new file under the process's umask.
+    """
+    path = Path(path)
     tmp = Path(str(path) + ".tmp")
-    save_file(tensors, str(tmp), metadata=meta)
+    save_file(tensors, str(tmp), metadata=metadata)
+    try:
+        mode = path.stat().st_mode & 0o7777
+    except FileNotFoundError:
+        umask = os.umask(0)
+        os.umask(umask)
+        mode = 0o666 & ~umask
+    os.chmod(tmp, mode)
     tmp.replace(path)  # no half-written weights file if interrupted
 
 

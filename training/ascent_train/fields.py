@@ -18,7 +18,8 @@ import sys
 from pathlib import Path
 
 from safetensors import safe_open
-from safetensors.torch import save_file
+
+from .export import write_safetensors
 
 FIELDS_KEY = "ascent.fields"
 #: The most fields one file may list and the longest name (src/weights/fields.rs, docs/LIMITS.md).
@@ -102,9 +103,7 @@ def main(argv=None) -> int:
         raise SystemExit(f"error: {e}")
     if a.add:
         out = a.out or a.weights
-        tmp = Path(str(out) + ".tmp")
-        save_file(tensors, str(tmp), metadata={**meta, **to_metadata(fields)})
-        tmp.replace(out)  # whole or not at all
+        write_safetensors(tensors, out, {**meta, **to_metadata(fields)})
         print(f"wrote {out}: {len(fields)} fields", file=sys.stderr)
     for f in fields:
         print(f"{f['name']}\t{f['origin_lat_deg']:.6f}\t{f['origin_lon_deg']:.6f}\t{f['x_bearing_deg']:.3f}")

@@ -85,3 +85,25 @@ def test_runs_in_float32_and_float64():
     assert out64["positions"].shape == (1, 5, 12, 3)
     torch.testing.assert_close(out64["probabilities"].sum(-1), torch.ones(1, dtype=torch.float64))
     torch.testing.assert_close(out32["positions"].double(), out64["positions"], rtol=0, atol=1e-4)
+
+
+def test_a_weights_file_is_written_whole_with_the_mode_a_user_expects(tmp_path):
+    # safetensors alone creates 0600 files: a server or container user could not read the weights.
+    import os
+    import stat
+
+    from ascent_train.export import load_weights, save_weights
+
+    c = Config(d_model=16, n_layers=1, n_heads=2, ffn_dim=32, head_hidden=16, modes=3)
+    out = tmp_path / "w.safetensors"
+    old = os.umask(0o027)
+    try:
+        save_weights(Ascent(c), out)
+        assert stat.S_IMODE(out.stat().st_mode) == 0o640  # a new file: 0666 under the umask
+        os.chmod(out, 0o604)
+        save_weights(Ascent(c), out)
+        assert stat.S_IMODE(out.stat().st_mode) == 0o604  # a rewrite keeps the file's mode
+    finally:
+        os.umask(old)
+    assert [p.name for p in tmp_path.iterdir()] == ["w.safetensors"]  # no .tmp left
+    assert load_weights(out).config == c
