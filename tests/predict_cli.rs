@@ -558,3 +558,43 @@ fn a_scene_warns_only_where_the_model_never_trained() {
         "{w:?}"
     );
 }
+
+#[test]
+fn model_describes_where_a_model_trained() {
+    // The same facts the warnings above rest on, asked for directly.
+    let o = ascent(&["model", "--model", "h16-k5", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["config"]["hist_len"], 4);
+    assert_eq!(j["config"]["fut_dt_s"], 5.0);
+    let fields: Vec<&str> = j["fields"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(fields.len(), 19, "{fields:?}");
+    assert!(
+        fields.contains(&"LFBO") && fields.contains(&"YSSY"),
+        "{fields:?}"
+    );
+    assert!(
+        j["metadata"]["ascent.calibration.temperature"].is_string(),
+        "{j}"
+    );
+    assert!(j["metadata"].get("ascent.config").is_none(), "{j}");
+
+    let o = ascent(&["model", "--model", "kbtp-h11-k5"]);
+    assert!(o.status.success());
+    let t = String::from_utf8_lossy(&o.stdout);
+    assert!(t.contains("real fields: none listed"), "{t}");
+    assert!(t.contains("K = 5 modes") && t.contains("KBTP"), "{t}");
+
+    let o = ascent(&["model", "--weights", "/nonexistent/w.safetensors"]);
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("/nonexistent/w.safetensors"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

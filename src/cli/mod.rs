@@ -10,6 +10,7 @@ mod gdl90_discover;
 mod info;
 mod input;
 mod live_map;
+mod model;
 mod predict;
 mod runner;
 mod scene;
@@ -49,6 +50,8 @@ enum Command {
     Convert(convert::Args),
     /// List the GPU adapters wgpu finds, with the limits the engine plans for.
     Info(info::Args),
+    /// Describe a model: its shape, the real fields it trained at, its training provenance.
+    Model(model::Args),
     /// Forecasts and conflict alerts every second from a live ADS-B feed (SBS-1, aircraft.json).
     Watch(Box<watch::Args>),
     /// Time `predict` (upload, forward, readback) per batch size on the GPU engine or the CPU.
@@ -64,6 +67,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Convert(a) => convert::run(a),
         Command::Scene(a) => scene::run(a),
         Command::Info(a) => info::run(a),
+        Command::Model(a) => model::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Watch(a) => watch::run(*a),
     }

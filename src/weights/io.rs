@@ -47,6 +47,13 @@ impl Weights {
             Some(json) => super::fields::parse(json).map_err(err)?,
             None => Vec::new(),
         };
+        let metadata: BTreeMap<String, String> = meta
+            .metadata()
+            .iter()
+            .flatten()
+            .filter(|(k, _)| *k != CONFIG_KEY && *k != FIELDS_KEY)
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect();
         let st = SafeTensors::deserialize(bytes)
             .map_err(|e| err(format!("not a safetensors file: {e}")))?;
 
@@ -87,6 +94,7 @@ impl Weights {
         Ok(Weights {
             config,
             fields,
+            metadata,
             tensors,
         })
     }

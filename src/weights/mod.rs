@@ -25,6 +25,10 @@ pub struct Weights {
     /// The real fields whose recordings trained the model (metadata [`fields::FIELDS_KEY`]);
     /// empty for a model trained only in its config's scene.
     pub fields: Vec<crate::config::Scene>,
+    /// The file's other metadata (training provenance, calibration, blends), as it has them: for
+    /// `ascent model` and the bindings to show; no computation reads it, and
+    /// [`Weights::to_bytes`] does not write it back (its `extra` says what a new file carries).
+    pub metadata: BTreeMap<String, String>,
     tensors: BTreeMap<String, Tensor>,
 }
 

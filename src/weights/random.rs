@@ -41,6 +41,7 @@ impl Weights {
         Ok(Weights {
             config: config.clone(),
             fields: Vec::new(),
+            metadata: BTreeMap::new(),
             tensors,
         })
     }

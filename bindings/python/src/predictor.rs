@@ -186,6 +186,22 @@ impl PyPredictor {
         })
     }
 
+    /// The real fields the model trained at (its weights' `ascent.fields`) as JSON.
+    fn fields_json(&self) -> PyResult<String> {
+        guard(|| {
+            serde_json::to_string(&self.weights.fields)
+                .map_err(|e| Failure::Value(format!("fields to JSON: {e}")))
+        })
+    }
+
+    /// The weights file's other metadata (training provenance, calibration) as JSON.
+    fn metadata_json(&self) -> PyResult<String> {
+        guard(|| {
+            serde_json::to_string(&self.weights.metadata)
+                .map_err(|e| Failure::Value(format!("metadata to JSON: {e}")))
+        })
+    }
+
     #[getter]
     fn label(&self) -> String {
         self.label.clone()

@@ -129,6 +129,19 @@ def test_a_scene_warns_where_the_model_never_trained(tracks):
         ascent.Predictor(backend="cpu").predict_tracks(tracks, scene=lfbf)
 
 
+def test_a_predictor_lists_the_fields_it_trained_at(cpu, cli):
+    # What the warnings rest on, for a caller to check before it forecasts; as `ascent model`.
+    names = [f["name"] for f in cpu.fields]
+    assert len(names) == 19 and "LFBO" in names, names
+    lfbo = next(f for f in cpu.fields if f["name"] == "LFBO")
+    assert abs(lfbo["origin_lat_deg"] - 43.6) < 0.1 and abs(lfbo["origin_lon_deg"] - 1.37) < 0.1
+    assert float(cpu.metadata["ascent.calibration.temperature"]) > 0
+    assert "ascent.config" not in cpu.metadata and "ascent.fields" not in cpu.metadata
+    kbtp = ascent.Predictor(model="kbtp-h11-k5", backend="cpu")
+    assert kbtp.fields == []
+    assert cli_json(cli, "model", "--model", "h11-k5", "--json")["fields"] == cpu.fields
+
+
 def test_the_model_scene_is_the_default_and_far_tracks_are_refused(cpu, tracks):
     # Toulouse is 6,700 km from KBTP, the model's scene: an error naming the row, not a forecast.
     with pytest.raises(ascent.InvalidRowError, match="km from the scene origin") as e:

@@ -280,6 +280,20 @@ class Predictor:
         ``fut_dt_s``, ``modes``, ``scene``, ..."""
         return json.loads(json.dumps(self._config))
 
+    @property
+    def fields(self) -> List[Dict[str, Any]]:
+        """The real fields the model trained at, each ``{"name", "origin_lat_deg",
+        "origin_lon_deg", "x_bearing_deg"}`` (its weights' ``ascent.fields``); empty for a model
+        trained in its config's scene only. A ``scene`` of the same name within 10 km of one of
+        them is a field the model knows; elsewhere ``predict_tracks`` warns."""
+        return json.loads(self._p.fields_json())
+
+    @property
+    def metadata(self) -> Dict[str, str]:
+        """The weights file's other metadata as it has them (training provenance, calibration
+        temperature, ...), as ``ascent model`` prints it."""
+        return json.loads(self._p.metadata_json())
+
     def __repr__(self) -> str:
         return f"ascent.Predictor({self._p.label!r}, {self.describe()!r})"
 
