@@ -75,7 +75,7 @@ pub fn mismatch(data: &Scene, model: &Scene, fields: &[Scene]) -> Option<String>
         ));
     }
     Some(format!(
-        "the model was trained at {} real fields, each in its own runway frame, but not at `{}` ({}, {}): expect what docs/EVAL.md's leave-one-field-out table measures at fields a model never saw, not its scores where it trained",
+        "the model was trained at {} real fields, each in its own runway frame, but not at `{}` ({}, {}) (`ascent model` lists them): expect what docs/EVAL.md's leave-one-field-out table measures at fields a model never saw, not its scores where it trained",
         fields.len(),
         data.name,
         data.origin_lat_deg,
