@@ -88,6 +88,35 @@ fn bad_csv_names_the_file_and_line() {
 }
 
 #[test]
+fn repeated_samples_are_dropped_and_counted_but_a_conflicting_one_is_refused() {
+    // A restarted `watch --record` (or a replay run twice) writes rows it wrote before: the same
+    // aircraft, time and place. They add nothing; a different place at the same time is an error.
+    let mut once = String::from("time_s,id,lat,lon,alt_ft\n");
+    for i in 0..12 {
+        once += &format!(
+            "{},N7,40.78,{:.5},{}\n",
+            100 + 2 * i,
+            -79.99 + 0.0011 * i as f64,
+            2000 + 10 * i
+        );
+    }
+    let body: String = once.lines().skip(1).map(|l| format!("{l}\n")).collect();
+    let twice = format!("{once}{body}");
+    let a = convert(&once, Path::new("a.csv"), &Scene::kbtp()).unwrap();
+    let b = convert(&twice, Path::new("b.csv"), &Scene::kbtp()).unwrap();
+    assert_eq!((a.repeated, b.repeated), (0, 12));
+    assert_eq!(b.samples, 24);
+    assert_eq!(a.scene.rows, b.scene.rows);
+    let conflicting = twice.replacen(
+        "\n100,N7,40.78,-79.99000,2000\n",
+        "\n100,N7,40.78,-79.99000,2000\n100,N7,40.78,-79.99000,2500\n",
+        1,
+    );
+    let err = convert(&conflicting, Path::new("c.csv"), &Scene::kbtp()).unwrap_err();
+    assert!(err.to_string().contains("two samples at time 100"), "{err}");
+}
+
+#[test]
 fn convert_and_predict_cli_take_a_csv() {
     let dir = Scratch::new("convert");
     // A 60 s straight track east of the field at 90 kt, every 2 s.

@@ -39,6 +39,9 @@ pub struct Converted {
     pub empty_pieces: Vec<String>,
     /// Samples read.
     pub samples: usize,
+    /// Samples dropped as repeats: the same aircraft, time and position as an earlier line (a
+    /// restarted `watch --record`, a log replayed twice into one recording).
+    pub repeated: usize,
 }
 
 /// The largest |time| a geodetic sample may have: 1e10 s from its epoch (Unix times until the
@@ -155,8 +158,12 @@ impl Collector {
         let mut rows = Vec::new();
         let mut splits = Vec::new();
         let mut empty_pieces = Vec::new();
+        let mut repeated = 0;
         for (id, mut track) in tracks {
             track.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let n = track.len();
+            track.dedup_by(|b, a| a.0 == b.0 && a.1 == b.1);
+            repeated += n - track.len();
             if let Some(w) = track.windows(2).find(|w| w[0].0 == w[1].0) {
                 return Err(Error::parse(
                     path,
@@ -200,6 +207,7 @@ impl Collector {
             splits,
             empty_pieces,
             samples,
+            repeated,
         })
     }
 }

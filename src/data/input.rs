@@ -119,6 +119,12 @@ pub fn conversion_notes(c: &Converted, path: &Path) -> Vec<String> {
     notes.extend(c.empty_pieces.iter().map(|id| {
         format!("{p}: aircraft {id}: a track piece covers no whole second, no rows written for it")
     }));
+    if c.repeated > 0 {
+        notes.push(format!(
+            "{p}: {} repeated samples dropped (an aircraft at the same time and place as on an earlier line, as a restarted `watch --record` writes)",
+            c.repeated
+        ));
+    }
     notes.push(format!(
         "{p}: {} samples -> {} rows at 1 Hz ({} split tracks), frame 0 = t {} s",
         c.samples,
