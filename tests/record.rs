@@ -82,8 +82,8 @@ fn check_whole(path: &Path) -> usize {
 
 const T0: f64 = 1_797_360_000.0; // 2026-12-15 18:40 UTC
 
-/// `ascent watch --sbs-file SBS --speed max --backend cpu --record BASE` and `extra`.
-fn record(sbs: &Path, base: &Path, extra: &[&str]) -> Output {
+/// `watch --sbs-file SBS --speed max --backend cpu --record BASE` and `extra`.
+fn watch_args<'a>(sbs: &'a Path, base: &'a Path, extra: &[&'a str]) -> Vec<&'a str> {
     let mut args = vec![
         "watch",
         "--sbs-file",
@@ -96,7 +96,12 @@ fn record(sbs: &Path, base: &Path, extra: &[&str]) -> Output {
         base.to_str().unwrap(),
     ];
     args.extend(extra);
-    ascent(&args)
+    args
+}
+
+/// `ascent` with [`watch_args`].
+fn record(sbs: &Path, base: &Path, extra: &[&str]) -> Output {
+    ascent(&watch_args(sbs, base, extra))
 }
 
 #[test]
@@ -263,10 +268,117 @@ fn a_killed_recorder_leaves_whole_rows_and_a_torn_one_is_repaired() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("cut off a torn last line"));
     let after = check_whole(&day);
     assert!(after > rows, "{after} rows after, {rows} before");
-    // A file of that name that is not a recording is refused, not appended to.
+    // A file of that name that is not a recording is refused, not appended to; the forecasts go
+    // on (a recording is never worth the alerts), its rows are counted as lost, once warned.
     std::fs::write(&day, "some,other,csv\n").unwrap();
-    let o = record(&sbs, &base, &["--updates", "2"]);
-    assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("is not a recording"));
+    let o = record(&sbs, &base, &["--updates", "3", "--out-jsonl", "-"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.matches("is not a recording").count(), 1, "{err}");
     assert_eq!(std::fs::read_to_string(&day).unwrap(), "some,other,csv\n");
+    let last = last_record_status(&o);
+    assert!(last["write_errors"].as_u64().unwrap() >= 3, "{last}");
+    assert!(last["rows_lost"].as_u64().unwrap() > 0, "{last}");
+    assert_eq!(last["rows"], 0, "{last}");
+}
+
+/// The `record` block of the last JSONL update `watch --out-jsonl -` printed.
+fn last_record_status(o: &Output) -> serde_json::Value {
+    let out = String::from_utf8_lossy(&o.stdout);
+    let line = out.lines().last().expect("no JSONL update");
+    let v: serde_json::Value = serde_json::from_str(line).unwrap();
+    find_key(&v, "rows_lost").unwrap_or_else(|| panic!("no record status in {line}"))
+}
+
+fn find_key(v: &serde_json::Value, key: &str) -> Option<serde_json::Value> {
+    match v {
+        serde_json::Value::Object(m) if m.contains_key(key) => Some(v.clone()),
+        serde_json::Value::Object(m) => m.values().find_map(|x| find_key(x, key)),
+        serde_json::Value::Array(a) => a.iter().find_map(|x| find_key(x, key)),
+        _ => None,
+    }
+}
+
+#[test]
+fn a_torn_header_is_written_again() {
+    // A crash (or a full disk) between creating a file and writing its header left it empty or
+    // with part of the header: the next run makes it a recording again instead of refusing it.
+    let d = dir("header");
+    let sbs = d.join("in.sbs");
+    std::fs::write(&sbs, log(T0, 3, 30)).unwrap();
+    let base = d.join("f.csv");
+    let day = d.join("f-2026-12-15.csv");
+    for torn in ["", "time_s,i"] {
+        std::fs::write(&day, torn).unwrap();
+        let o = record(&sbs, &base, &["--every", "10"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(String::from_utf8_lossy(&o.stderr).contains("torn header"));
+        assert_eq!(check_whole(&day), 3 * 30, "after `{torn}`");
+    }
+}
+
+#[test]
+fn a_failing_disk_costs_rows_not_the_forecasts_and_a_rerun_converts() {
+    // A file-size limit makes every write past 40 KiB fail (EFBIG, as a full disk gives ENOSPC):
+    // watch goes on forecasting, warns once, counts what it lost, and leaves only whole rows.
+    let d = dir("efbig");
+    let sbs = d.join("in.sbs");
+    std::fs::write(&sbs, log(T0, 20, 120)).unwrap();
+    let base = d.join("f.csv");
+    let day = d.join("f-2026-12-15.csv");
+    let o = Command::new("bash")
+        .args([
+            "-c",
+            "trap '' XFSZ; ulimit -f 40; exec \"$0\" \"$@\"",
+            env!("CARGO_BIN_EXE_ascent"),
+        ])
+        .args(watch_args(
+            &sbs,
+            &base,
+            &["--every", "5", "--out-jsonl", "-"],
+        ))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert_eq!(err.matches("rows are lost").count(), 1, "{err}");
+    let updates = String::from_utf8_lossy(&o.stdout).lines().count();
+    assert!(updates >= 20, "{updates} updates: the forecasts stopped");
+    let last = last_record_status(&o);
+    let (rows, lost) = (
+        last["rows"].as_u64().unwrap(),
+        last["rows_lost"].as_u64().unwrap(),
+    );
+    assert!(rows > 0 && lost > 0, "{last}");
+    assert_eq!(rows + lost, 20 * 120, "{last}");
+    assert_eq!(check_whole(&day) as u64, rows);
+    assert!(std::fs::metadata(&day).unwrap().len() <= 40 * 1024);
+
+    // The same log replayed into the same recording again (as a restarted watch repeats what an
+    // aircraft.json still reports): convert drops the repeats and says so.
+    let o = record(&sbs, &base, &["--every", "5"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = d.join("tracks.txt");
+    let files: Vec<String> = csvs(&d).iter().map(|p| p.display().to_string()).collect();
+    let mut joined = String::from("time_s,id,lat,lon,alt_ft\n");
+    for f in &files {
+        let t = std::fs::read_to_string(f).unwrap();
+        joined += t.strip_prefix("time_s,id,lat,lon,alt_ft\n").unwrap();
+    }
+    let all = d.join("all.csv");
+    std::fs::write(&all, joined).unwrap();
+    let o = ascent(&[
+        "convert",
+        all.to_str().unwrap(),
+        "--scene",
+        "scenes/kbtp.json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains(&format!("{rows} repeated samples dropped")),
+        "{err}"
+    );
 }

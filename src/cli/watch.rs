@@ -397,7 +397,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
         let write = web_time::Instant::now();
         if let Some(r) = &mut recorder {
-            r.write(&step.positions).context("--record")?;
+            r.write(&step.positions);
         }
         let region = session.region().filter(|r| r.is_region());
         let map: Vec<MapAircraft> = u

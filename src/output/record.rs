@@ -3,10 +3,12 @@
 //! per UTC day of feed time (`BASE-YYYY-MM-DD.csv`, then `BASE-YYYY-MM-DD.1.csv`, ... when a file
 //! reaches its size limit), the oldest files removed when all of them together pass the disk
 //! limit. Each update's rows go out in one write of whole lines, so a killed process leaves
-//! whole rows; a torn last line left by a crash or a full disk is cut off when the file is
-//! opened again, and said.
+//! whole rows; a torn last line (or header) left by a crash or a full disk is cut off when the
+//! file is opened again, and said. A write that fails (a full disk, the folder gone) costs that
+//! update's rows, counted and warned about, never the forecasts: the recorder tries again at the
+//! next update.
 
-use std::io::Write;
+use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 use crate::data::report::Position;
@@ -58,9 +60,18 @@ pub struct RecordStats {
     /// The file written last.
     pub file: Option<PathBuf>,
     pub files_removed: u64,
-    /// Torn last lines cut off when a file was opened again.
+    /// Torn last lines cut off (or torn headers written again) when a file was opened again.
     pub torn_lines_repaired: u64,
+    /// Writes that failed, and the rows they lost.
+    pub write_errors: u64,
+    pub rows_lost: u64,
+    /// The latest failure, with the file.
+    pub last_error: Option<String>,
 }
+
+/// How much of a file's end `repair` reads to find its last whole line: rows are under 100
+/// bytes, so a longer stretch without a newline is not this recorder's.
+const TAIL_BYTES: u64 = 64 * 1024;
 
 /// One file of the recording: its day, its index within the day, its path.
 #[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -77,6 +88,8 @@ pub struct Recorder {
     limits: RecordLimits,
     /// The file open now, its part and its size.
     open: Option<(std::fs::File, Part, u64)>,
+    /// Whether the last write failed (one warning per run of failures).
+    failing: bool,
     pub stats: RecordStats,
 }
 
@@ -110,6 +123,7 @@ impl Recorder {
             stem,
             limits,
             open: None,
+            failing: false,
             stats: RecordStats::default(),
         })
     }
@@ -164,8 +178,12 @@ impl Recorder {
         Ok(v)
     }
 
-    /// Writes `positions` (one update's), each day's rows in one write.
-    pub fn write(&mut self, positions: &[Position]) -> Result<()> {
+    /// Writes `positions` (one update's), each day's rows in one write (split only where they
+    /// would not fit one file). A failure loses those rows, counted in [`RecordStats`] and warned
+    /// about once per run of failures; the next update tries again.
+    pub fn write(&mut self, positions: &[Position]) {
+        // Room for rows in a fresh file: a chunk never needs more than one.
+        let room = (self.limits.file_bytes - HEADER.len() as u64) as usize;
         let mut k = 0;
         while k < positions.len() {
             let day = day_of(positions[k].time_s);
@@ -177,19 +195,48 @@ impl Recorder {
                     .iter()
                     .all(|v| v.is_finite())
                 {
-                    use std::fmt::Write as _;
-                    let _ = writeln!(
-                        chunk,
-                        "{:.3},{},{:.7},{:.7},{:.0}",
+                    let line = format!(
+                        "{:.3},{},{:.7},{:.7},{:.0}\n",
                         p.time_s, p.icao, p.lat_deg, p.lon_deg, p.alt_ft
                     );
+                    if chunk.len() + line.len() > room {
+                        self.write_or_count(&day, &chunk, rows);
+                        chunk.clear();
+                        rows = 0;
+                    }
+                    chunk.push_str(&line);
                     rows += 1;
                 }
                 k += 1;
             }
-            self.write_chunk(&day, chunk.as_bytes(), rows)?;
+            self.write_or_count(&day, &chunk, rows);
         }
-        Ok(())
+    }
+
+    fn write_or_count(&mut self, day: &str, chunk: &str, rows: u64) {
+        match self.write_chunk(day, chunk.as_bytes(), rows) {
+            Ok(()) => {
+                if self.failing && rows > 0 {
+                    self.failing = false;
+                    eprintln!(
+                        "note: --record: writing again ({} rows lost so far)",
+                        self.stats.rows_lost
+                    );
+                }
+            }
+            Err(e) => {
+                // Reopened (and repaired) at the next write.
+                self.open = None;
+                self.stats.write_errors += 1;
+                self.stats.rows_lost += rows;
+                let msg = e.to_string();
+                if !self.failing {
+                    eprintln!("warning: --record: {msg}: this update's rows are lost (the forecasts go on; the next update tries again)");
+                }
+                self.failing = true;
+                self.stats.last_error = Some(msg);
+            }
+        }
     }
 
     fn write_chunk(&mut self, day: &str, chunk: &[u8], rows: u64) -> Result<()> {
@@ -198,16 +245,18 @@ impl Recorder {
         }
         let full = |size: u64| size + chunk.len() as u64 > self.limits.file_bytes;
         let stale = match &self.open {
-            Some((_, part, size)) => part.day != day || full(*size),
+            Some((file, part, size)) => part.day != day || full(*size) || moved(file, &part.path),
             None => true,
         };
         if stale {
             self.open_part(day, chunk.len() as u64)?;
         }
         let (file, part, size) = self.open.as_mut().expect("opened above");
-        file.write_all(chunk)
-            .and_then(|_| file.flush())
-            .map_err(|e| Error::io(&part.path, e))?;
+        if let Err(e) = file.write_all(chunk).and_then(|_| file.flush()) {
+            // Whatever part of the chunk went out goes again (or is lost, and counted) whole.
+            let _ = file.set_len(*size);
+            return Err(Error::io(&part.path, e));
+        }
         *size += chunk.len() as u64;
         self.stats.rows += rows;
         self.stats.bytes += chunk.len() as u64;
@@ -254,36 +303,78 @@ impl Recorder {
         self.enforce_total()
     }
 
-    /// Cuts a torn last line off `path` (and checks its header); returns its size after.
+    /// Cuts a torn last line off `path` (and checks its header, writing a torn one again);
+    /// returns its size after. Reads the header and the last [`TAIL_BYTES`] only: a full part is
+    /// reopened at every rotation.
     fn repair(&mut self, path: &Path) -> Result<u64> {
-        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-        if !bytes.starts_with(HEADER.as_bytes()) {
-            return Err(Error::io(
+        let io = |e| Error::io(path, e);
+        let mut f = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(path)
+            .map_err(io)?;
+        let len = f.metadata().map_err(io)?.len();
+        let mut head = vec![0u8; HEADER.len().min(len as usize)];
+        f.read_exact(&mut head).map_err(io)?;
+        let not_ours = |why: &str| {
+            Error::io(
                 path,
                 std::io::Error::new(
                     std::io::ErrorKind::InvalidData,
-                    format!(
-                        "--record: this file is not a recording (it does not start with `{}`); move it away",
-                        HEADER.trim_end()
-                    ),
+                    format!("--record: this file is not a recording ({why}); move it away",),
                 ),
-            ));
+            )
+        };
+        if len < HEADER.len() as u64 {
+            if !HEADER.as_bytes().starts_with(&head) {
+                return Err(not_ours(&format!(
+                    "it does not start with `{}`",
+                    HEADER.trim_end()
+                )));
+            }
+            // Created, then cut short by a crash or a full disk before its header was whole.
+            f.set_len(0).map_err(io)?;
+            f.seek(SeekFrom::Start(0)).map_err(io)?;
+            f.write_all(HEADER.as_bytes()).map_err(io)?;
+            self.stats.torn_lines_repaired += 1;
+            eprintln!(
+                "warning: {}: wrote again a torn header ({len} bytes) left by an earlier run",
+                path.display()
+            );
+            return Ok(HEADER.len() as u64);
         }
-        let whole = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-        if whole < bytes.len() {
-            let f = std::fs::OpenOptions::new()
-                .write(true)
-                .open(path)
-                .map_err(|e| Error::io(path, e))?;
-            f.set_len(whole as u64).map_err(|e| Error::io(path, e))?;
+        if head != HEADER.as_bytes() {
+            return Err(not_ours(&format!(
+                "it does not start with `{}`",
+                HEADER.trim_end()
+            )));
+        }
+        // The header's own newline is the earliest a whole line may end.
+        let from = len.saturating_sub(TAIL_BYTES).max(HEADER.len() as u64 - 1);
+        let mut tail = Vec::with_capacity((len - from) as usize);
+        f.seek(SeekFrom::Start(from)).map_err(io)?;
+        (&mut f)
+            .take(len - from)
+            .read_to_end(&mut tail)
+            .map_err(io)?;
+        let whole = match tail.iter().rposition(|&b| b == b'\n') {
+            Some(i) => from + i as u64 + 1,
+            None => {
+                return Err(not_ours(&format!(
+                    "no line ends in its last {TAIL_BYTES} bytes"
+                )))
+            }
+        };
+        if whole < len {
+            f.set_len(whole).map_err(io)?;
             self.stats.torn_lines_repaired += 1;
             eprintln!(
                 "warning: {}: cut off a torn last line ({} bytes) left by an earlier run",
                 path.display(),
-                bytes.len() - whole
+                len - whole
             );
         }
-        Ok(whole as u64)
+        Ok(whole)
     }
 
     /// Run when a part is opened (not at every write): removes the oldest parts until all of
@@ -310,12 +401,34 @@ impl Recorder {
             if Some(&p.path) == current.as_ref() {
                 continue;
             }
-            std::fs::remove_file(&p.path).map_err(|e| Error::io(&p.path, e))?;
+            match std::fs::remove_file(&p.path) {
+                // Removed by someone else since the listing: as good.
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(Error::io(&p.path, e))
+                }
+                _ => {}
+            }
             total -= size;
             self.stats.files_removed += 1;
         }
         Ok(())
     }
+}
+
+/// Whether the open file is no longer the one at `path` (deleted or renamed under the
+/// recorder): its rows would go nowhere, and uncounted by the disk bound.
+#[cfg(unix)]
+fn moved(file: &std::fs::File, path: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (file.metadata(), std::fs::metadata(path)) {
+        (Ok(a), Ok(b)) => a.ino() != b.ino() || a.dev() != b.dev(),
+        _ => true,
+    }
+}
+
+#[cfg(not(unix))]
+fn moved(_: &std::fs::File, path: &Path) -> bool {
+    !path.exists()
 }
 
 /// The UTC day of a feed time, `YYYY-MM-DD`.
