@@ -435,3 +435,69 @@ fn moved(_: &std::fs::File, path: &Path) -> bool {
 fn day_of(t_s: f64) -> String {
     crate::data::time::format(t_s).0.replace('/', "-")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::data::report::Icao;
+
+    /// `n` positions of distinct aircraft at `t`.
+    fn update(t: f64, n: u32) -> Vec<Position> {
+        (0..n)
+            .map(|i| Position {
+                icao: Icao(0xA00000 + i),
+                time_s: t,
+                lat_deg: 40.77 + 1e-5 * f64::from(i),
+                lon_deg: -79.95,
+                alt_ft: 2000.0,
+            })
+            .collect()
+    }
+
+    fn scratch(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("ascent-record-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    fn rows(p: &Path) -> usize {
+        let t = std::fs::read_to_string(p).unwrap();
+        assert!(t.starts_with(HEADER) && t.ends_with('\n'), "{p:?}");
+        t.lines().count() - 1
+    }
+
+    const T0: f64 = 1_797_360_000.0; // 2026-12-15
+
+    #[test]
+    fn one_update_larger_than_a_file_is_split_at_rows() {
+        let d = scratch("split");
+        let mut r = Recorder::new(&d.join("f.csv"), RecordLimits::from_mb(1, 2).unwrap()).unwrap();
+        r.write(&update(T0, 30_000)); // about 1.4 MB of rows
+        let a = d.join("f-2026-12-15.csv");
+        let b = d.join("f-2026-12-15.1.csv");
+        assert_eq!(rows(&a) + rows(&b), 30_000);
+        for p in [&a, &b] {
+            assert!(std::fs::metadata(p).unwrap().len() <= 1_000_000, "{p:?}");
+        }
+        assert_eq!((r.stats.rows, r.stats.write_errors), (30_000, 0));
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn a_part_deleted_under_the_recorder_is_started_again() {
+        let d = scratch("deleted");
+        let mut r = Recorder::new(&d.join("f.csv"), RecordLimits::from_mb(1, 10).unwrap()).unwrap();
+        let day = d.join("f-2026-12-15.csv");
+        r.write(&update(T0, 10));
+        std::fs::remove_file(&day).unwrap();
+        r.write(&update(T0 + 1.0, 7));
+        assert_eq!(rows(&day), 7, "the rows went to the deleted file");
+        // Renamed away: the same.
+        std::fs::rename(&day, d.join("kept.csv")).unwrap();
+        r.write(&update(T0 + 2.0, 3));
+        assert_eq!(rows(&day), 3);
+        assert_eq!(r.stats.rows, 20);
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+}
