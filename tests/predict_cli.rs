@@ -598,3 +598,37 @@ fn model_describes_where_a_model_trained() {
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+#[test]
+fn an_aircraft_without_one_whole_second_is_skipped_with_the_reason() {
+    // BBB's one sample and CCC's two lie between whole seconds: the 1 Hz resampling gives them
+    // no row, so they are in no scene; they must still be listed, not vanish.
+    let d = Scratch::new("unrowed");
+    let mut csv = String::from("time_s,id,lat,lon,alt_ft\n");
+    for t in 0..30 {
+        csv += &format!("{t},AAA,{:.5},1.36,2500\n", 43.62 + 0.0005 * f64::from(t));
+    }
+    csv += "10.5,BBB,43.63,1.37,2600\n29.2,CCC,43.64,1.37,2600\n29.6,CCC,43.641,1.37,2600\n";
+    let path = d.join("frac.csv");
+    std::fs::write(&path, csv).unwrap();
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/lfbo.json");
+    let o = ascent(&[
+        "predict",
+        "--backend",
+        "cpu",
+        "--scene",
+        scene,
+        path.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let skipped: Vec<(&str, u64)> = v["skipped"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["reason"].as_str().unwrap().contains("no 1 Hz track"))
+        .map(|s| (s["id"].as_str().unwrap(), s["line"].as_u64().unwrap()))
+        .collect();
+    assert_eq!(skipped, [("BBB", 32), ("CCC", 34)]);
+    assert_eq!(v["aircraft"].as_array().unwrap().len(), 1);
+}

@@ -47,8 +47,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let frame = a
         .input_args
         .scene(&weights.config.scene, Some(&weights.fields))?;
-    let scene = a.input_args.read(&a.input, &frame)?.scene;
-    let selection = select_histories_in(&scene, &weights.config, a.frame, &envelope)?;
+    let tracks = a.input_args.read(&a.input, &frame)?;
+    let mut selection = select_histories_in(&tracks.scene, &weights.config, a.frame, &envelope)?;
+    // Aircraft the 1 Hz resampling left without a row are not in the scene: say why here too.
+    selection.skipped.extend(tracks.unrowed);
+    selection.skipped.sort_by(|a, b| a.id.cmp(&b.id));
     let histories: Vec<_> = selection.aircraft.iter().map(|(_, h)| h.clone()).collect();
     let opts = ascent::PredictorOptions {
         cpu: ascent::native::CpuOptions {

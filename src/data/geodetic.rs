@@ -39,9 +39,28 @@ pub struct Converted {
     pub empty_pieces: Vec<String>,
     /// Samples read.
     pub samples: usize,
+    /// Aircraft with samples but not one row at 1 Hz (every piece covers no whole second), with
+    /// the line of their last sample: nothing can be forecast for them, and they must not vanish.
+    pub no_rows: Vec<(String, usize)>,
     /// Samples dropped as repeats: the same aircraft, time and position as an earlier line (a
     /// restarted `watch --record`, a log replayed twice into one recording).
     pub repeated: usize,
+}
+
+impl Converted {
+    /// The aircraft of [`Converted::no_rows`] as skipped ones, with the reason.
+    pub fn unrowed(&self) -> Vec<crate::data::history::Skipped> {
+        self.no_rows
+            .iter()
+            .map(|(id, line)| crate::data::history::Skipped {
+                id: id.clone(),
+                reason: format!(
+                    "its samples cover no whole second (a lone sample, or samples all within the same second, between gaps of over {MAX_GAP_S} s): no 1 Hz track to forecast from"
+                ),
+                line: Some(*line),
+            })
+            .collect()
+    }
 }
 
 /// The largest |time| a geodetic sample may have: 1e10 s from its epoch (Unix times until the
@@ -159,6 +178,7 @@ impl Collector {
         let mut splits = Vec::new();
         let mut empty_pieces = Vec::new();
         let mut repeated = 0;
+        let mut no_rows = Vec::new();
         for (id, mut track) in tracks {
             track.sort_by(|a, b| a.0.total_cmp(&b.0));
             let n = track.len();
@@ -189,12 +209,17 @@ impl Collector {
                     start = i;
                 }
             }
+            let rows_before = rows.len();
+            let last_line = track.last().map_or(0, |s| s.2);
             for piece in pieces {
                 let before = rows.len();
                 resample(piece, t0, &id, &mut rows, path)?;
                 if rows.len() == before {
                     empty_pieces.push(id.clone());
                 }
+            }
+            if rows.len() == rows_before {
+                no_rows.push((id.clone(), last_line));
             }
         }
         rows.sort_by(|a, b| a.frame.cmp(&b.frame).then_with(|| a.id.cmp(&b.id)));
@@ -208,6 +233,7 @@ impl Collector {
             empty_pieces,
             samples,
             repeated,
+            no_rows,
         })
     }
 }

@@ -69,6 +69,9 @@ pub struct Tracks {
     pub scene: SceneFile,
     /// One line per thing worth saying: split tracks, malformed lines, samples left out.
     pub notes: Vec<String>,
+    /// Aircraft of a geodetic input left without one 1 Hz row: a command that forecasts lists
+    /// them among its skipped aircraft.
+    pub unrowed: Vec<crate::data::history::Skipped>,
 }
 
 /// Reads `path` in whichever format it is; geodetic formats onto `scene`, SBS-1 times in a zone
@@ -89,6 +92,7 @@ pub fn parse_tracks(bytes: &[u8], path: &Path, scene: &Scene, sbs_offset_s: f64)
                 format,
                 scene: SceneFile::parse(bytes, path)?,
                 notes: Vec::new(),
+                unrowed: Vec::new(),
             })
         }
         Format::GeodeticCsv => (geodetic_csv::convert(text()?, path, scene)?, Vec::new()),
@@ -98,6 +102,7 @@ pub fn parse_tracks(bytes: &[u8], path: &Path, scene: &Scene, sbs_offset_s: f64)
     notes.extend(conversion_notes(&converted, path));
     Ok(Tracks {
         format,
+        unrowed: converted.unrowed(),
         scene: converted.scene,
         notes,
     })

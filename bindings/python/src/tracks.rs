@@ -429,11 +429,29 @@ pub fn predict(
                 "internal: aircraft {id} has a history from all its rows but not from the rows near the time (please report it)"
             )));
         }
-        again
+        // Aircraft the resampling left without a row are in no scene: their reason comes from
+        // the conversion, so that every aircraft is forecast or skipped.
+        let mut skipped: Vec<Skipped> = again
             .skipped
             .into_iter()
+            .chain(all.unrowed())
             .filter(|s| wanted.contains(s.id.as_str()))
-            .collect()
+            .collect();
+        // Never silently: an aircraft neither forecast nor given a reason is listed anyway.
+        let told: std::collections::HashSet<String> =
+            skipped.iter().map(|s| s.id.clone()).collect();
+        for &a in &others {
+            if !told.contains(&c.ids[a]) {
+                skipped.push(Skipped {
+                    id: c.ids[a].clone(),
+                    reason: "not forecast, for no reason the engine could name (please report it)"
+                        .to_string(),
+                    line: rows[a].last().copied(),
+                });
+            }
+        }
+        skipped.sort_by(|a, b| a.id.cmp(&b.id));
+        skipped
     };
     let histories: Vec<History> = selection.aircraft.iter().map(|(_, h)| h.clone()).collect();
     let predictions = if histories.is_empty() {

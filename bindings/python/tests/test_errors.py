@@ -118,8 +118,18 @@ def test_bad_options():
 
 
 def test_bad_scenes_and_envelopes(cpu, tracks, tmp_path):
-    with pytest.raises(ValueError, match="not a scene"):
+    with pytest.raises(ascent.ConfigError, match="scene: no 'origin_lat_deg', 'origin_lon_deg'"):
         cpu.predict_tracks(tracks, scene={"name": "X"})
+    lfbo = json.loads(LFBO.read_text())
+    for key, value, what in (("origin_lat_deg", float("nan"), "not finite"),
+                             ("x_bearing_deg", None, "not a number"),
+                             ("name", 7, "not a string")):
+        with pytest.raises(ascent.ConfigError, match=f"scene: {key} .* {what}"):
+            cpu.predict_tracks(tracks, scene={**lfbo, key: value})
+    # numpy numbers are numbers
+    np_scene = {**lfbo, **{k: np.float32(lfbo[k]) for k in ("origin_lat_deg", "origin_lon_deg")}}
+    with no_scene_warning():
+        assert len(cpu.predict_tracks(tracks, scene=np_scene)) > 0
     bad = tmp_path / "scene.json"
     bad.write_text('{"name": "X", "origin_lat_deg": 95, "origin_lon_deg": 0, "x_bearing_deg": 0}')
     with pytest.raises(ascent.ConfigError, match="not a place on Earth"):

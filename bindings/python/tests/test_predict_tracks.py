@@ -96,6 +96,27 @@ def test_seconds_and_datetimes_give_the_same_forecasts(cpu, tracks):
     cols = ["icao24", "mode", "probability", "x_km", "y_km", "z_km", "latitude", "longitude", "altitude"]
     pd.testing.assert_frame_equal(a[cols], b[cols])
     assert b.attrs["at"] == a.attrs["at"].timestamp()
+    # Timedeltas are seconds from their zero, in any unit (not their raw ticks); categorical
+    # datetimes are datetimes.
+    zero = tracks.timestamp.min()
+    for unit in ("s", "ms", "us", "ns"):
+        rel = tracks.assign(timestamp=(tracks.timestamp - zero).astype(f"timedelta64[{unit}]"))
+        with no_scene_warning():
+            c = cpu.predict_tracks(rel, scene=LFBO)
+        pd.testing.assert_frame_equal(a[cols], c[cols])
+        assert c.attrs["at"] == a.attrs["at"].timestamp() - zero.timestamp()
+    with no_scene_warning():
+        d = cpu.predict_tracks(tracks.assign(timestamp=tracks.timestamp.astype("category")), scene=LFBO)
+    pd.testing.assert_frame_equal(a, d)
+
+
+def test_one_icao24_text_from_two_values_is_refused_naming_the_row(cpu, tracks):
+    df = tracks.assign(icao24=tracks.icao24.astype(object))
+    df.loc[df.index[0], "icao24"] = 1
+    df.loc[df.index[5], "icao24"] = "1"
+    with pytest.raises(ascent.InvalidRowError, match="two values with one text") as e:
+        cpu.predict_tracks(df, scene=LFBO)
+    assert e.value.index == df.index[5] and e.value.column == "icao24"
 
 
 def test_a_traffic_flight_or_traffic_is_taken_through_its_data(cpu, tracks):
@@ -191,6 +212,10 @@ def test_every_kind_of_skip_is_reported_as_the_cli_reports_it(cli, cpu, tracks, 
         calib[tc > at - 5].assign(icao24="a00002"),  # tracked for 5 s only
         calib[tc > at + 20].assign(icao24="a00003"),  # first seen after
         calib.assign(icao24="a00004", altitude=calib.altitude + 80_000),  # outside the envelope
+        # one sample between whole seconds, long gaps around it: no 1 Hz row at all
+        calib[tc <= at - 30].tail(1).assign(
+            icao24="a00005", timestamp=pd.Timestamp(at - 30.5, unit="s", tz="UTC")
+        ),
         calib,  # forecast
         tracks[tracks.icao24 == "39b861"],  # split tracks
     ]
@@ -205,13 +230,14 @@ def test_every_kind_of_skip_is_reported_as_the_cli_reports_it(cli, cpu, tracks, 
     with no_scene_warning():
         got = cpu.predict_tracks(df, scene=LFBO, at=pd.Timestamp(at, unit="s", tz="UTC"))
     assert [a["id"] for a in want["aircraft"]] == sorted(got.icao24.unique())
-    assert len(want["skipped"]) >= 5
+    assert len(want["skipped"]) >= 6
     mine = [(s["icao24"], s["reason"], s["index"]) for s in got.attrs["skipped"]]
     # The CLI's line is the CSV's: the header, then row 0 on line 2.
     assert mine == [(s["id"], s["reason"], s["line"] - 2) for s in want["skipped"]]
     reasons = " ".join(r for _, r, _ in mine)
     for kind in ("gap in history", "last seen at frame", "history too short",
-                 "first seen at frame", "outside the plausibility envelope"):
+                 "first seen at frame", "outside the plausibility envelope",
+                 "no 1 Hz track"):
         assert kind in reasons, kind
     assert {s["icao24"] for s in got.attrs["splits"]} >= {"39b861", "39ac45"}
     # The forecasts of the one aircraft forecast are the command's.

@@ -140,16 +140,43 @@ def _columns(df: pd.DataFrame) -> Tuple[Dict[str, Any], bool]:
             f"{', '.join(_REQUIRED)} (the traffic library's names; altitude in ft)"
         )
     ts = df["timestamp"]
+    if isinstance(ts.dtype, pd.CategoricalDtype):
+        ts = ts.astype(ts.cat.categories.dtype)
     datetimes = _is_datetime(ts)
-    t = _seconds(_utc_ns(ts)) if datetimes else _float_column(df, "timestamp")
+    if datetimes:
+        t = _seconds(_utc_ns(ts))
+    elif pd.api.types.is_timedelta64_dtype(ts.dtype):
+        # Seconds from the timedeltas' zero, whatever their unit (their raw ticks are not).
+        idx = pd.TimedeltaIndex(ts)
+        if hasattr(idx, "as_unit"):
+            idx = idx.as_unit("ns")
+        t = _seconds(idx.asi8.copy())
+    else:
+        t = _float_column(df, "timestamp")
     icao = df["icao24"]
     if icao.dtype == object or pd.api.types.is_string_dtype(icao.dtype):
         icao = icao.to_numpy(dtype=object)  # factorizes faster than the Series
     codes, uniques = pd.factorize(icao, use_na_sentinel=True)
+    ids = [str(u) for u in uniques]
+    if len(set(ids)) < len(ids):
+        # 1 and "1" (a CSV read in chunks of mixed types) are two values but one id.
+        seen: Dict[str, int] = {}
+        for k, name in enumerate(ids):
+            if name in seen:
+                first = int(np.flatnonzero(codes == seen[name])[0])
+                at = int(np.flatnonzero(codes == k)[0])
+                raise _bad_row(
+                    df, at, "icao24",
+                    f"icao24 {uniques[k]!r} ({type(uniques[k]).__name__}) is written as "
+                    f"{uniques[seen[name]]!r} ({type(uniques[seen[name]]).__name__}) at position "
+                    f"{first}: two values with one text; give the column one type "
+                    f"(tracks.icao24.astype(str))",
+                )
+            seen[name] = k
     cols = dict(
         time_s=np.ascontiguousarray(t, dtype=np.float64),
         code=np.ascontiguousarray(codes, dtype=np.int64),
-        ids=[str(u) for u in uniques],
+        ids=ids,
         lat=_float_column(df, "latitude"),
         lon=_float_column(df, "longitude"),
         alt_ft=_float_column(df, "altitude"),
@@ -164,13 +191,16 @@ def _callsigns(df: pd.DataFrame, cols: Dict[str, Any], last_row: np.ndarray, ids
         return [None] * len(ids)
     cs = df["callsign"].to_numpy(dtype=object)
     code = {name: i for i, name in enumerate(cols["ids"])}
+    fallback: Optional[Dict[int, Any]] = None  # each aircraft's last callsign, made once
     out: List[Any] = []
     for name in ids:
         a = code[name]
         v = cs[last_row[a]] if last_row[a] >= 0 else None
         if v is None or pd.isna(v):
-            mine = pd.Series(cs[cols["code"] == a]).dropna()
-            v = mine.iloc[-1] if len(mine) else None
+            if fallback is None:
+                has = pd.notna(cs)
+                fallback = pd.Series(cs[has]).groupby(cols["code"][has]).last().to_dict()
+            v = fallback.get(a)
         out.append(v)
     return out
 
@@ -180,7 +210,7 @@ def _scene_json(scene: Scene) -> Optional[str]:
     if scene is None:
         return None
     if isinstance(scene, Mapping):
-        return json.dumps(dict(scene))
+        return _scene_dict_json(scene)
     path = os.fspath(scene)
     size = os.path.getsize(path)
     if size > MAX_SCENE_BYTES:
@@ -189,13 +219,44 @@ def _scene_json(scene: Scene) -> Optional[str]:
         return f.read()
 
 
+_SCENE_KEYS = ("name", "origin_lat_deg", "origin_lon_deg", "x_bearing_deg")
+
+
+def _scene_dict_json(scene: Mapping[str, Any]) -> str:
+    """A scene dict as JSON, its four keys checked here so that the error names the key."""
+    d = dict(scene)
+    missing = [k for k in _SCENE_KEYS if k not in d]
+    if missing:
+        raise ConfigError(f"scene: no {', '.join(map(repr, missing))} (a scene has {', '.join(_SCENE_KEYS)})")
+    if not isinstance(d["name"], str):
+        raise ConfigError(f"scene: name {d['name']!r} is not a string")
+    for k in _SCENE_KEYS[1:]:
+        v = d[k]
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+            raise ConfigError(f"scene: {k} {v!r} is not a number")
+        if not np.isfinite(float(v)):
+            raise ConfigError(f"scene: {k} {v!r} is not finite")
+        d[k] = float(v)
+
+    def plain(v: Any) -> Any:  # numpy scalars among the other keys
+        if isinstance(v, np.generic):
+            return v.item()
+        raise TypeError(f"{type(v).__name__} is not JSON")
+
+    try:
+        return json.dumps(d, default=plain, allow_nan=False)
+    except (TypeError, ValueError) as e:
+        raise ConfigError(f"scene: {e}") from None
+
+
 def _with_path(scene: Scene, call: Any) -> Any:
     """Runs ``call``, naming a scene file in the message of a scene that does not parse."""
     try:
         return call()
     except ValueError as e:
-        if scene is not None and not isinstance(scene, Mapping) and "not a scene" in str(e):
-            raise ConfigError(f"{os.fspath(scene)}: {e}") from None
+        if scene is not None and "not a scene" in str(e):
+            where = "scene" if isinstance(scene, Mapping) else os.fspath(scene)
+            raise ConfigError(f"{where}: {e}") from None
         raise
 
 
