@@ -19,7 +19,9 @@ pub struct Tensor {
 }
 
 /// A validated set of weights: every tensor of [`layout`] for `config`, with the right shape.
-#[derive(Clone, Debug, PartialEq)]
+/// Two are equal when they are the same model (config, fields, tensors), whatever provenance
+/// their files record in [`Weights::metadata`].
+#[derive(Clone, Debug)]
 pub struct Weights {
     pub config: Config,
     /// The real fields whose recordings trained the model (metadata [`fields::FIELDS_KEY`]);
@@ -30,6 +32,12 @@ pub struct Weights {
     /// [`Weights::to_bytes`] does not write it back (its `extra` says what a new file carries).
     pub metadata: BTreeMap<String, String>,
     tensors: BTreeMap<String, Tensor>,
+}
+
+impl PartialEq for Weights {
+    fn eq(&self, other: &Self) -> bool {
+        self.config == other.config && self.fields == other.fields && self.tensors == other.tensors
+    }
 }
 
 impl Weights {
