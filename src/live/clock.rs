@@ -28,6 +28,11 @@ pub struct ClockCounts {
     /// The median offset of the recent reports, s, when most of them are refused: the
     /// receiver's clock (or its time zone) is off.
     pub receiver_offset_s: Option<f64>,
+    /// Reports admitted but dated after the update being read, held until the feed reached
+    /// their time (a receiver a little fast, or one bogus line dated ahead).
+    pub held: u64,
+    /// Of those, dropped because [`crate::live::session::MAX_HELD`] were already waiting.
+    pub held_dropped: u64,
 }
 
 /// The policy's state: counts and the recent offsets.

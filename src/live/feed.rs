@@ -422,10 +422,18 @@ impl SbsTcp {
             Ok(a) => a.collect::<Vec<_>>(),
             Err(e) => return self.fail(format!("{}: {e}", self.addr)),
         };
-        let Some(addr) = addrs.first() else {
+        if addrs.is_empty() {
             return self.fail(format!("{}: no address", self.addr));
-        };
-        match TcpStream::connect_timeout(addr, Duration::from_secs(2)) {
+        }
+        // Each address in turn: `localhost` may give ::1 first to a receiver on IPv4 only.
+        let mut result = Err(std::io::Error::other("no address"));
+        for addr in &addrs {
+            result = TcpStream::connect_timeout(addr, Duration::from_secs(2));
+            if result.is_ok() {
+                break;
+            }
+        }
+        match result {
             Ok(s) => {
                 if self.stats.connected || self.stats.last_error.is_some() {
                     self.stats.reconnects += 1;
@@ -537,7 +545,15 @@ impl AircraftJson {
         let mut seen = HashMap::with_capacity(snap.reports.len());
         for r in snap.reports {
             let Some(icao) = r.icao else { continue };
-            let before = self.last.get(&icao).copied().unwrap_or(f64::NEG_INFINITY);
+            // A time past this file's `now` came from a file whose clock ran ahead (refused by
+            // the clock check): kept, it would hide every true position until the clock got
+            // there.
+            let before = self
+                .last
+                .get(&icao)
+                .copied()
+                .filter(|&t| t <= snap.now_s)
+                .unwrap_or(f64::NEG_INFINITY);
             let latest = if r.time_s > before { r.time_s } else { before };
             seen.insert(icao, latest);
             if r.time_s > before || r.position.is_none() {
@@ -569,5 +585,33 @@ impl Feed for AircraftJson {
 
     fn is_live(&self) -> bool {
         true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_aircraft_json_from_a_clock_ahead_does_not_hide_the_true_positions() {
+        // The clock policy refuses the first file's report (an hour ahead); the poller must not
+        // keep its time as the aircraft's latest, or no true position would pass until then.
+        let dir = std::env::temp_dir().join(format!("ascent-ajson-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("aircraft.json");
+        let file = |now: f64, seen_pos: f64| {
+            format!(
+                r#"{{"now": {now}, "aircraft": [{{"hex": "a0beef", "lat": 40.8, "lon": -79.9, "alt_baro": 2500, "seen_pos": {seen_pos}}}]}}"#
+            )
+        };
+        let mut feed = AircraftJson::new(path.clone());
+        let mut times = Vec::new();
+        let now = 1_797_360_000.0;
+        for (n, seen) in [(now + 3600.0, 1.0), (now + 1.0, 0.5), (now + 2.0, 0.5)] {
+            std::fs::write(&path, file(n, seen)).unwrap();
+            feed.poll(&mut |r| times.push(r.time_s));
+        }
+        assert_eq!(times, [now + 3599.0, now + 0.5, now + 1.5]);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

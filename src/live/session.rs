@@ -2,12 +2,14 @@
 //! and one update every `every_s` of feed time. The CLI writes what each [`Step`] returns; the
 //! tests and the fuzz harness drive the same loop directly.
 
+use std::collections::VecDeque;
+
 use web_time::Instant;
 
 use crate::config::{Config, Scene};
 use crate::conflict::tier::{Tier, TierPolicy, Tiers};
 use crate::conflict::ConflictOptions;
-use crate::data::Envelope;
+use crate::data::{Envelope, Report};
 use crate::error::{Error, Result};
 use crate::region::Region;
 
@@ -37,6 +39,14 @@ pub struct SessionOptions {
 }
 
 pub use crate::data::report::Position;
+
+/// A live report dated at most this far after the update being read is tracked at once (the
+/// update's own rounding); a later one waits until the feed reaches its time.
+pub const HOLD_SLACK_S: f64 = 1.0;
+/// The most reports waiting for their time (docs/LIMITS.md); beyond, they are counted and
+/// dropped. A receiver's clock at most [`super::clock::MAX_AHEAD_S`] fast holds that many
+/// seconds of its reports.
+pub const MAX_HELD: usize = 100_000;
 
 /// One update and what the loop knows about it.
 pub struct Step {
@@ -69,6 +79,9 @@ pub struct Session {
     opts: SessionOptions,
     tracker: Tracker,
     clock: Clock,
+    /// Live reports dated after the update being read, oldest first, held until the feed
+    /// reaches their time ([`MAX_HELD`]).
+    held: VecDeque<Report>,
     /// Feed time of the next update.
     t: f64,
     /// The whole second of each aircraft's latest recorded position.
@@ -107,6 +120,7 @@ impl Session {
             opts,
             tracker,
             clock: Clock::default(),
+            held: VecDeque::new(),
             t,
             recorded: Default::default(),
             tiers,
@@ -203,29 +217,55 @@ impl Session {
         let mut positions = Vec::new();
         let record = self.opts.record_positions;
         let (tracker, clock, recorded) = (&mut self.tracker, &mut self.clock, &mut self.recorded);
+        let held = &mut self.held;
+        let mut ingest = |r: &Report| {
+            if let (Some(alt_ft), true) = (tracker.ingest(r), record) {
+                let (Some(icao), Some((lat_deg, lon_deg))) = (r.icao, r.position) else {
+                    unreachable!("a tracked position has an address and a position")
+                };
+                let second = r.time_s.floor() as i64;
+                if recorded.insert(icao, second) != Some(second) {
+                    positions.push(Position {
+                        icao,
+                        time_s: r.time_s,
+                        lat_deg,
+                        lon_deg,
+                        alt_ft,
+                    });
+                }
+            }
+        };
         let state = self.feed.read_until(t, &mut |r| {
             let at = Instant::now();
             // Live input is on the wall clock: a report dated too far from the update is not
             // tracked. A replay runs on the log's own clock.
-            if !live || clock.admit(r.time_s, t) {
-                if let (Some(alt_ft), true) = (tracker.ingest(&r), record) {
-                    let (Some(icao), Some((lat_deg, lon_deg))) = (r.icao, r.position) else {
-                        unreachable!("a tracked position has an address and a position")
-                    };
-                    let second = r.time_s.floor() as i64;
-                    if recorded.insert(icao, second) != Some(second) {
-                        positions.push(Position {
-                            icao,
-                            time_s: r.time_s,
-                            lat_deg,
-                            lon_deg,
-                            alt_ft,
-                        });
+            if !live {
+                ingest(&r);
+            } else if clock.admit(r.time_s, t) {
+                // A report dated ahead of the clock waits for its time: ingested at once it would
+                // be the track's newest sample and every true report until then "out of order".
+                while held.front().is_some_and(|h| h.time_s <= r.time_s) {
+                    ingest(&held.pop_front().expect("front above"));
+                }
+                if r.time_s > t + HOLD_SLACK_S {
+                    if held.len() < MAX_HELD {
+                        let i = held.partition_point(|h| h.time_s <= r.time_s);
+                        held.insert(i, r);
+                        clock.counts.held += 1;
+                    } else {
+                        clock.counts.held_dropped += 1;
                     }
+                } else {
+                    ingest(&r);
                 }
             }
             track += at.elapsed();
         })?;
+        let at = Instant::now();
+        while held.front().is_some_and(|h| h.time_s <= t + HOLD_SLACK_S) {
+            ingest(&held.pop_front().expect("front above"));
+        }
+        track += at.elapsed();
         let ingest_ms = (started.elapsed().saturating_sub(track)).as_secs_f64() * 1e3;
         let at = Instant::now();
         if live {
@@ -263,6 +303,7 @@ impl Session {
         let every = self.opts.every_s;
         let mut jumped = None;
         if let State::Jumped { to_s, .. } = state {
+            self.held.clear();
             self.tracker = match &self.region {
                 Some(r) => {
                     Tracker::with_router(r.router().clone(), &self.config, self.opts.tracker)?
@@ -306,4 +347,125 @@ impl Session {
 /// The first multiple of `every_s` at or after `t_s`.
 fn on_step(t_s: f64, every_s: f64) -> f64 {
     (t_s / every_s).ceil() * every_s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::data::Icao;
+    use crate::live::feed::FeedStats;
+    use crate::live::update::Forward;
+
+    /// A live feed on a scripted clock: each report arrives at its `arrival` time.
+    struct Scripted {
+        lines: Vec<(f64, Report)>,
+        next: usize,
+        now: f64,
+        stats: FeedStats,
+    }
+
+    impl Feed for Scripted {
+        fn start_s(&mut self) -> Result<f64> {
+            Ok(self.lines[0].0)
+        }
+        fn read_until(&mut self, until_s: f64, sink: &mut dyn FnMut(Report)) -> Result<State> {
+            while self.next < self.lines.len() && self.lines[self.next].0 <= until_s {
+                sink(self.lines[self.next].1.clone());
+                self.next += 1;
+            }
+            self.now = until_s;
+            Ok(State::Open)
+        }
+        fn stats(&self) -> &FeedStats {
+            &self.stats
+        }
+        fn is_live(&self) -> bool {
+            true
+        }
+        fn now_s(&self) -> f64 {
+            self.now
+        }
+    }
+
+    const T0: f64 = 1_797_360_000.0;
+
+    /// The aircraft's true position at `t`: east along a line north of KBTP, about 60 m/s.
+    fn truth(t: f64) -> (f64, f64) {
+        (40.80, -80.05 + 0.0007 * (t - T0))
+    }
+
+    fn report(t: f64, (lat, lon): (f64, f64)) -> Report {
+        Report {
+            icao: Some(Icao(0xA0BEEF)),
+            time_s: t,
+            position: Some((lat, lon)),
+            alt_ft: Some(2500.0),
+            ..Report::default()
+        }
+    }
+
+    #[test]
+    fn a_report_dated_ahead_waits_for_its_time_instead_of_taking_the_track() {
+        // Two reports a second, each arriving when it is dated, and one line that arrives at
+        // T0 + 20 dated T0 + 28, 1.5 km north of the path. Tracked at once it was the track's
+        // newest sample: the true reports until T0 + 28 were "out of order" and the histories
+        // ran towards it. Held until its time, it is one sample among the true ones.
+        let mut lines: Vec<(f64, Report)> = (0..80)
+            .map(|k| T0 + 0.5 * f64::from(k))
+            .map(|t| (t, report(t, truth(t))))
+            .collect();
+        let (lat, lon) = truth(T0 + 28.0);
+        lines.insert(41, (T0 + 20.0, report(T0 + 28.0, (lat + 0.0135, lon))));
+        let feed = Scripted {
+            lines,
+            next: 0,
+            now: T0,
+            stats: FeedStats::default(),
+        };
+        let scene = Scene::kbtp();
+        let w = crate::weights::embedded().expect("the embedded model");
+        let opts = SessionOptions {
+            every_s: 1.0,
+            tracker: TrackerOptions::default(),
+            conflict: ConflictOptions::default(),
+            envelope: Envelope::default(),
+            record_positions: false,
+            tiers: Default::default(),
+        };
+        let mut s = Session::start(Box::new(feed), &scene, &w.config, opts).unwrap();
+        let mut p = crate::Predictor::new(&w, crate::Backend::Cpu, &Default::default()).unwrap();
+        let proj = crate::geo::Projection::new(&scene);
+        let mut forecast = 0;
+        for _ in 0..38 {
+            let step = s
+                .step(Forward {
+                    predictor: &mut p,
+                    fallback: None,
+                })
+                .unwrap();
+            let t = step.update.time_s;
+            for a in &step.update.aircraft {
+                forecast += 1;
+                let last = a.history.points.last().unwrap();
+                let (lat, lon) = truth(t);
+                let want = proj.to_scene(lat, lon, 2500.0);
+                let off = ((f64::from(last[0]) - want[0]).powi(2)
+                    + (f64::from(last[1]) - want[1]).powi(2))
+                .sqrt();
+                // The one bogus sample may pull one second's point; not a track's worth.
+                let bound = if (t - (T0 + 28.0)).abs() <= 1.0 {
+                    1.6
+                } else {
+                    0.05
+                };
+                assert!(
+                    off <= bound,
+                    "at T0 + {} s the history ends {off:.3} km off the path",
+                    t - T0
+                );
+            }
+        }
+        assert!(forecast >= 20, "forecast at {forecast} updates");
+        assert_eq!(s.clock.counts.held, 1);
+    }
 }
