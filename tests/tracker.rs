@@ -283,3 +283,35 @@ fn histories_are_in_address_order_whatever_the_arrival_order() {
     let reversed: Vec<u32> = ids.iter().rev().copied().collect();
     assert_eq!(run(&reversed), (ready, not));
 }
+
+#[test]
+fn a_full_tracker_gives_up_a_track_silent_past_the_gap_for_an_aircraft_reporting_now() {
+    // Three addresses that reported once (a spoofer's, one line every 30 s each) fill the
+    // tracker; an aircraft reporting now takes the slot of the oldest once it is over
+    // `max_gap_s` (10 s) silent, never one heard within it.
+    let mut t = Tracker::new(
+        &Scene::kbtp(),
+        &Config::default(),
+        TrackerOptions {
+            max_tracked: 3,
+            ..TrackerOptions::default()
+        },
+    )
+    .unwrap();
+    t.ingest(&east(1, 1000.0, 1e-4));
+    t.ingest(&east(2, 1002.0, 1e-4));
+    t.ingest(&east(3, 1008.0, 1e-4));
+    t.expire(1009.0);
+    t.ingest(&east(4, 1009.0, 1e-4)); // all heard within 10 s: full
+    assert_eq!(
+        (t.len(), t.counts.over_capacity, t.counts.evicted),
+        (3, 1, 0)
+    );
+    t.expire(1015.0);
+    t.ingest(&east(4, 1015.0, 1e-4)); // 1 and 2 silent for 15 and 13 s: 1 goes
+    t.ingest(&east(5, 1015.0, 1e-4)); // then 2
+    t.ingest(&east(6, 1015.0, 1e-4)); // 3 heard 7 s ago stays
+    assert!(t.is_tracked(Icao(4)) && t.is_tracked(Icao(5)) && t.is_tracked(Icao(3)));
+    assert!(!t.is_tracked(Icao(1)) && !t.is_tracked(Icao(2)) && !t.is_tracked(Icao(6)));
+    assert_eq!((t.counts.evicted, t.counts.over_capacity), (2, 2));
+}

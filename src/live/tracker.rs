@@ -98,6 +98,9 @@ pub struct Counts {
     /// Addresses heard without a position in range while the side table was full of others
     /// heard in the last 10 s (a spoofer's churn): forgotten, counted.
     pub not_remembered: u64,
+    /// Tracks whose last position was over `max_gap_s` old, given up for a new aircraft when
+    /// the tracker was full (their history would restart anyway).
+    pub evicted: u64,
 }
 
 /// One aircraft ready to predict.
@@ -183,6 +186,9 @@ pub struct Tracker {
     heard: HashMap<Icao, Track>,
     /// Feed time of the side table's last sweep.
     heard_swept_s: f64,
+    /// Tracks that may be given up when full, (last position s, address), the oldest last:
+    /// listed at each [`Tracker::expire`], checked again when used.
+    stale: Vec<(f64, Icao)>,
     pub counts: Counts,
 }
 
@@ -211,6 +217,7 @@ impl Tracker {
             tracks: HashMap::new(),
             heard: HashMap::new(),
             heard_swept_s: f64::NEG_INFINITY,
+            stale: Vec::new(),
             counts: Counts::default(),
         })
     }
@@ -260,7 +267,7 @@ impl Tracker {
                 self.remember(icao, r);
                 return None;
             }
-            if self.tracks.len() >= self.opts.max_tracked {
+            if self.tracks.len() >= self.opts.max_tracked && !self.evict_stale(r.time_s) {
                 self.counts.over_capacity += 1;
                 return None;
             }
@@ -328,6 +335,27 @@ impl Tracker {
         let keep_from = r.time_s - self.hist_dt_s * (self.hist_len as f64) - self.opts.max_gap_s;
         t.samples.prune(keep_from, MAX_SAMPLES);
         Some(alt)
+    }
+
+    /// Frees a slot for an aircraft reporting at `now_s`: the track whose last position is the
+    /// oldest, if that is over `max_gap_s` ago (its history would restart at its next report,
+    /// and it cannot be forecast until then). Otherwise the tracker stays full: addresses that
+    /// report every few tens of seconds (a spoofer's) cannot hold real aircraft out for good.
+    fn evict_stale(&mut self, now_s: f64) -> bool {
+        let limit = now_s - self.opts.max_gap_s;
+        while let Some((_, icao)) = self.stale.pop() {
+            let Some(t) = self.tracks.get(&icao) else {
+                continue;
+            };
+            if t.samples.last_s().unwrap_or(f64::NEG_INFINITY) < limit {
+                let mut t = self.tracks.remove(&icao).expect("looked up above");
+                t.samples.clear();
+                self.keep_heard(icao, t, now_s);
+                self.counts.evicted += 1;
+                return true;
+            }
+        }
+        false
     }
 
     /// What an untracked address told (callsign, velocity, altitude, ground state), for when its
@@ -411,6 +439,17 @@ impl Tracker {
         self.tracks.retain(|_, t| t.last_heard_s >= limit);
         self.counts.dropped += (before - self.tracks.len()) as u64;
         self.heard.retain(|_, t| t.last_heard_s >= limit);
+        // Only a full tracker needs candidates to give up; a sort per update at most.
+        self.stale.clear();
+        if self.tracks.len() >= self.opts.max_tracked {
+            let gap = now_s - self.opts.max_gap_s;
+            self.stale
+                .extend(self.tracks.iter().filter_map(|(icao, t)| {
+                    let last = t.samples.last_s().unwrap_or(f64::NEG_INFINITY);
+                    (last < gap).then_some((last, *icao))
+                }));
+            self.stale.sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
+        }
         // Hash tables keep their capacity: after a burst (a spoofer's, at most max_tracked) it
         // goes back once the tables are mostly empty.
         for table in [&mut self.tracks, &mut self.heard] {
