@@ -48,6 +48,13 @@ impl Samples {
         }
     }
 
+    /// Whether the newest sample is less than `min_dt_s` after the one before it: a report
+    /// coming next may replace it, so a feed of hundreds of reports a second keeps a few.
+    pub fn newest_within(&self, min_dt_s: f64) -> bool {
+        let n = self.ring.len();
+        n >= 2 && self.ring[n - 1].0 - self.ring[n - 2].0 < min_dt_s
+    }
+
     /// Drops the oldest while there are more than `max` or the oldest is before `keep_from_s`.
     pub fn prune(&mut self, keep_from_s: f64, max: usize) {
         while self.ring.len() > max || self.ring.front().is_some_and(|s| s.0 < keep_from_s) {

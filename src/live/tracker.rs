@@ -168,6 +168,9 @@ impl Track {
 /// The most samples one track keeps (a history at 1 Hz needs tens; a burst of reports must not
 /// grow it).
 const MAX_SAMPLES: usize = 4096;
+/// The closest two samples of a track may be, s (the newest excepted, which the next report may
+/// replace): five a second at most.
+const MIN_SAMPLE_DT_S: f64 = 0.2;
 /// A position without an altitude borrows the last one heard if it is at most this old, s.
 const ALT_MAX_AGE_S: f64 = 10.0;
 
@@ -330,6 +333,11 @@ impl Tracker {
                 t.samples.clear();
             }
             _ => {}
+        }
+        if t.samples.newest_within(MIN_SAMPLE_DT_S) {
+            // Kept at least this far apart (the newest excepted): a 1 Hz history needs no more,
+            // and a feed at hundreds of reports a second must not cost a ring of thousands.
+            t.samples.pop_back();
         }
         t.samples.push_back(r.time_s, p);
         let keep_from = r.time_s - self.hist_dt_s * (self.hist_len as f64) - self.opts.max_gap_s;
@@ -547,4 +555,61 @@ fn position_at(s: &VecDeque<(f64, [f64; 3])>, at: f64) -> [f64; 3] {
         return s[0].1;
     }
     lerp(&s[k - 1], &s[k.min(s.len() - 1)], at)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_feed_of_hundreds_of_reports_a_second_keeps_a_few_samples_and_the_same_history() {
+        // 200 reports a second for 30 s (a flooding or replayed-at-full-rate receiver): the ring
+        // holds about five a second of the window a history needs, not 4,096, and the history
+        // is the straight line it flies.
+        let s = Scene::kbtp();
+        let config = Config::default();
+        let mut t = Tracker::new(&s, &config, TrackerOptions::default()).unwrap();
+        let at = |time: f64| Report {
+            icao: Some(Icao(0xA0BEEF)),
+            time_s: time,
+            position: Some((
+                s.origin_lat_deg + 0.01,
+                s.origin_lon_deg + 1e-4 * (time - 1000.0),
+            )),
+            alt_ft: Some(3000.0),
+            ..Report::default()
+        };
+        for k in 0..6000 {
+            t.ingest(&at(1000.0 + 0.005 * f64::from(k)));
+        }
+        let ring = t.tracks[&Icao(0xA0BEEF)].samples.ring();
+        let window = t.hist_dt_s * t.hist_len as f64 + t.opts.max_gap_s;
+        assert!(
+            ring.len() as f64 <= window / MIN_SAMPLE_DT_S + 2.0,
+            "{} samples",
+            ring.len()
+        );
+        assert!(ring
+            .iter()
+            .zip(ring.iter().skip(1))
+            .rev()
+            .skip(1)
+            .all(|(a, b)| b.0 - a.0 >= MIN_SAMPLE_DT_S - 1e-9));
+        let (ready, _) = t.histories(1029.0);
+        let proj = Projection::new(&s);
+        for (i, got) in ready[0].history.points.iter().enumerate() {
+            let time = 1029.0 - (config.hist_len - 1 - i) as f64 * config.hist_dt_s;
+            let want = proj.to_scene(
+                s.origin_lat_deg + 0.01,
+                s.origin_lon_deg + 1e-4 * (time - 1000.0),
+                3000.0,
+            );
+            for c in 0..3 {
+                assert!(
+                    (f64::from(got[c]) - want[c]).abs() < 1e-3,
+                    "point {i}: {got:?} vs {want:?}"
+                );
+            }
+        }
+    }
 }
