@@ -357,8 +357,16 @@ pub struct SbsTcp {
     offset_s: f64,
     backoff: Duration,
     retry_at: Instant,
+    /// When the connection last gave a whole line (or was made).
+    last_line: Instant,
+    silent_after: Duration,
     stats: FeedStats,
 }
+
+/// A connection that gives no whole line for this long is dropped and made again: a receiver
+/// that stalled with its socket open (or a peer sending one endless line) looked connected for
+/// ever. A quiet sky costs one reconnection a minute.
+pub const SILENT_AFTER: Duration = Duration::from_secs(60);
 
 /// Backoff between reconnection attempts: doubling from 0.5 s to at most 30 s.
 const BACKOFF_MIN: Duration = Duration::from_millis(500);
@@ -403,8 +411,16 @@ impl SbsTcp {
             offset_s,
             backoff: BACKOFF_MIN,
             retry_at: Instant::now(),
+            last_line: Instant::now(),
+            silent_after: SILENT_AFTER,
             stats: FeedStats::default(),
         }
+    }
+
+    /// The same, dropping a connection silent for `d` instead of [`SILENT_AFTER`] (tests).
+    pub fn with_silence(mut self, d: Duration) -> SbsTcp {
+        self.silent_after = d;
+        self
     }
 
     fn fail(&mut self, e: String) {
@@ -440,6 +456,7 @@ impl SbsTcp {
                 }
                 self.stats.connected = true;
                 self.backoff = BACKOFF_MIN;
+                self.last_line = Instant::now();
                 self.stream = Some(s);
             }
             Err(e) => self.fail(format!("{}: {e}", self.addr)),
@@ -468,13 +485,23 @@ impl Feed for SbsTcp {
                 self.connect();
                 continue;
             }
+            if self.last_line.elapsed() >= self.silent_after {
+                let secs = self.silent_after.as_secs_f64();
+                self.fail(format!(
+                    "{}: no line for {secs} s (a stalled receiver, or a quiet sky): connecting again",
+                    self.addr
+                ));
+                continue;
+            }
             let stream = self.stream.as_mut().expect("connected");
             let _ = stream.set_read_timeout(Some(left.max(Duration::from_millis(1))));
             match stream.read(&mut buf) {
                 Ok(0) => self.fail(format!("{}: the receiver closed the connection", self.addr)),
                 Ok(n) => {
-                    let (stats, offset) = (&mut self.stats, self.offset_s);
+                    let (stats, offset, last) =
+                        (&mut self.stats, self.offset_s, &mut self.last_line);
                     self.lines.push(&buf[..n], |l| {
+                        *last = Instant::now();
                         take_line(stats, l, offset).into_iter().for_each(&mut *sink)
                     });
                 }
@@ -591,6 +618,38 @@ impl Feed for AircraftJson {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_receiver_silent_with_its_socket_open_is_connected_again() {
+        // One line, then nothing, the connection held open: after the silence the feed says so
+        // and connects again (the listener sees a second connection).
+        use std::io::Write as _;
+        let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        let addr = listener.local_addr().unwrap().to_string();
+        let server = std::thread::spawn(move || {
+            let mut held = Vec::new();
+            for _ in 0..2 {
+                let (mut c, _) = listener.accept().unwrap();
+                c.write_all(b"MSG,8,1,1,A0BEEF,1,2026/12/15,18:40:00.000,2026/12/15,18:40:00.000,,,,,,,,,,,,0\n")
+                    .unwrap();
+                held.push(c);
+            }
+            held
+        });
+        let mut feed = SbsTcp::new(addr, 0.0).with_silence(Duration::from_millis(300));
+        let until = wall_s() + 3.0;
+        while feed.stats().reconnects == 0 && wall_s() < until {
+            feed.read_until(wall_s() + 0.2, &mut |_| {}).unwrap();
+        }
+        assert_eq!(feed.stats().reconnects, 1, "{:?}", feed.stats().last_error);
+        assert!(feed
+            .stats()
+            .last_error
+            .as_deref()
+            .unwrap()
+            .contains("no line for 0.3 s"));
+        drop(server.join().unwrap());
+    }
 
     #[test]
     fn one_aircraft_json_from_a_clock_ahead_does_not_hide_the_true_positions() {
