@@ -315,3 +315,44 @@ fn a_full_tracker_gives_up_a_track_silent_past_the_gap_for_an_aircraft_reporting
     assert!(!t.is_tracked(Icao(1)) && !t.is_tracked(Icao(2)) && !t.is_tracked(Icao(6)));
     assert_eq!((t.counts.evicted, t.counts.over_capacity), (2, 2));
 }
+
+#[test]
+fn one_position_far_off_the_track_is_set_aside_and_two_that_agree_restart_it() {
+    // A bad decode 3 km north at 1010 s: set aside (counted), the aircraft still forecast from
+    // its true line. Then the aircraft "jumps" for good (two reports that agree with each other,
+    // 3 km north): the track starts again from them.
+    let mut t = tracker();
+    let north = |r: Report| Report {
+        position: r.position.map(|(la, lo)| (la + 0.027, lo)),
+        ..r
+    };
+    for k in 0..20 {
+        let time = 1000.0 + f64::from(k);
+        let r = east(0xabc123, time, 1e-4);
+        t.ingest(&if k == 10 { north(r) } else { r });
+    }
+    assert_eq!(t.counts.implausible_jumps, 1);
+    let (ready, not) = t.histories(1019.0);
+    assert!(not.is_empty(), "{not:?}");
+    let p = Projection::new(&Scene::kbtp());
+    let s = Scene::kbtp();
+    for (i, got) in ready[0].history.points.iter().enumerate() {
+        let at = 1019.0 - (10 - i) as f64;
+        let want = p.to_scene(
+            s.origin_lat_deg + 0.01,
+            s.origin_lon_deg + 1e-4 * (at - 1000.0),
+            3000.0,
+        );
+        assert!(
+            (f64::from(got[1]) - want[1]).abs() < 1e-3,
+            "point {i}: {got:?} vs {want:?}"
+        );
+    }
+    let restarts = t.counts.track_restarts;
+    t.ingest(&north(east(0xabc123, 1020.0, 1e-4)));
+    t.ingest(&north(east(0xabc123, 1021.0, 1e-4)));
+    assert_eq!(
+        (t.counts.implausible_jumps, t.counts.track_restarts),
+        (2, restarts + 1)
+    );
+}

@@ -98,6 +98,9 @@ pub struct Counts {
     /// Addresses heard without a position in range while the side table was full of others
     /// heard in the last 10 s (a spoofer's churn): forgotten, counted.
     pub not_remembered: u64,
+    /// Positions set aside as too far from their track to be flown since its last sample
+    /// ([`MAX_JUMP_KT`] and [`JUMP_SLACK_KM`]): a bad decode, or the first report after one.
+    pub implausible_jumps: u64,
     /// Tracks whose last position was over `max_gap_s` old, given up for a new aircraft when
     /// the tracker was full (their history would restart anyway).
     pub evicted: u64,
@@ -141,6 +144,9 @@ struct Track {
     field: u32,
     /// The router's last full answer for this track (reset when the fields change).
     route: RouteMemo,
+    /// A position set aside as implausible, (time s, scene km): if the next one agrees with it
+    /// and not with the track, the track starts again from the two.
+    pending: Option<(f64, [f64; 3])>,
 }
 
 impl Track {
@@ -168,6 +174,17 @@ impl Track {
 /// The most samples one track keeps (a history at 1 Hz needs tens; a burst of reports must not
 /// grow it).
 const MAX_SAMPLES: usize = 4096;
+/// The fastest a track may move between two samples, kt (the plausibility envelope's default
+/// top speed), plus [`JUMP_SLACK_KM`] for position noise over short intervals.
+pub const MAX_JUMP_KT: f64 = 800.0;
+pub const JUMP_SLACK_KM: f64 = 0.3;
+
+/// Whether a position at `b` km, `tb` s, can follow one at `a`, `ta` (horizontal distance).
+fn plausible(a: [f64; 3], ta: f64, b: [f64; 3], tb: f64) -> bool {
+    let d = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+    d <= MAX_JUMP_KT * crate::data::envelope::KT_KM_S * (tb - ta).abs() + JUMP_SLACK_KM
+}
+
 /// The closest two samples of a track may be, s (the newest excepted, which the next report may
 /// replace): five a second at most.
 const MIN_SAMPLE_DT_S: f64 = 0.2;
@@ -333,6 +350,31 @@ impl Tracker {
                 t.samples.clear();
             }
             _ => {}
+        }
+        if let Some(&(lt, lp)) = t.samples.ring().back() {
+            if !plausible(lp, lt, p, r.time_s) {
+                // One position far off the track (a bad decode): set aside, so that it neither
+                // bends the history nor makes the envelope refuse the aircraft for a history's
+                // length. Two in a row that agree with each other say the track was wrong.
+                match t.pending.take() {
+                    Some((pt, pp))
+                        if pt < r.time_s
+                            && r.time_s - pt <= self.opts.max_gap_s
+                            && plausible(pp, pt, p, r.time_s) =>
+                    {
+                        self.counts.track_restarts += 1;
+                        t.samples.clear();
+                        t.samples.push_back(pt, pp);
+                    }
+                    _ => {
+                        t.pending = Some((r.time_s, p));
+                        self.counts.implausible_jumps += 1;
+                        return None;
+                    }
+                }
+            } else {
+                t.pending = None;
+            }
         }
         if t.samples.newest_within(MIN_SAMPLE_DT_S) {
             // Kept at least this far apart (the newest excepted): a 1 Hz history needs no more,
