@@ -244,7 +244,8 @@ impl Session {
             } else if clock.admit(r.time_s, t) {
                 // A report dated ahead of the clock waits for its time: ingested at once it would
                 // be the track's newest sample and every true report until then "out of order".
-                while held.front().is_some_and(|h| h.time_s <= r.time_s) {
+                let due = r.time_s.min(t + HOLD_SLACK_S);
+                while held.front().is_some_and(|h| h.time_s <= due) {
                     ingest(&held.pop_front().expect("front above"));
                 }
                 if r.time_s > t + HOLD_SLACK_S {
@@ -416,6 +417,9 @@ mod tests {
             .collect();
         let (lat, lon) = truth(T0 + 28.0);
         lines.insert(41, (T0 + 20.0, report(T0 + 28.0, (lat + 0.0135, lon))));
+        // A second one dated later must not release the first before its time.
+        let (lat2, lon2) = truth(T0 + 30.0);
+        lines.insert(43, (T0 + 20.5, report(T0 + 30.0, (lat2 + 0.0135, lon2))));
         let feed = Scripted {
             lines,
             next: 0,
@@ -452,12 +456,9 @@ mod tests {
                 let off = ((f64::from(last[0]) - want[0]).powi(2)
                     + (f64::from(last[1]) - want[1]).powi(2))
                 .sqrt();
-                // The one bogus sample may pull one second's point; not a track's worth.
-                let bound = if (t - (T0 + 28.0)).abs() <= 1.0 {
-                    1.6
-                } else {
-                    0.05
-                };
+                // A bogus sample may pull the points near its time; not a track's worth.
+                let near = |b: f64| (t - (T0 + b)).abs() <= 1.0;
+                let bound = if near(28.0) || near(30.0) { 1.6 } else { 0.05 };
                 assert!(
                     off <= bound,
                     "at T0 + {} s the history ends {off:.3} km off the path",
@@ -466,6 +467,6 @@ mod tests {
             }
         }
         assert!(forecast >= 20, "forecast at {forecast} updates");
-        assert_eq!(s.clock.counts.held, 1);
+        assert_eq!(s.clock.counts.held, 2);
     }
 }
