@@ -223,3 +223,46 @@ fn clients_beyond_the_bound_are_refused_and_a_dropped_server_stops_listening() {
         "still listening on {addr}"
     );
 }
+
+#[test]
+fn a_client_dribbling_its_request_loses_its_slot_when_its_time_is_up() {
+    // One byte every 100 ms of a head that would take 3 s, with io_timeout 400 ms: a timeout
+    // per read (reset by every byte) let such a client hold its slot for hours; the deadline
+    // for the whole head closes it at 400 ms, and the slot serves the next client.
+    let srv = server(ServerOptions {
+        max_clients: 1,
+        io_timeout: Duration::from_millis(400),
+        ..ServerOptions::default()
+    });
+    let addr = srv.local_addr();
+    let mut slow = TcpStream::connect(addr).unwrap();
+    let mut closed = false;
+    for b in b"GET /aircraft.json HTTP/1.1\r\nHost: x\r\nX-Padding: aaaaaaaaaa\r\n\r\n" {
+        std::thread::sleep(Duration::from_millis(100));
+        if slow.write_all(&[*b]).is_err() {
+            closed = true;
+            break;
+        }
+        let mut probe = [0u8; 1];
+        slow.set_read_timeout(Some(Duration::from_millis(1)))
+            .unwrap();
+        if matches!(slow.read(&mut probe), Ok(0)) {
+            closed = true;
+            break;
+        }
+    }
+    assert!(closed, "the dribbling client was never cut off");
+    std::thread::sleep(Duration::from_millis(100));
+    let r = get(addr, "/aircraft.json");
+    assert!(r.starts_with("HTTP/1.1 200 "), "{r}");
+}
+
+#[test]
+fn head_of_the_event_stream_gets_its_headers() {
+    let srv = server(ServerOptions::default());
+    let r = ask(srv.local_addr(), "HEAD /events HTTP/1.1\r\nHost: x\r\n\r\n");
+    assert!(
+        r.starts_with("HTTP/1.1 200 ") && r.contains("text/event-stream"),
+        "{r}"
+    );
+}

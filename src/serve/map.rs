@@ -11,7 +11,7 @@ use std::net::{SocketAddr, TcpListener, TcpStream, ToSocketAddrs};
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Condvar, Mutex, OnceLock};
 use std::thread::JoinHandle;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use crate::error::{Error, Result};
 
@@ -294,10 +294,58 @@ fn latest_or(shared: &Shared, doc: Doc, empty: &str) -> Arc<str> {
     }
 }
 
+/// A connection with one deadline for a whole exchange: each read or write waits at most until
+/// then, so a client dribbling a byte every few seconds cannot hold its slot for longer (a
+/// timeout per call was reset by every byte).
+struct Deadline<'a> {
+    stream: &'a mut TcpStream,
+    until: Instant,
+}
+
+impl Deadline<'_> {
+    fn left(&self) -> std::io::Result<Duration> {
+        let left = self.until.saturating_duration_since(Instant::now());
+        if left.is_zero() {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::TimedOut,
+                "the client's time is up",
+            ));
+        }
+        Ok(left)
+    }
+}
+
+impl std::io::Read for Deadline<'_> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let left = self.left()?;
+        self.stream.set_read_timeout(Some(left))?;
+        self.stream.read(buf)
+    }
+}
+
+impl std::io::Write for Deadline<'_> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let left = self.left()?;
+        self.stream.set_write_timeout(Some(left))?;
+        self.stream.write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.stream.flush()
+    }
+}
+
+/// The longest a whole response may take to go out, as a multiple of `io_timeout`: a phone on
+/// a weak link takes the largest document (a full tracker's) in a few seconds.
+const RESPONSE_TIMEOUTS: u32 = 6;
+
 /// Serves one connection.
 fn serve(stream: &mut TcpStream, shared: &Shared) {
     let c = &shared.counters;
-    let req = match http::read_request(stream) {
+    let head_until = Instant::now() + shared.opts.io_timeout;
+    let req = match http::read_request(&mut Deadline {
+        stream,
+        until: head_until,
+    }) {
         Ok(r) => r,
         Err(e) => {
             c.bad_requests.fetch_add(1, Ordering::Relaxed);
@@ -315,13 +363,27 @@ fn serve(stream: &mut TcpStream, shared: &Shared) {
         }
     };
     let head_only = req.method == Method::Head;
-    let (kind, body): (&str, Arc<str>) = match req.path.as_str() {
-        "/events" => {
-            if !head_only {
-                stream_events(stream, shared);
-            }
-            return;
+    if req.path == "/events" {
+        let _ = stream.set_read_timeout(Some(shared.opts.io_timeout));
+        let _ = stream.set_write_timeout(Some(shared.opts.io_timeout));
+        if head_only {
+            let _ = http::respond(
+                stream,
+                (200, "OK"),
+                &[("Content-Type", "text/event-stream")],
+                b"",
+                true,
+            );
+        } else {
+            stream_events(stream, shared);
         }
+        return;
+    }
+    let stream = &mut Deadline {
+        stream,
+        until: Instant::now() + shared.opts.io_timeout * RESPONSE_TIMEOUTS,
+    };
+    let (kind, body): (&str, Arc<str>) = match req.path.as_str() {
         "/favicon.ico" => {
             let _ = http::respond(stream, (204, "No Content"), &[], b"", head_only);
             return;
