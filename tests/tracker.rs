@@ -30,12 +30,19 @@ fn tracker() -> Tracker {
 
 #[test]
 fn histories_are_resampled_onto_the_model_grid_ending_now() {
+    // Reports every 0.7 s with jitter, none on a whole second; and 200 a second (the tracker
+    // keeps a few of them a second: the same history).
+    for step in [0.7, 0.005] {
+        history_on_the_grid(step);
+    }
+}
+
+fn history_on_the_grid(step: f64) {
     let mut t = tracker();
-    // Reports every 0.7 s with jitter, none on a whole second.
     let mut time = 1000.13;
     while time < 1015.0 {
         t.ingest(&east(0xabc123, time, 1e-4));
-        time += 0.7 + 0.05 * (time * 7.0).sin();
+        time += step + 0.07 * step * (time * 7.0).sin();
     }
     let now = 1014.5;
     let (ready, not) = t.histories(now);

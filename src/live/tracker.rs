@@ -604,25 +604,20 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_feed_of_hundreds_of_reports_a_second_keeps_a_few_samples_and_the_same_history() {
-        // 200 reports a second for 30 s (a flooding or replayed-at-full-rate receiver): the ring
-        // holds about five a second of the window a history needs, not 4,096, and the history
-        // is the straight line it flies.
+    fn a_feed_of_hundreds_of_reports_a_second_keeps_a_few_samples() {
+        // 200 reports a second for 30 s: the ring holds about five a second of the window a
+        // history needs, not 4,096 (tests/tracker.rs checks the history is the same).
         let s = Scene::kbtp();
-        let config = Config::default();
-        let mut t = Tracker::new(&s, &config, TrackerOptions::default()).unwrap();
-        let at = |time: f64| Report {
-            icao: Some(Icao(0xA0BEEF)),
-            time_s: time,
-            position: Some((
-                s.origin_lat_deg + 0.01,
-                s.origin_lon_deg + 1e-4 * (time - 1000.0),
-            )),
-            alt_ft: Some(3000.0),
-            ..Report::default()
-        };
+        let mut t = Tracker::new(&s, &Config::default(), TrackerOptions::default()).unwrap();
         for k in 0..6000 {
-            t.ingest(&at(1000.0 + 0.005 * f64::from(k)));
+            let time = 1000.0 + 0.005 * f64::from(k);
+            t.ingest(&Report {
+                icao: Some(Icao(0xA0BEEF)),
+                time_s: time,
+                position: Some((s.origin_lat_deg, s.origin_lon_deg + 1e-4 * (time - 1000.0))),
+                alt_ft: Some(3000.0),
+                ..Report::default()
+            });
         }
         let ring = t.tracks[&Icao(0xA0BEEF)].samples.ring();
         let window = t.hist_dt_s * t.hist_len as f64 + t.opts.max_gap_s;
@@ -631,27 +626,8 @@ mod tests {
             "{} samples",
             ring.len()
         );
-        assert!(ring
-            .iter()
-            .zip(ring.iter().skip(1))
-            .rev()
-            .skip(1)
-            .all(|(a, b)| b.0 - a.0 >= MIN_SAMPLE_DT_S - 1e-9));
-        let (ready, _) = t.histories(1029.0);
-        let proj = Projection::new(&s);
-        for (i, got) in ready[0].history.points.iter().enumerate() {
-            let time = 1029.0 - (config.hist_len - 1 - i) as f64 * config.hist_dt_s;
-            let want = proj.to_scene(
-                s.origin_lat_deg + 0.01,
-                s.origin_lon_deg + 1e-4 * (time - 1000.0),
-                3000.0,
-            );
-            for c in 0..3 {
-                assert!(
-                    (f64::from(got[c]) - want[c]).abs() < 1e-3,
-                    "point {i}: {got:?} vs {want:?}"
-                );
-            }
-        }
+        let gaps = ring.iter().zip(ring.iter().skip(1)).map(|(a, b)| b.0 - a.0);
+        let n = ring.len() - 1;
+        assert!(gaps.take(n - 1).all(|d| d >= MIN_SAMPLE_DT_S - 1e-9));
     }
 }
