@@ -8,6 +8,7 @@
 //! model); [`data`] reads TrajAir scene files and picks each aircraft's history; [`sim`] simulates
 //! KBTP traffic; [`metrics`] scores forecasts. `ARCHITECTURE.md` shows how they fit.
 
+pub mod alerts;
 pub mod baseline;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod bench;

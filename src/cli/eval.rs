@@ -11,6 +11,8 @@ use ascent::metrics::Protocol;
 use ascent::{Config, History, Predictions};
 use indicatif::{ProgressBar, ProgressStyle};
 
+mod alerts;
+
 /// A forecaster that can be scored.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Baseline {
@@ -63,7 +65,23 @@ pub struct Args {
     /// The calibration, if asked, stays over all K modes.
     #[arg(long, value_name = "N", conflicts_with = "baseline")]
     top_k: Option<usize>,
-    /// Data set folder (all *.txt scene files below it) or one track file of any format.
+    /// Score the conflict alerts instead of the forecasts: replay the track file (an SBS-1 log,
+    /// a geodetic CSV or a scene file) through `watch`'s live session and check every alert of
+    /// the model, of a straight line and of a constant turn against what the recorded aircraft
+    /// did next (docs/EVAL.md, "Alerts"). The probe and tier flags are `watch`'s.
+    #[arg(long, conflicts_with_all = ["baseline", "calibration", "top_k", "protocol", "stride"])]
+    alerts: bool,
+    #[command(flatten)]
+    alert: super::alert_args::AlertArgs,
+    /// With --alerts: seconds between updates (0.1 to 60), as `watch --every`.
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    every: f64,
+    /// With --alerts: every alerted pair-update of every system to FILE, one JSON line each,
+    /// with what the recording shows next (`loss_in_s`, `judged`).
+    #[arg(long, value_name = "FILE", requires = "alerts")]
+    alert_log: Option<PathBuf>,
+    /// Data set folder (all *.txt scene files below it) or one track file of any format (one
+    /// recording with --alerts).
     dir: PathBuf,
 }
 
@@ -101,6 +119,9 @@ fn spec(a: &Args, config: &Config, model: bool) -> anyhow::Result<WindowSpec> {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
+    if a.alerts {
+        return alerts::run(&a);
+    }
     anyhow::ensure!(
         (1..=MAX_BATCH).contains(&a.batch),
         "--batch {}: it must be between 1 and {MAX_BATCH} (docs/LIMITS.md)",

@@ -34,15 +34,19 @@ impl InputArgs {
         Ok(s)
     }
 
-    /// Reads `path` (any track format) onto `scene`, saying on stderr what the reading did.
-    pub fn read(&self, path: &Path, scene: &Scene) -> anyhow::Result<Tracks> {
-        let offset = parse_offset(&self.sbs_timezone).with_context(|| {
+    /// How far `--sbs-timezone` is ahead of UTC, s.
+    pub fn sbs_offset_s(&self) -> anyhow::Result<f64> {
+        parse_offset(&self.sbs_timezone).with_context(|| {
             format!(
                 "--sbs-timezone `{}`: use UTC or an offset like +02:00",
                 self.sbs_timezone
             )
-        })?;
-        let t = read_tracks(path, scene, offset)?;
+        })
+    }
+
+    /// Reads `path` (any track format) onto `scene`, saying on stderr what the reading did.
+    pub fn read(&self, path: &Path, scene: &Scene) -> anyhow::Result<Tracks> {
+        let t = read_tracks(path, scene, self.sbs_offset_s()?)?;
         for n in &t.notes {
             eprintln!("{n}");
         }

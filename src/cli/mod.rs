@@ -1,5 +1,6 @@
 //! Subcommands of the `ascent` binary, one module each.
 
+mod alert_args;
 mod bench;
 mod cockpit;
 mod convert;

@@ -6,10 +6,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
-use ascent::conflict::tier::TierPolicy;
-use ascent::conflict::ConflictOptions;
 use ascent::data::time::parse_offset;
-use ascent::geo::{Projection, FT_KM};
+use ascent::geo::Projection;
 use ascent::live::feed::{self, AircraftJson, Feed, SbsFile, SbsTcp, Speed, State};
 use ascent::live::session::{Session, SessionOptions, MAX_EVERY_S, MIN_EVERY_S};
 use ascent::live::tracker::TrackerOptions;
@@ -123,30 +121,8 @@ pub struct Args {
     /// Predict an aircraft only if its last position is at most this old, s.
     #[arg(long, default_value_t = TrackerOptions::default().max_stale_s, allow_negative_numbers = true)]
     max_stale_s: f64,
-    /// Horizontal separation minimum of the conflict probe, ft.
-    #[arg(long, default_value_t = 1500.0, allow_negative_numbers = true)]
-    sep_horizontal_ft: f64,
-    /// Vertical separation minimum of the conflict probe, ft.
-    #[arg(long, default_value_t = 450.0, allow_negative_numbers = true)]
-    sep_vertical_ft: f64,
-    /// Alert when the probability of a loss of separation exceeds this (0 to 1).
-    #[arg(long, default_value_t = ConflictOptions::default().threshold, allow_negative_numbers = true)]
-    alert_threshold: f64,
-    /// An alert is a caution at this probability or more (0 to 1) ...
-    #[arg(long, default_value_t = TierPolicy::default().caution_probability, allow_negative_numbers = true)]
-    caution_probability: f64,
-    /// ... with its first loss of separation predicted within this many seconds.
-    #[arg(long, default_value_t = TierPolicy::default().caution_s, allow_negative_numbers = true)]
-    caution_within_s: f64,
-    /// A warning at this probability or more (at least the caution's) ...
-    #[arg(long, default_value_t = TierPolicy::default().warning_probability, allow_negative_numbers = true)]
-    warning_probability: f64,
-    /// ... within this many seconds (at most the caution's).
-    #[arg(long, default_value_t = TierPolicy::default().warning_s, allow_negative_numbers = true)]
-    warning_within_s: f64,
-    /// A tier is held at least this long after its grade last held, s (0 to 600).
-    #[arg(long, default_value_t = TierPolicy::default().hold_s, allow_negative_numbers = true)]
-    alert_hold_s: f64,
+    #[command(flatten)]
+    alert: super::alert_args::AlertArgs,
 }
 
 /// Where each update goes.
@@ -210,15 +186,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     .filter_map(|(f, p)| Some((f, p?)))
     .collect();
     ascent::files::check_outputs(&inputs, &outputs)?;
-    let tiers = TierPolicy {
-        caution_probability: a.caution_probability,
-        caution_s: a.caution_within_s,
-        warning_probability: a.warning_probability,
-        warning_s: a.warning_within_s,
-        hold_s: a.alert_hold_s,
-        ..TierPolicy::default()
-    };
-    tiers.validate().context("the alert tiers")?;
+    let tiers = a.alert.tiers()?;
     if let Some(t) = &a.tiles {
         super::live_map::check_tiles(t)?;
     }
@@ -269,12 +237,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 TrackerOptions::default().max_tracked
             }),
     };
-    let conflict = ConflictOptions {
-        horizontal_km: a.sep_horizontal_ft * FT_KM,
-        vertical_km: a.sep_vertical_ft * FT_KM,
-        threshold: a.alert_threshold,
-    };
-    conflict.validate()?;
+    let conflict = a.alert.conflict()?;
     // Checked before the feed is opened (Session::start checks them again).
     tracker_opts.validate()?;
     let envelope = ascent::data::Envelope {

@@ -72,6 +72,9 @@ pub struct Tracks {
     /// Aircraft of a geodetic input left without one 1 Hz row: a command that forecasts lists
     /// them among its skipped aircraft.
     pub unrowed: Vec<crate::data::history::Skipped>,
+    /// Seconds (the input's own clock: Unix time for SBS-1, the CSV's `time_s`) of frame 0 of a
+    /// geodetic input; `None` for a scene file, whose frames have no date.
+    pub t0_s: Option<f64>,
 }
 
 /// Reads `path` in whichever format it is; geodetic formats onto `scene`, SBS-1 times in a zone
@@ -93,6 +96,7 @@ pub fn parse_tracks(bytes: &[u8], path: &Path, scene: &Scene, sbs_offset_s: f64)
                 scene: SceneFile::parse(bytes, path)?,
                 notes: Vec::new(),
                 unrowed: Vec::new(),
+                t0_s: None,
             })
         }
         Format::GeodeticCsv => (geodetic_csv::convert(text()?, path, scene)?, Vec::new()),
@@ -103,6 +107,7 @@ pub fn parse_tracks(bytes: &[u8], path: &Path, scene: &Scene, sbs_offset_s: f64)
     Ok(Tracks {
         format,
         unrowed: converted.unrowed(),
+        t0_s: Some(converted.t0_s),
         scene: converted.scene,
         notes,
     })

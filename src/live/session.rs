@@ -288,18 +288,7 @@ impl Session {
             self.config.hist_dt_s,
             t,
         )?;
-        let graded: Vec<(&str, &str, f64, f64)> = update
-            .alerts
-            .iter()
-            .map(|al| {
-                (
-                    update.aircraft[al.a].id.as_str(),
-                    update.aircraft[al.b].id.as_str(),
-                    al.probability,
-                    al.likely.first_loss_s,
-                )
-            })
-            .collect();
+        let graded = update::graded(&update.aircraft, &update.alerts);
         let tiers = self.tiers.update(t, &graded);
         let every = self.opts.every_s;
         let mut jumped = None;

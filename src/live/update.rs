@@ -37,6 +37,22 @@ pub struct Update {
     pub fell_back: Option<String>,
 }
 
+/// What the tiers grade of each alert: the pair's ids, its probability and the first loss of its
+/// most likely mode pair, s ([`crate::conflict::tier::Tiers::update`]).
+pub fn graded<'a>(aircraft: &'a [Tracked], alerts: &[Alert]) -> Vec<(&'a str, &'a str, f64, f64)> {
+    alerts
+        .iter()
+        .map(|al| {
+            (
+                aircraft[al.a].id.as_str(),
+                aircraft[al.b].id.as_str(),
+                al.probability,
+                al.likely.first_loss_s,
+            )
+        })
+        .collect()
+}
+
 /// How the forward pass runs: on `predictor`, and, when `fallback` holds the weights and options
 /// (the `auto` backend), on the native CPU backend instead if the GPU fails on a batch.
 pub struct Forward<'a> {

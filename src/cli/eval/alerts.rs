@@ -1,0 +1,154 @@
+//! `ascent eval --alerts`: a recording replayed through `watch`'s live session, the alerts of the
+//! model and of the straight-line and constant-turn probes scored against what the recorded
+//! aircraft did next (docs/EVAL.md, "Alerts").
+
+use anyhow::Context;
+use ascent::alerts::replay::{self, Evaluation, Recording};
+use ascent::live::session::{SessionOptions, MAX_EVERY_S, MIN_EVERY_S};
+use ascent::live::tracker::TrackerOptions;
+
+use super::Args;
+
+pub fn run(a: &Args) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        (MIN_EVERY_S..=MAX_EVERY_S).contains(&a.every),
+        "--every {}: it must be between {MIN_EVERY_S} and {MAX_EVERY_S} s",
+        a.every
+    );
+    let weights = a.model.load()?;
+    let config = weights.config.clone();
+    let scene = a.input_args.scene(&config.scene, Some(&weights.fields))?;
+    let envelope = a.envelope.envelope()?;
+    let conflict = a.alert.conflict()?;
+    let tiers = a.alert.tiers()?;
+    // watch's tracker, within the envelope's radius.
+    let defaults = TrackerOptions::default();
+    let tracker = TrackerOptions {
+        radius_km: defaults.radius_km.min(envelope.radius_km),
+        ..defaults
+    };
+    let log_path = a.alert_log.as_deref();
+    if let Some(p) = log_path {
+        ascent::files::check_outputs(&[("the recording", a.dir.as_path())], &[("--alert-log", p)])?;
+    }
+    let rec = Recording::open(
+        &a.dir,
+        &scene,
+        a.input_args.sbs_offset_s()?,
+        conflict.horizontal_km,
+        conflict.vertical_km,
+    )?;
+    for n in &rec.notes {
+        eprintln!("{n}");
+    }
+    let format = rec.format;
+    let mut predictor = super::super::runner::open(&weights, a.backend, &Default::default())?;
+    let ran = predictor.describe();
+    let opts = SessionOptions {
+        every_s: a.every,
+        tracker,
+        conflict,
+        envelope,
+        record_positions: false,
+        tiers,
+    };
+    let kinematic = replay::kinematic_systems(config.fut_len as f64 * config.fut_dt_s);
+    let mut log = log_path
+        .map(ascent::files::AtomicFile::create)
+        .transpose()?;
+    let started = web_time::Instant::now();
+    let ev = replay::evaluate(
+        rec,
+        &scene,
+        &config,
+        opts,
+        &mut predictor,
+        &kinematic,
+        log.as_mut().map(|f| f as &mut dyn std::io::Write),
+    )?;
+    if let Some(f) = log {
+        f.commit(ascent::files::Durability::Unsynced)
+            .context("--alert-log")?;
+    }
+    let seconds = started.elapsed().as_secs_f64();
+    let model = match (&a.model.weights, a.model.model) {
+        (Some(p), _) => p.display().to_string(),
+        (None, Some(m)) => format!("embedded weights {}", m.name()),
+        (None, None) => "embedded weights h11-k5".to_string(),
+    };
+    if a.json {
+        let v = serde_json::json!({
+            "input": a.dir.display().to_string(),
+            "format": format,
+            "model": model,
+            "backend": ran,
+            "scene": scene.name,
+            "every_s": a.every,
+            "sep_horizontal_ft": conflict.horizontal_km / ascent::geo::FT_KM,
+            "sep_vertical_ft": conflict.vertical_km / ascent::geo::FT_KM,
+            "alert_threshold": conflict.threshold,
+            "run_s": seconds,
+            "evaluation": ev,
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        print_table(&ev, &model, &ran, &scene.name, seconds);
+    }
+    Ok(())
+}
+
+fn print_table(ev: &Evaluation, model: &str, ran: &str, scene: &str, seconds: f64) {
+    println!("model      {model} ({ran}), scene {scene}");
+    println!(
+        "recording  {:.2} h, {} updates, {} aircraft ({} forecast at some update)",
+        ev.hours, ev.updates, ev.aircraft, ev.aircraft_forecast
+    );
+    println!(
+        "losses     {} onsets of a loss of separation ({} pairs first seen already inside the volume, not counted)",
+        ev.losses, ev.inside_at_first_sight
+    );
+    if ev.bounded_updates > 0 {
+        println!(
+            "warning    at {} updates the probe's bounds left pairs or alerts out",
+            ev.bounded_updates
+        );
+    }
+    println!(
+        "{:<22} {:<9} {:>7} {:>7} {:>7} {:>6} {:>8} {:>10} {:>9} {:>10} {:>9}",
+        "system",
+        "level",
+        "≥15 s",
+        "≥30 s",
+        "<30 s",
+        "missed",
+        "med lead",
+        "alerts/h",
+        "nuisance",
+        "episodes/h",
+        "nuisance"
+    );
+    let pct = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{:.0} %", 100.0 * v));
+    for s in &ev.systems {
+        for (level, sc) in &s.levels {
+            println!(
+                "{:<22} {:<9} {:>7} {:>7} {:>7} {:>6} {:>8} {:>10.1} {:>9} {:>10.1} {:>9}",
+                s.name,
+                level.name(),
+                format!("{}/{}", sc.warned_15_s, sc.losses),
+                format!("{}/{}", sc.warned_30_s, sc.losses),
+                sc.not_warned_30_s,
+                sc.missed,
+                sc.lead_warned_s
+                    .median
+                    .map_or("-".to_string(), |m| format!("{m:.0} s")),
+                sc.alerted_pair_updates_per_hour,
+                pct(sc.nuisance_share),
+                sc.episodes_per_hour,
+                pct(sc.nuisance_episode_share),
+            );
+        }
+    }
+    println!(
+        "(≥15 s, ≥30 s: losses warned that far ahead; <30 s: not warned 30 s ahead; alerts/h: alerted pair-updates an hour; nuisance: the share followed by no loss within the horizon; {seconds:.1} s)"
+    );
+}
