@@ -816,3 +816,82 @@ fn a_receiver_flooding_the_socket_costs_time_not_memory() {
         "peak resident memory {peak} kB while reading {messages} lines"
     );
 }
+
+/// Two aircraft on one address (a duplicated transponder code, or a spoofer copying a real
+/// one): one flies head-on at a00011, the other 9 km away, each reporting once a second.
+/// Tracked as one aircraft its history would zigzag between them and its forecast point
+/// anywhere; it is never forecast or alerted, is counted, and is named in the status.
+#[test]
+fn an_address_reporting_two_places_at_once_is_neither_forecast_nor_alerted() {
+    let d = dir("two-places");
+    let log = d.join("two-places.sbs");
+    let mut s = String::new();
+    for k in 0..40 {
+        let t = T0 + k as f64 + 0.2;
+        let x = -2.5 + 0.05 * k as f64;
+        s += &msg3("A0DEAD", t, [x, 1.0, 0.9]);
+        s += &msg3("A00011", t + 0.1, [2.5 - 0.05 * k as f64, 1.0, 0.9]);
+        s += &msg3("A0DEAD", t + 0.5, [x + 9.0, -3.0, 0.9]);
+        // A real pair elsewhere still alerts.
+        s += &msg3("A00021", t + 0.3, [-2.5 + 0.05 * k as f64, -8.0, 1.2]);
+        s += &msg3("A00022", t + 0.4, [2.5 - 0.05 * k as f64, -8.0, 1.2]);
+    }
+    std::fs::write(&log, s).unwrap();
+    let jsonl = d.join("out.jsonl");
+    let o = ascent(
+        &[
+            "watch",
+            "--sbs-file",
+            log.to_str().unwrap(),
+            "--speed",
+            "max",
+            "--backend",
+            "cpu",
+            "--out-jsonl",
+            jsonl.to_str().unwrap(),
+        ],
+        Duration::from_secs(60),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let recs = records(&jsonl);
+    let mut real_alerts = 0;
+    for r in &recs {
+        for a in r["aircraft"].as_array().unwrap() {
+            assert_ne!(a["id"], "a0dead", "forecast at t = {}", r["time_s"]);
+        }
+        for al in r["alerts"].as_array().unwrap() {
+            assert!(
+                !al["ids"].as_array().unwrap().contains(&"a0dead".into()),
+                "{al}"
+            );
+            real_alerts += 1;
+        }
+    }
+    assert!(real_alerts > 0, "the real pair alerts");
+    let last = recs.last().unwrap();
+    assert_eq!(last["status"]["two_places"], serde_json::json!(["a0dead"]));
+    assert_eq!(
+        last["status"]["tracker"]["two_places"], 1,
+        "{}",
+        last["status"]
+    );
+    let why = last["skipped"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["id"] == "a0dead")
+        .expect("a0dead listed among the skipped");
+    assert!(
+        why["reason"]
+            .as_str()
+            .unwrap()
+            .contains("two places at once"),
+        "{why}"
+    );
+    // The other aircraft of the head-on pair is forecast as usual.
+    assert!(last["aircraft"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|a| a["id"] == "a00011"));
+}

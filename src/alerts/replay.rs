@@ -13,9 +13,10 @@ use crate::conflict::{self, ProbeLimits};
 use crate::data::input::{parse_tracks, Format};
 use crate::data::{Icao, Report};
 use crate::error::{Error, Result};
-use crate::geo::{Projection, FT_KM};
+use crate::geo::Projection;
 use crate::live::feed::{Feed, FeedStats, SbsFile, Speed, State};
 use crate::live::session::{Session, SessionOptions};
+use crate::live::tracker::{TWO_PLACES_JUMPS, TWO_PLACES_WINDOW_S};
 use crate::live::update::Forward;
 use crate::predictor::Predictor;
 
@@ -95,10 +96,19 @@ impl Recording {
             .iter()
             .map(|(&id, &a)| (a, id.to_string()))
             .collect();
+        let mut notes = tracks.notes.clone();
+        let two = two_places(tracks.format, &bytes, &tracks.scene, scene, sbs_offset_s);
+        for id in &two {
+            notes.push(format!(
+                "{}: aircraft {id} reports two places at once (3 steps too far to be flown within 60 s): left out of the truth",
+                path.display()
+            ));
+        }
         let samples: Vec<(Icao, i64, [f64; 3])> = tracks
             .scene
             .rows
             .iter()
+            .filter(|r| !two.contains(&r.id))
             .map(|r| (address[r.id.as_str()], t0.round() as i64 + r.frame, r.pos))
             .collect();
         let truth = Truth::new(&samples, horizontal_km, vertical_km);
@@ -134,7 +144,7 @@ impl Recording {
             feed,
             truth,
             names,
-            notes: tracks.notes,
+            notes,
         })
     }
 }
@@ -457,7 +467,110 @@ pub fn evaluate(
 /// paths, and 5 s steps keep a turning one within metres of its arc.
 pub const KINEMATIC_STEP_S: f64 = 5.0;
 
-/// The separation minima of the default probe, in ft (for messages).
-pub fn minima_ft(opts: &conflict::ConflictOptions) -> (f64, f64) {
-    (opts.horizontal_km / FT_KM, opts.vertical_km / FT_KM)
+/// Counts one aircraft's implausible steps (longer than the tracker's plausible jump), as
+/// the tracker does: [`TWO_PLACES_JUMPS`] within [`TWO_PLACES_WINDOW_S`] say two aircraft
+/// report on one address, and its truth is neither's.
+#[derive(Default)]
+struct Jumps {
+    last: Option<(f64, [f64; 3])>,
+    pending: Option<(f64, [f64; 3])>,
+    at: std::collections::VecDeque<f64>,
+    two: bool,
+}
+
+impl Jumps {
+    /// Takes the next position: as the tracker, a position too far from the last one kept is
+    /// set aside (a glitch costs one jump, not two), and two such that agree restart the track.
+    fn push(&mut self, t: f64, p: [f64; 3]) {
+        use crate::live::tracker::{JUMP_SLACK_KM, MAX_JUMP_KT};
+        let plausible = |(lt, lp): (f64, [f64; 3])| {
+            let d = (p[0] - lp[0]).hypot(p[1] - lp[1]);
+            t > lt && d <= MAX_JUMP_KT * crate::data::envelope::KT_KM_S * (t - lt) + JUMP_SLACK_KM
+        };
+        match self.last {
+            Some(last) if !plausible(last) => {
+                self.at.push_back(t);
+                while self
+                    .at
+                    .front()
+                    .is_some_and(|&j| t - j > TWO_PLACES_WINDOW_S)
+                {
+                    self.at.pop_front();
+                }
+                self.two |= self.at.len() >= TWO_PLACES_JUMPS;
+                match self.pending.take() {
+                    Some(pend) if plausible(pend) => self.last = Some((t, p)),
+                    _ => self.pending = Some((t, p)),
+                }
+            }
+            _ => {
+                self.last = Some((t, p));
+                self.pending = None;
+            }
+        }
+    }
+}
+
+/// The addresses of an SBS-1 log, or the aircraft of a scene, that report two places at once.
+fn two_places(
+    format: Format,
+    bytes: &[u8],
+    scene_file: &crate::data::scene_file::SceneFile,
+    scene: &Scene,
+    offset_s: f64,
+) -> Vec<String> {
+    let mut by: HashMap<String, Jumps> = HashMap::new();
+    if format == Format::Sbs {
+        let proj = Projection::new(scene);
+        let text = String::from_utf8_lossy(bytes);
+        for line in text.lines() {
+            let Ok(crate::data::sbs::Line::Report(r)) =
+                crate::data::sbs::parse_line(line, offset_s)
+            else {
+                continue;
+            };
+            if let (Some(icao), Some((lat, lon))) = (r.icao, r.position) {
+                let p = proj.to_scene(lat, lon, r.alt_ft.unwrap_or(0.0));
+                by.entry(icao.to_string()).or_default().push(r.time_s, p);
+            }
+        }
+    } else {
+        for (id, track) in scene_file.tracks() {
+            let j = by.entry(id.to_string()).or_default();
+            for (&f, &p) in &track {
+                j.push(f as f64, p);
+            }
+        }
+    }
+    let mut out: Vec<String> = by
+        .into_iter()
+        .filter(|(_, j)| j.two)
+        .map(|(id, _)| id)
+        .collect();
+    out.sort_unstable();
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn two_aircraft_on_one_address_are_told_from_one_and_a_glitch() {
+        // Alternating 9 km apart twice a second: a jump at every report after the first.
+        let mut two = Jumps::default();
+        for k in 0..6 {
+            let x = if k % 2 == 0 { 0.0 } else { 9.0 };
+            two.push(0.5 * f64::from(k), [x, 0.0, 1.0]);
+        }
+        assert!(two.two);
+        // One bad decode a minute on a steady track: never three within 60 s.
+        let mut one = Jumps::default();
+        for k in 0..300 {
+            let t = f64::from(k);
+            let y = if k % 45 == 20 { 5.0 } else { 0.0 };
+            one.push(t, [0.06 * t, y, 1.0]);
+        }
+        assert!(!one.two);
+    }
 }

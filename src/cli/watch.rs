@@ -451,6 +451,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 late_ms: step.late_ms,
                 updates_skipped: session.updates_skipped(),
                 fields: session.region().map(|r| r.fields().len()),
+                two_places: tracker
+                    .two_places(t)
+                    .iter()
+                    .map(|i| i.to_string())
+                    .collect(),
             };
             let record = out::jsonl::UpdateRecord {
                 time_s: t,

@@ -104,6 +104,10 @@ pub struct Counts {
     /// Tracks whose last position was over `max_gap_s` old, given up for a new aircraft when
     /// the tracker was full (their history would restart anyway).
     pub evicted: u64,
+    /// Times an address was found reporting two places at once ([`TWO_PLACES_JUMPS`]
+    /// implausible jumps within [`TWO_PLACES_WINDOW_S`]: a shared, duplicated or spoofed
+    /// address); not forecast while it does ([`Tracker::two_places`] names them).
+    pub two_places: u64,
 }
 
 /// One aircraft ready to predict.
@@ -147,9 +151,43 @@ struct Track {
     /// A position set aside as implausible, (time s, scene km): if the next one agrees with it
     /// and not with the track, the track starts again from the two.
     pending: Option<(f64, [f64; 3])>,
+    /// Times of its recent implausible jumps, newest last (at most [`TWO_PLACES_JUMPS`]).
+    jumps: VecDeque<f64>,
 }
 
+/// An address with this many implausible jumps within [`TWO_PLACES_WINDOW_S`] reports two
+/// places at once (two aircraft sharing an address, a duplicated or spoofed one): one bad decode
+/// is one jump, two aircraft alternating on one address are one every report.
+pub const TWO_PLACES_JUMPS: usize = 3;
+pub const TWO_PLACES_WINDOW_S: f64 = 60.0;
+/// It stays so until this long after its last jump: its history may still hold the other place.
+pub const TWO_PLACES_HOLD_S: f64 = 60.0;
+
 impl Track {
+    /// Records an implausible jump at `t`; returns whether the address now reports two places
+    /// at once and did not just before.
+    fn jump(&mut self, t: f64) -> bool {
+        let before = self.two_places(t);
+        if self.jumps.len() == TWO_PLACES_JUMPS {
+            self.jumps.pop_front();
+        }
+        self.jumps.push_back(t);
+        !before && self.two_places(t)
+    }
+
+    /// Whether [`TWO_PLACES_JUMPS`] implausible jumps fell within [`TWO_PLACES_WINDOW_S`] and
+    /// the last of them at most [`TWO_PLACES_HOLD_S`] before `now_s`.
+    fn two_places(&self, now_s: f64) -> bool {
+        match (self.jumps.front(), self.jumps.back()) {
+            (Some(&first), Some(&last)) => {
+                self.jumps.len() == TWO_PLACES_JUMPS
+                    && last - first <= TWO_PLACES_WINDOW_S
+                    && now_s - last <= TWO_PLACES_HOLD_S
+            }
+            _ => false,
+        }
+    }
+
     /// The report's identity fields: when heard, callsign, velocity, altitude, ground state.
     fn note(&mut self, r: &Report) {
         self.last_heard_s = self.last_heard_s.max(r.time_s);
@@ -363,12 +401,14 @@ impl Tracker {
                             && plausible(pp, pt, p, r.time_s) =>
                     {
                         self.counts.track_restarts += 1;
+                        self.counts.two_places += u64::from(t.jump(r.time_s));
                         t.samples.clear();
                         t.samples.push_back(pt, pp);
                     }
                     _ => {
                         t.pending = Some((r.time_s, p));
                         self.counts.implausible_jumps += 1;
+                        self.counts.two_places += u64::from(t.jump(r.time_s));
                         return None;
                     }
                 }
@@ -509,6 +549,19 @@ impl Tracker {
         }
     }
 
+    /// The addresses reporting two places at once at `now_s` (see [`TWO_PLACES_JUMPS`]), in
+    /// order.
+    pub fn two_places(&self, now_s: f64) -> Vec<Icao> {
+        let mut v: Vec<Icao> = self
+            .tracks
+            .iter()
+            .filter(|(_, t)| t.two_places(now_s))
+            .map(|(i, _)| *i)
+            .collect();
+        v.sort_unstable();
+        v
+    }
+
     /// The history ending at `now_s` of every aircraft that has one, in address order, and the
     /// reason for every other aircraft heard.
     pub fn histories(&self, now_s: f64) -> (Vec<Tracked>, Vec<NotPredicted>) {
@@ -524,6 +577,12 @@ impl Tracker {
             };
             if t.on_ground {
                 not.push(skip("on the ground".into()));
+                continue;
+            }
+            if t.two_places(now_s) {
+                not.push(skip(format!(
+                    "the address reports two places at once ({TWO_PLACES_JUMPS} positions too far from its track to be flown within {TWO_PLACES_WINDOW_S:.0} s): a shared, duplicated or spoofed address, not forecast or alerted as one aircraft"
+                )));
                 continue;
             }
             let ring = t.samples.ring();
