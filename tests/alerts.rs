@@ -60,12 +60,36 @@ fn scripted_encounters_give_their_known_losses_and_lead_times() {
             "--json",
             "--alert-log",
             log.to_str().unwrap(),
+            "--sweep",
         ],
         Duration::from_secs(120),
     );
     let v = json(&o);
     let ev = &v["evaluation"];
     assert_eq!(ev["losses"], 1, "{ev}");
+    // The operating curves: a straight line looking 20 s ahead cannot warn 30 s ahead, one
+    // looking 120 s ahead warns from the first full history; the model's alerts thin out as
+    // its threshold rises.
+    let curve = ev["curve"].as_array().unwrap();
+    let point = |source: &str, within: f64, held: bool| {
+        curve
+            .iter()
+            .find(|p| p["source"] == source && p["rule"]["within_s"] == within && p["held"] == held)
+            .unwrap_or_else(|| panic!("no {source} {within} in {curve:?}"))
+    };
+    assert_eq!(point("straight-line", 20.0, false)["not_warned_30_s"], 1);
+    assert_eq!(point("straight-line", 120.0, false)["not_warned_30_s"], 0);
+    for held in [false, true] {
+        let rates: Vec<f64> = curve
+            .iter()
+            .filter(|p| {
+                p["source"] == "model" && p["rule"]["within_s"] == 60.0 && p["held"] == held
+            })
+            .map(|p| p["alerted_pair_updates_per_hour"].as_f64().unwrap())
+            .collect();
+        assert!(rates.len() >= 5, "{rates:?}");
+        assert!(rates.windows(2).all(|w| w[0] >= w[1]), "{rates:?}");
+    }
     assert_eq!(ev["onsets"][0]["ids"], serde_json::json!(["A", "B"]));
     // Frame 0 is the scene epoch.
     let epoch = 1_780_315_200i64;
@@ -233,7 +257,18 @@ fn eval_alerts_on_a_replay_lists_the_alerts_watch_writes() {
         "the simulated hour should raise alerts ({} alerted pair-updates)",
         watch.len()
     );
-    assert_eq!(watch, eval, "eval --alerts and watch part");
+    // The first few differences, not two maps of thousands of entries.
+    let keys: std::collections::BTreeSet<&Key> = watch.keys().chain(eval.keys()).collect();
+    let differ: Vec<_> = keys
+        .into_iter()
+        .filter(|k| watch.get(*k) != eval.get(*k))
+        .take(5)
+        .map(|k| (k, watch.get(k), eval.get(k)))
+        .collect();
+    assert!(
+        differ.is_empty(),
+        "eval --alerts and watch part (key, watch, eval): {differ:?}"
+    );
     let ev = &v["evaluation"];
     assert_eq!(ev["updates"].as_u64().unwrap() as usize, records.len());
     let model = &ev["systems"][0];

@@ -5,6 +5,8 @@
 
 pub mod kinematic;
 #[cfg(not(target_arch = "wasm32"))]
+pub mod recording;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod replay;
 pub mod score;
 pub mod truth;

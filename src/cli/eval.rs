@@ -80,6 +80,11 @@ pub struct Args {
     /// with what the recording shows next (`loss_in_s`, `judged`).
     #[arg(long, value_name = "FILE", requires = "alerts")]
     alert_log: Option<PathBuf>,
+    /// With --alerts: also the operating curves, losses not warned 30 s ahead against nuisance
+    /// alerts per hour, as the model's look-ahead and threshold and the kinematic probes'
+    /// look-ahead vary (the model's probe then runs at threshold 0.05).
+    #[arg(long, requires = "alerts")]
+    sweep: bool,
     /// Data set folder (all *.txt scene files below it) or one track file of any format (one
     /// recording with --alerts).
     dir: PathBuf,

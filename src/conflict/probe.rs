@@ -77,6 +77,10 @@ pub struct Alert {
     /// Probability of a loss of separation during each forecast step (from the previous step, or
     /// from now for the first); a loss that lasts several steps counts in each.
     pub per_step: Vec<f64>,
+    /// Probability of a first loss of separation by the end of each forecast step: entry j is
+    /// the sum of p_a(k)·p_b(l) over the mode pairs whose first loss is within (j + 1) steps
+    /// (non-decreasing; the last is `probability`).
+    pub cumulative: Vec<f64>,
     /// The earliest loss over every mode pair that loses separation.
     pub earliest: ModePair,
     /// The most likely mode pair that loses separation.
@@ -382,6 +386,7 @@ fn mode_probabilities(f32s: &[f32], modes: usize) -> Vec<f64> {
 fn pair(paths: &Paths, a: usize, b: usize, opts: &ConflictOptions) -> Option<Alert> {
     let steps = paths.points - 1;
     let mut per_step = vec![0.0; steps];
+    let mut first_at = vec![0.0; steps];
     let mut probability = 0.0;
     let mut earliest: Option<ModePair> = None;
     let mut likely: Option<ModePair> = None;
@@ -404,6 +409,7 @@ fn pair(paths: &Paths, a: usize, b: usize, opts: &ConflictOptions) -> Option<Ale
                 if let Some(tau) = first_loss(r0, r1, h, v) {
                     per_step[j] += w;
                     if first.is_none() {
+                        first_at[j] += w;
                         let at = |p: &[[f64; 3]]| lerp(p[j], p[j + 1], tau);
                         first = Some(ModePair {
                             modes: [k, l],
@@ -439,9 +445,22 @@ fn pair(paths: &Paths, a: usize, b: usize, opts: &ConflictOptions) -> Option<Ale
         b,
         probability: probability.clamp(0.0, 1.0),
         per_step,
+        cumulative: cumulative(&first_at),
         earliest: earliest?,
         likely: likely?,
     })
+}
+
+/// The running sum of the first losses' probabilities by step, within [0, 1].
+fn cumulative(first_at: &[f64]) -> Vec<f64> {
+    let mut sum = 0.0;
+    first_at
+        .iter()
+        .map(|&w| {
+            sum += w;
+            sum.clamp(0.0, 1.0)
+        })
+        .collect()
 }
 
 fn sub(x: [f64; 3], y: [f64; 3]) -> [f64; 3] {
@@ -543,6 +562,7 @@ mod tests {
     fn pair_unpruned(paths: &Paths, a: usize, b: usize, opts: &ConflictOptions) -> Option<Alert> {
         let steps = paths.points - 1;
         let (mut per_step, mut probability) = (vec![0.0; steps], 0.0);
+        let mut first_at = vec![0.0; steps];
         let (mut earliest, mut likely): (Option<ModePair>, Option<ModePair>) = (None, None);
         for k in 0..paths.modes {
             for l in 0..paths.modes {
@@ -554,6 +574,7 @@ mod tests {
                     if let Some(tau) = first_loss(r0, r1, opts.horizontal_km, opts.vertical_km) {
                         per_step[j] += w;
                         if first.is_none() {
+                            first_at[j] += w;
                             let at = |p: &[[f64; 3]]| lerp(p[j], p[j + 1], tau);
                             first = Some(ModePair {
                                 modes: [k, l],
@@ -588,6 +609,7 @@ mod tests {
             b,
             probability: probability.clamp(0.0, 1.0),
             per_step,
+            cumulative: cumulative(&first_at),
             earliest: earliest?,
             likely: likely?,
         })
@@ -645,6 +667,16 @@ mod tests {
                     pair_unpruned(&paths, a, b, &opts),
                 );
                 found += usize::from(want.is_some());
+                if let Some(al) = &got {
+                    // The first losses by step: non-decreasing, ending at the probability,
+                    // and nothing before the earliest loss's step.
+                    let c = &al.cumulative;
+                    assert!(c.windows(2).all(|w| w[0] <= w[1]), "{c:?}");
+                    assert!((c[c.len() - 1] - al.probability).abs() < 1e-12);
+                    let step = (al.earliest.first_loss_s / 10.0).floor() as usize;
+                    assert!(c[..step.min(c.len())].iter().all(|&v| v == 0.0), "{al:?}");
+                    assert!(c[step.min(c.len() - 1)] > 0.0, "{al:?}");
+                }
                 assert_eq!(got, want, "n = {n}, pair ({a}, {b})");
             }
             assert!(found > 0, "n = {n}: the traffic has conflicts to compare");

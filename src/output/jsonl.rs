@@ -359,6 +359,7 @@ pub(crate) mod tests {
             b: 1,
             probability: -1.2345678901234567e-300,
             per_step: vec![-1.2345678901234567e-300; c.fut_len],
+            cumulative: vec![-1.2345678901234567e-300; c.fut_len],
             earliest: crate::conflict::ModePair {
                 modes: [c.modes - 1; 2],
                 probability: -1.2345678901234567e-300,
@@ -457,6 +458,7 @@ pub(crate) mod tests {
                 b: n - 1 - i,
                 probability: rng.uniform(),
                 per_step: (0..c.fut_len).map(|_| rng.uniform()).collect(),
+                cumulative: (0..c.fut_len).map(|_| rng.uniform()).collect(),
                 earliest: pair(rng),
                 likely: pair(rng),
             })

@@ -3,7 +3,8 @@
 //! aircraft did next (docs/EVAL.md, "Alerts").
 
 use anyhow::Context;
-use ascent::alerts::replay::{self, Evaluation, Recording};
+use ascent::alerts::recording::Recording;
+use ascent::alerts::replay::{self, Evaluation};
 use ascent::live::session::{SessionOptions, MAX_EVERY_S, MIN_EVERY_S};
 use ascent::live::tracker::TrackerOptions;
 
@@ -52,7 +53,6 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         record_positions: false,
         tiers,
     };
-    let kinematic = replay::kinematic_systems(config.fut_len as f64 * config.fut_dt_s);
     let mut log = log_path
         .map(ascent::files::AtomicFile::create)
         .transpose()?;
@@ -63,7 +63,7 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         &config,
         opts,
         &mut predictor,
-        &kinematic,
+        a.sweep,
         log.as_mut().map(|f| f as &mut dyn std::io::Write),
     )?;
     if let Some(f) = log {
@@ -93,6 +93,9 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         print_table(&ev, &model, &ran, &scene.name, seconds);
+        if a.sweep {
+            print_curve(&ev);
+        }
     }
     Ok(())
 }
@@ -151,4 +154,37 @@ fn print_table(ev: &Evaluation, model: &str, ran: &str, scene: &str, seconds: f6
     println!(
         "(≥15 s, ≥30 s: losses warned that far ahead; <30 s: not warned 30 s ahead; alerts/h: alerted pair-updates an hour; nuisance: the share followed by no loss within the horizon; {seconds:.1} s)"
     );
+}
+
+/// The operating curves: each rule's losses not warned 30 s ahead against its nuisance rate.
+fn print_curve(ev: &Evaluation) {
+    println!();
+    println!("operating curves (every alert listed | held by the tiers' raise rule and hold)");
+    println!(
+        "{:<14} {:>9} {:>9} {:>8} {:>11} {:>10} {:>8} {:>11} {:>10}",
+        "source",
+        "within",
+        "threshold",
+        "<30 s",
+        "nuisance/h",
+        "alerts/h",
+        "<30 s",
+        "nuisance/h",
+        "alerts/h"
+    );
+    for pair in ev.curve.chunks(2) {
+        let [all, held] = pair else { continue };
+        println!(
+            "{:<14} {:>7.0} s {:>9.2} {:>8} {:>11.1} {:>10.1} {:>8} {:>11.1} {:>10.1}",
+            all.source.name(),
+            all.rule.within_s,
+            all.rule.threshold,
+            format!("{}/{}", all.not_warned_30_s, all.losses),
+            all.nuisance_per_hour,
+            all.alerted_pair_updates_per_hour,
+            format!("{}/{}", held.not_warned_30_s, held.losses),
+            held.nuisance_per_hour,
+            held.alerted_pair_updates_per_hour,
+        );
+    }
 }
