@@ -235,7 +235,10 @@ fn eval_alerts_on_a_replay_lists_the_alerts_watch_writes() {
         }
     }
     let mut eval: BTreeMap<Key, (f64, String)> = BTreeMap::new();
-    for l in lines(&log).iter().filter(|l| l["system"] == "model") {
+    for l in lines(&log)
+        .iter()
+        .filter(|l| l["system"] == "model" && l["listed"] == true)
+    {
         let t = (l["time_s"].as_f64().unwrap() * 1e3).round() as i64;
         let ids = l["ids"].as_array().unwrap();
         let k = (
@@ -318,4 +321,53 @@ fn eval_alerts_refuses_what_it_cannot_score() {
     );
     assert!(!o.status.success());
     assert_eq!(std::fs::read_to_string(&scene).unwrap(), scripted());
+}
+
+/// Two aircraft parked beside each other at a neighbouring field, their positions without a
+/// surface flag (a scene file has none) and their altitude below the field's (-200 ft, as a
+/// pressure altitude reads under a high QNH), and the head-on pair of [`scripted`] above: the
+/// parked pair is never paired, not in the truth's losses nor in any system's alerts.
+#[test]
+fn parked_aircraft_without_surface_flags_are_never_paired() {
+    let d = common::Scratch::new("alerts-parked");
+    let mut s = scripted();
+    for t in 0..=200 {
+        // A few metres of position noise, as a parked transponder reports.
+        let j = 0.003 * f64::from((t * 7) % 5) - 0.006;
+        s += &format!("{t} P1 {:.4} 3.0000 -0.0610\n", 4.0 + j);
+        s += &format!("{t} P2 {:.4} 3.0100 -0.0610\n", 4.01 - j);
+        // A third taxis past them at 15 kt.
+        s += &format!("{t} P3 {:.4} 3.0300 -0.0610\n", 3.5 + 0.0077 * f64::from(t));
+    }
+    let scene = d.join("parked.txt");
+    std::fs::write(&scene, s).unwrap();
+    let log = d.join("alerts.jsonl");
+    let o = ascent(
+        &[
+            "eval",
+            "--alerts",
+            scene.to_str().unwrap(),
+            "--backend",
+            "cpu",
+            "--json",
+            "--alert-log",
+            log.to_str().unwrap(),
+        ],
+        Duration::from_secs(120),
+    );
+    let v = json(&o);
+    let ev = &v["evaluation"];
+    assert_eq!(ev["losses"], 1, "only the head-on pair's: {ev}");
+    assert_eq!(ev["inside_at_first_sight"], 0, "{ev}");
+    assert_eq!(
+        ev["aircraft_forecast"], 7,
+        "parked aircraft are still forecast"
+    );
+    for l in lines(&log) {
+        let ids = l["ids"].as_array().unwrap();
+        assert!(
+            !ids.iter().any(|i| i.as_str().unwrap().starts_with('P')),
+            "a parked aircraft alerted: {l}"
+        );
+    }
 }

@@ -12,8 +12,8 @@ use std::collections::HashMap;
 use std::io::Write;
 
 use crate::config::{Config, Scene};
+use crate::conflict;
 use crate::conflict::tier::{Tier, TierPolicy, Tiers};
-use crate::conflict::{self, ProbeLimits};
 use crate::data::Icao;
 use crate::error::{Error, Result};
 use crate::live::feed::State;
@@ -155,6 +155,9 @@ pub struct CurvePoint {
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Evaluation {
     pub updates: usize,
+    /// Feed time of the first update, s; the others follow every `every_s` but after a jump.
+    pub first_update_s: f64,
+    pub every_s: f64,
     /// Hours the updates covered (updates × the update interval).
     pub hours: f64,
     pub aircraft: usize,
@@ -177,20 +180,31 @@ pub struct OnsetName {
     pub time_s: i64,
 }
 
-/// One alerted pair at one update, for the alert log.
+/// One alerted pair at one update, for the alert log: listed by the update, or held by its
+/// tier after its alerts stopped (then the alert's own fields are `null`).
 #[derive(serde::Serialize)]
 struct LogLine<'a> {
     time_s: f64,
     system: &'a str,
     ids: [&'a str; 2],
-    probability: f64,
-    first_loss_s: f64,
+    listed: bool,
+    probability: Option<f64>,
+    first_loss_s: Option<f64>,
     tier: Tier,
     /// Seconds from the update to the pair's first second inside the volume within the
     /// system's look-ahead; `null` when there is none.
     loss_in_s: Option<f64>,
     /// False when the recording ends within the look-ahead without a loss.
     judged: bool,
+    /// The pair now: horizontal and vertical distance, km, and how fast the horizontal
+    /// distance shrinks, km/s (over the last 5 s of history; negative when they part).
+    range_km: Option<f64>,
+    vertical_km: Option<f64>,
+    closing_km_s: Option<f64>,
+    /// The probability of a first loss by the end of each forecast step.
+    cumulative: Option<&'a [f64]>,
+    /// Seconds between those steps.
+    step_s: Option<f64>,
 }
 
 /// A pair that some rule may alert, at one update.
@@ -205,6 +219,32 @@ struct Candidate {
     /// P(first loss by the end of step j), steps `dt_s` apart.
     cumulative: Vec<f64>,
     dt_s: f64,
+    /// (range km, vertical km, closing km/s) now ([`geometry`]).
+    now: [f64; 3],
+}
+
+/// Two histories' horizontal and vertical distance at their last point, km, and how fast the
+/// horizontal distance shrank over the last 5 s (or the whole history), km/s.
+fn geometry(a: &crate::History, b: &crate::History, dt_s: f64) -> [f64; 3] {
+    let n = a.points.len().min(b.points.len());
+    let at = |i: usize| {
+        let (p, q) = (a.points[i], b.points[i]);
+        (
+            f64::from(p[0] - q[0]).hypot(f64::from(p[1] - q[1])),
+            f64::from(p[2] - q[2]).abs(),
+        )
+    };
+    if n == 0 {
+        return [0.0; 3];
+    }
+    let m = ((5.0 / dt_s).round() as usize).max(1).min(n - 1);
+    let (r, v) = at(n - 1);
+    let closing = if m > 0 {
+        (at(n - 1 - m).0 - r) / (m as f64 * dt_s)
+    } else {
+        0.0
+    };
+    [r, v, closing]
 }
 
 impl Candidate {
@@ -277,6 +317,7 @@ pub fn evaluate(
                         first_loss_s: al.likely.first_loss_s,
                         cumulative: al.cumulative.clone(),
                         dt_s,
+                        now: geometry(&a.history, &b.history, config.hist_dt_s),
                     }
                 })
                 .collect()
@@ -297,7 +338,9 @@ pub fn evaluate(
             let dt = KINEMATIC_STEP_S;
             let steps = ((horizon / dt).round() as usize).max(1);
             let p = kinematic::forecast(kind, &histories, config.hist_dt_s, dt, steps);
-            let probe = conflict::probe_bounded(&now, &p, &probe_opts, ProbeLimits::default())?;
+            let hs: Vec<&crate::History> = histories.iter().collect();
+            let probe =
+                conflict::surface::probe_airborne(&now, &p, &hs, config.hist_dt_s, &probe_opts)?;
             found
                 .entry(source)
                 .or_default()
@@ -316,19 +359,25 @@ pub fn evaluate(
         if let Some(w) = log.as_deref_mut() {
             for (n, update) in graded.iter().enumerate() {
                 let t = times[n];
-                for &(c, tier) in update {
-                    let c = &found[&sys.source][n][c];
-                    let loss = truth.loss_within(c.pair, t, t + sys.rule.within_s);
-                    let (a, b) = (name(c.pair.0), name(c.pair.1));
+                for g in update {
+                    let c = g.candidate.map(|i| &found[&sys.source][n][i]);
+                    let loss = truth.loss_within(g.pair, t, t + sys.rule.within_s);
+                    let (a, b) = (name(g.pair.0), name(g.pair.1));
                     let line = LogLine {
                         time_s: t,
                         system: &name_of,
                         ids: [&a, &b],
-                        probability: c.within(sys.rule.within_s),
-                        first_loss_s: c.first_loss_s,
-                        tier,
+                        listed: c.is_some(),
+                        probability: c.map(|c| c.within(sys.rule.within_s)),
+                        first_loss_s: c.map(|c| c.first_loss_s),
+                        tier: g.tier,
                         loss_in_s: loss.map(|l| l as f64 - t),
                         judged: loss.is_some() || truth.covers(t + sys.rule.within_s),
+                        range_km: c.map(|c| c.now[0]),
+                        vertical_km: c.map(|c| c.now[1]),
+                        closing_km_s: c.map(|c| c.now[2]),
+                        cumulative: c.map(|c| c.cumulative.as_slice()),
+                        step_s: c.map(|c| c.dt_s),
                     };
                     serde_json::to_writer(&mut *w, &line)
                         .map_err(|e| Error::Config(format!("the alert log: {e}")))?;
@@ -340,7 +389,7 @@ pub fn evaluate(
         let levels = Level::ALL
             .iter()
             .map(|&level| {
-                let a = alerted(&found[&sys.source], &graded, |t| level.admits(t));
+                let a = alerted(&graded, level);
                 (level, score(&a, &times, &truth, sys.rule.within_s, hours))
             })
             .collect();
@@ -364,6 +413,8 @@ pub fn evaluate(
         .collect();
     Ok(Evaluation {
         updates: times.len(),
+        first_update_s: times.first().copied().unwrap_or(0.0),
+        every_s,
         hours,
         aircraft: truth.aircraft,
         aircraft_forecast: forecast_seen.len(),
@@ -376,14 +427,23 @@ pub fn evaluate(
     })
 }
 
-/// The candidates `rule` alerts at each update, with their tiers: (index into the update's
-/// candidates, tier), graded with `policy`'s hysteresis over the updates as `watch` grades.
+/// One pair with an alert or a tier at one update.
+struct Graded {
+    pair: Pair,
+    /// The update's candidate it is, when the rule alerts it now; `None` for a pair whose tier
+    /// is held after its alerts stopped (what the cockpit outputs and the map still show).
+    candidate: Option<usize>,
+    tier: Tier,
+}
+
+/// The candidates `rule` alerts at each update and the pairs whose tier is held, graded with
+/// `policy`'s hysteresis over the updates as `watch` grades.
 fn grade(
     found: &[Vec<Candidate>],
     times: &[f64],
     rule: Rule,
     policy: TierPolicy,
-) -> Result<Vec<Vec<(usize, Tier)>>> {
+) -> Result<Vec<Vec<Graded>>> {
     let mut tiers = Tiers::new(policy)?;
     let mut out = Vec::with_capacity(found.len());
     for (update, &t) in found.iter().zip(times) {
@@ -402,23 +462,46 @@ fn grade(
                 )
             })
             .collect();
-        let t = tiers.update(t, &graded);
-        out.push(kept.into_iter().zip(t).collect());
+        let listed = tiers.update(t, &graded);
+        let mut now: Vec<Graded> = kept
+            .iter()
+            .zip(listed)
+            .map(|(&i, tier)| Graded {
+                pair: update[i].pair,
+                candidate: Some(i),
+                tier,
+            })
+            .collect();
+        let held: Vec<Graded> = tiers
+            .active()
+            .into_iter()
+            .filter_map(|(a, b, tier)| {
+                let p = pair(Icao::parse(a)?, Icao::parse(b)?);
+                (!now.iter().any(|g| g.pair == p)).then_some(Graded {
+                    pair: p,
+                    candidate: None,
+                    tier,
+                })
+            })
+            .collect();
+        now.extend(held);
+        out.push(now);
     }
     Ok(out)
 }
 
-/// The alerted pairs of `graded` whose tier `admit` takes.
-fn alerted(
-    found: &[Vec<Candidate>],
-    graded: &[Vec<(usize, Tier)>],
-    admit: impl Fn(Tier) -> bool,
-) -> Alerted {
+/// The pairs of `graded` that `level` counts: every alert listed for [`Level::Any`], else each
+/// pair whose tier (held ones included) is at least the level's.
+fn alerted(graded: &[Vec<Graded>], level: Level) -> Alerted {
     let mut a = Alerted::default();
     for (n, update) in graded.iter().enumerate() {
-        for &(c, tier) in update {
-            if admit(tier) {
-                a.push(n as u32, found[n][c].pair);
+        for g in update {
+            let counts = match level {
+                Level::Any => g.candidate.is_some(),
+                l => l.admits(g.tier),
+            };
+            if counts {
+                a.push(n as u32, g.pair);
             }
         }
     }
@@ -462,7 +545,8 @@ fn operating_curves(
     for (source, rule) in rules {
         let graded = grade(&found[&source], times, rule, policy)?;
         for held in [false, true] {
-            let a = alerted(&found[&source], &graded, |t| !held || t >= Tier::Advisory);
+            let level = if held { Level::Advisory } else { Level::Any };
+            let a = alerted(&graded, level);
             let s = score(&a, times, truth, rule.within_s, hours);
             out.push(CurvePoint {
                 source,

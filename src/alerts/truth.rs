@@ -4,6 +4,7 @@
 
 use std::collections::{BTreeMap, HashMap};
 
+use crate::conflict::surface::MIN_AIRBORNE_KT;
 use crate::data::Icao;
 
 /// Two aircraft, the lower address first.
@@ -49,13 +50,40 @@ pub struct Truth {
     pub aircraft: usize,
 }
 
+/// Seconds either side of a sample over which its ground speed is measured.
+const SPEED_WINDOW_S: i64 = 5;
+
 impl Truth {
     /// From `(address, whole second, scene position km)` samples (at most one per aircraft and
-    /// second) and the minima, km.
+    /// second) and the minima, km. A sample moving slower than
+    /// [`crate::conflict::surface::MIN_AIRBORNE_KT`] over the seconds around it is on the surface
+    /// (a recording without surface flags holds parked and taxiing aircraft): it is seen, but
+    /// never in a loss of separation, as the probe never pairs such an aircraft.
     pub fn new(samples: &[(Icao, i64, [f64; 3])], horizontal_km: f64, vertical_km: f64) -> Truth {
+        let mut tracks: HashMap<Icao, BTreeMap<i64, [f64; 3]>> = HashMap::new();
+        for &(icao, t, p) in samples {
+            tracks.entry(icao).or_default().insert(t, p);
+        }
+        let min_km_s = MIN_AIRBORNE_KT * crate::data::envelope::KT_KM_S;
+        let moving = |icao: Icao, t: i64| {
+            let tr = &tracks[&icao];
+            let before = tr.range(t - SPEED_WINDOW_S..=t).next();
+            let after = tr.range(t..=t + SPEED_WINDOW_S).next_back();
+            match (before, after) {
+                (Some((&ta, pa)), Some((&tb, pb))) if tb - ta >= 2 => {
+                    (pb[0] - pa[0]).hypot(pb[1] - pa[1]) >= min_km_s * (tb - ta) as f64
+                }
+                // Too short a track to tell: taken as airborne.
+                _ => true,
+            }
+        };
         let mut seconds: BTreeMap<i64, Vec<(Icao, [f64; 3])>> = BTreeMap::new();
+        let mut surface: std::collections::HashSet<(Icao, i64)> = Default::default();
         for &(icao, t, p) in samples {
             seconds.entry(t).or_default().push((icao, p));
+            if !moving(icao, t) {
+                surface.insert((icao, t));
+            }
         }
         let mut aircraft: Vec<Icao> = samples.iter().map(|s| s.0).collect();
         aircraft.sort_unstable();
@@ -65,9 +93,15 @@ impl Truth {
             // Sorted by x: a sweep finds the pairs within the horizontal minimum on x.
             now.sort_by(|a, b| a.1[0].total_cmp(&b.1[0]).then(a.0.cmp(&b.0)));
             for (i, &(a, p)) in now.iter().enumerate() {
+                if surface.contains(&(a, t)) {
+                    continue;
+                }
                 for &(b, q) in &now[i + 1..] {
                     if q[0] - p[0] >= horizontal_km {
                         break;
+                    }
+                    if surface.contains(&(b, t)) {
+                        continue;
                     }
                     let h = (q[0] - p[0]).hypot(q[1] - p[1]);
                     if h < horizontal_km && (q[2] - p[2]).abs() < vertical_km {
@@ -171,13 +205,21 @@ mod tests {
             // Inside from the start until 20, apart 20..=59 (40 s), inside again from 60.
             let apart = (20..60).contains(&t) || (75..80).contains(&t);
             let dy = if apart { 2.0 } else { 0.1 };
-            s.push((Icao(7), t, [0.0, 0.0, 1.0]));
-            s.push((Icao(9), t, [0.0, dy, 1.0]));
+            // Both flying east at 60 m/s (standing still, they would be surface traffic).
+            let x = 0.06 * t as f64;
+            s.push((Icao(7), t, [x, 0.0, 1.0]));
+            s.push((Icao(9), t, [x, dy, 1.0]));
         }
         let truth = Truth::new(&s, 0.4572, 0.1372);
         // The 5 s apart at 75..80 is shorter than REARM_S: still the loss of 60.
         assert_eq!(truth.onsets.len(), 1);
         assert_eq!(truth.onsets[0].time_s, 60);
         assert_eq!(truth.inside_at_first_sight, 1);
+        // Parked side by side: never a loss.
+        let parked: Vec<_> = (0..100i64)
+            .flat_map(|t| [(Icao(1), t, [0.0, 0.0, 0.3]), (Icao(2), t, [0.01, 0.0, 0.3])])
+            .collect();
+        let truth = Truth::new(&parked, 0.4572, 0.1372);
+        assert_eq!((truth.onsets.len(), truth.inside_at_first_sight), (0, 0));
     }
 }

@@ -12,6 +12,7 @@
 
 pub mod probe;
 pub mod segment;
+pub mod surface;
 pub mod tier;
 
 pub use probe::{probe, probe_bounded, Alert, ConflictOptions, ModePair, Probe, ProbeLimits};

@@ -128,6 +128,9 @@ pub struct Probe {
     pub pairs_not_probed: usize,
     /// Alerts found but not listed, past [`ProbeLimits::max_alerts`].
     pub alerts_not_listed: usize,
+    /// Aircraft of the update left out of the probe as surface traffic (slower than
+    /// [`super::surface::MIN_AIRBORNE_KT`]); set by the update.
+    pub surface_aircraft: usize,
 }
 
 /// Alerts for every pair of aircraft whose probability of losing separation exceeds
@@ -177,6 +180,7 @@ pub fn probe_bounded(
         candidate_pairs: candidates,
         pairs_not_probed: candidates.saturating_sub(limits.max_pairs),
         alerts_not_listed,
+        surface_aircraft: 0,
     })
 }
 

@@ -4,7 +4,7 @@
 
 use web_time::Instant;
 
-use crate::conflict::{self, Alert, ConflictOptions, Probe, ProbeLimits};
+use crate::conflict::{self, Alert, ConflictOptions, Probe};
 use crate::data::Envelope;
 use crate::error::{Error, Result};
 use crate::forecast::Predictions;
@@ -28,7 +28,7 @@ pub struct Update {
     pub aircraft: Vec<Tracked>,
     pub predictions: Predictions,
     pub skipped: Vec<NotPredicted>,
-    /// The most probable alerts, within the probe's bounds ([`ProbeLimits::default`]).
+    /// The most probable alerts, within the probe's bounds ([`conflict::ProbeLimits::default`]).
     pub alerts: Vec<Alert>,
     /// What the probe's bounds left out, counted (its `alerts` are moved to `alerts`).
     pub probe: Probe,
@@ -195,8 +195,14 @@ pub fn run_region(
         .iter()
         .map(|t| t.history.points.last().copied().unwrap_or_default())
         .collect();
-    let mut probe =
-        conflict::probe_bounded(&now, &predictions, conflict_opts, ProbeLimits::default())?;
+    let histories: Vec<&crate::History> = aircraft.iter().map(|t| &t.history).collect();
+    let mut probe = conflict::surface::probe_airborne(
+        &now,
+        &predictions,
+        &histories,
+        hist_dt_s,
+        conflict_opts,
+    )?;
     let alerts = std::mem::take(&mut probe.alerts);
     let t3 = Instant::now();
     let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
