@@ -21,6 +21,28 @@ fn lines(path: &Path) -> Vec<serde_json::Value> {
         .collect()
 }
 
+/// `ascent eval --alerts INPUT --backend cpu --json --alert-log LOG EXTRA...`: its JSON and the
+/// log's lines.
+fn eval_alerts(
+    input: &Path,
+    log: &Path,
+    extra: &[&str],
+) -> (serde_json::Value, Vec<serde_json::Value>) {
+    let mut args = vec![
+        "eval",
+        "--alerts",
+        input.to_str().unwrap(),
+        "--backend",
+        "cpu",
+        "--json",
+        "--alert-log",
+        log.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let v = json(&ascent(&args, Duration::from_secs(300)));
+    (v, lines(log))
+}
+
 /// A scene file (km, 1 Hz, KBTP's frame): a head-on pair, A at x = -6 km and B at +6 km, each
 /// at 100 m/s towards the other at 900 m, so that their distance 12 - 0.2 t km falls below
 /// 1,500 ft (0.4572 km) after 57.71 s: the loss's onset is second 58. C and D converge as A
@@ -49,22 +71,7 @@ fn scripted_encounters_give_their_known_losses_and_lead_times() {
     let d = common::Scratch::new("alerts-scripted");
     let scene = d.join("scripted.txt");
     std::fs::write(&scene, scripted()).unwrap();
-    let log = d.join("alerts.jsonl");
-    let o = ascent(
-        &[
-            "eval",
-            "--alerts",
-            scene.to_str().unwrap(),
-            "--backend",
-            "cpu",
-            "--json",
-            "--alert-log",
-            log.to_str().unwrap(),
-            "--sweep",
-        ],
-        Duration::from_secs(120),
-    );
-    let v = json(&o);
+    let (v, log) = eval_alerts(&scene, &d.join("alerts.jsonl"), &["--sweep"]);
     let ev = &v["evaluation"];
     assert_eq!(ev["losses"], 1, "{ev}");
     // The operating curves: a straight line looking 20 s ahead cannot warn 30 s ahead, one
@@ -145,7 +152,6 @@ fn scripted_encounters_give_their_known_losses_and_lead_times() {
     }
     // The log's verdicts: the pair that lost separation has its loss 58 - t s after each
     // alert, the other none.
-    let log = lines(&log);
     assert!(!log.is_empty());
     for l in &log {
         let t = l["time_s"].as_f64().unwrap() - epoch as f64;
@@ -200,20 +206,7 @@ fn eval_alerts_on_a_replay_lists_the_alerts_watch_writes() {
         Duration::from_secs(300),
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = ascent(
-        &[
-            "eval",
-            "--alerts",
-            sbs.to_str().unwrap(),
-            "--backend",
-            "cpu",
-            "--json",
-            "--alert-log",
-            log.to_str().unwrap(),
-        ],
-        Duration::from_secs(300),
-    );
-    let v = json(&o);
+    let (v, log) = eval_alerts(&sbs, &log, &[]);
     type Key = (i64, String, String);
     let mut watch: BTreeMap<Key, (f64, String)> = BTreeMap::new();
     let records = lines(&jsonl);
@@ -235,7 +228,7 @@ fn eval_alerts_on_a_replay_lists_the_alerts_watch_writes() {
         }
     }
     let mut eval: BTreeMap<Key, (f64, String)> = BTreeMap::new();
-    for l in lines(&log)
+    for l in log
         .iter()
         .filter(|l| l["system"] == "model" && l["listed"] == true)
     {
@@ -341,21 +334,7 @@ fn parked_aircraft_without_surface_flags_are_never_paired() {
     }
     let scene = d.join("parked.txt");
     std::fs::write(&scene, s).unwrap();
-    let log = d.join("alerts.jsonl");
-    let o = ascent(
-        &[
-            "eval",
-            "--alerts",
-            scene.to_str().unwrap(),
-            "--backend",
-            "cpu",
-            "--json",
-            "--alert-log",
-            log.to_str().unwrap(),
-        ],
-        Duration::from_secs(120),
-    );
-    let v = json(&o);
+    let (v, log) = eval_alerts(&scene, &d.join("alerts.jsonl"), &[]);
     let ev = &v["evaluation"];
     assert_eq!(ev["losses"], 1, "only the head-on pair's: {ev}");
     assert_eq!(ev["inside_at_first_sight"], 0, "{ev}");
@@ -363,7 +342,7 @@ fn parked_aircraft_without_surface_flags_are_never_paired() {
         ev["aircraft_forecast"], 7,
         "parked aircraft are still forecast"
     );
-    for l in lines(&log) {
+    for l in &log {
         let ids = l["ids"].as_array().unwrap();
         assert!(
             !ids.iter().any(|i| i.as_str().unwrap().starts_with('P')),

@@ -217,7 +217,12 @@ mod tests {
         assert_eq!(truth.inside_at_first_sight, 1);
         // Parked side by side: never a loss.
         let parked: Vec<_> = (0..100i64)
-            .flat_map(|t| [(Icao(1), t, [0.0, 0.0, 0.3]), (Icao(2), t, [0.01, 0.0, 0.3])])
+            .flat_map(|t| {
+                [
+                    (Icao(1), t, [0.0, 0.0, 0.3]),
+                    (Icao(2), t, [0.01, 0.0, 0.3]),
+                ]
+            })
             .collect();
         let truth = Truth::new(&parked, 0.4572, 0.1372);
         assert_eq!((truth.onsets.len(), truth.inside_at_first_sight), (0, 0));
