@@ -10,6 +10,7 @@
 pub mod airport;
 pub mod archive;
 pub mod coverage;
+pub mod encounter;
 pub mod fields;
 pub mod flight;
 pub mod glider;
