@@ -1,4 +1,5 @@
-//! The scene-file and weights parsers return errors, never panics, on random and truncated bytes.
+//! The scene-file, weights and encounter-model parsers return errors, never panics, on random and
+//! truncated bytes (and an encounter model that still parses samples without panicking).
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -48,6 +49,25 @@ proptest! {
     #[test]
     fn scene_parser_survives_random_text(text in "[0-9a-zA-Z .eE+\\-\n#]{0,300}") {
         let _ = SceneFile::parse(text.as_bytes(), Path::new("fuzz.txt"));
+    }
+
+    #[test]
+    fn encounter_model_parser_survives_random_text(text in "[0-9 .e\\-\n#*\"a-zA-Z_,()+]{0,400}") {
+        let _ = ascent::sim::encounter::parse::parse(&text, Path::new("fuzz.txt"));
+    }
+
+    #[test]
+    fn encounter_models_survive_truncation_and_flips(cut in 0usize..180_000, flip in 0usize..180_000, to in 0u8..128) {
+        use ascent::sim::encounter::{parse::parse, Builtin, Generator, Stats};
+        let mut b = Builtin::Glider.text().as_bytes().to_vec();
+        if flip < b.len() { b[flip] = to; }
+        if cut % 3 == 0 { b.truncate(cut.min(b.len())); }
+        let Ok(text) = std::str::from_utf8(&b) else { return Ok(()) };
+        if let Ok(model) = parse(text, Path::new("fuzz.txt")) {
+            if let Ok(g) = Generator::new(&model, &[]) {
+                let _ = g.encounter(1, 0, &mut Stats::default());
+            }
+        }
     }
 
     #[test]

@@ -1,5 +1,6 @@
-//! `ascent simulate`: writes a SIMULATED traffic data set for KBTP or the field of a scene file
-//! (see `docs/DATA.md`).
+//! `ascent simulate`: writes a SIMULATED traffic data set for KBTP or the field of a scene file,
+//! or a SIMULATED encounter set sampled from an MIT Lincoln Laboratory encounter model (see
+//! `docs/DATA.md`).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -9,13 +10,16 @@ use ascent::sim::airport::Airfield;
 use ascent::sim::{write_dataset, SimOptions};
 
 #[derive(clap::Args, Debug)]
-#[command(group(clap::ArgGroup::new("to").required(true).args(["out", "sbs"])))]
+#[command(group(clap::ArgGroup::new("to").required(true).args(["out", "sbs", "encounter_out"])))]
 #[command(
     long_about = "Writes SIMULATED general-aviation traffic at KBTP in the TrajAir frame, or at \
 the field of --scene FILE (not recorded data): departures, arrivals, touch-and-goes and \
 transients under a slowly varying wind, with ADS-B-like noise and dropouts. Writes DIR/train and \
 DIR/test, one scene file per hour (and DIR/scene.json with --scene), or with --sbs one SBS-1 log \
-of --hours hours (what `ascent watch --sbs-file` replays)."
+of --hours hours (what `ascent watch --sbs-file` replays). With --encounters N, writes instead N \
+SIMULATED encounters of two aircraft sampled from an MIT Lincoln Laboratory encounter model \
+(uncorrelated VFR aircraft, gliders, or the correlated terminal geometry), one after another in \
+one geodetic track CSV, for scoring conflict alerts (`ascent eval --alerts`)."
 )]
 pub struct Args {
     /// Output folder (gets train/ and test/).
@@ -50,7 +54,8 @@ pub struct Args {
     #[arg(long, value_name = "R", conflicts_with_all = ["sbs", "region"])]
     coverage_km: Option<f64>,
     /// The field to simulate: a scene file with its runway and elevation (`ascent scene`,
-    /// `scenes/*.json`); default KBTP.
+    /// `scenes/*.json`); default KBTP. With --encounters: where the encounters fly (around the
+    /// scene's origin, heights above its field elevation).
     #[arg(long, value_name = "FILE", conflicts_with = "fields")]
     scene: Option<PathBuf>,
     /// Instead of one field, N made-up ones (1 to 256) for pretraining a generalist, each with
@@ -80,6 +85,27 @@ pub struct Args {
     /// Where the region's field files go (one per field, what `watch --fields` reads).
     #[arg(long, value_name = "DIR", requires = "region")]
     fields_out: Option<PathBuf>,
+    /// Instead of traffic, N SIMULATED encounters (1 to 100,000): two aircraft sampled from
+    /// --encounter-model coming close, each encounter 180 s and a 90 s gap before the next.
+    #[arg(
+        long,
+        value_name = "N",
+        requires = "encounter_out",
+        conflicts_with_all = ["out", "sbs", "fields", "region", "hours", "test_hours", "max_aircraft", "no_noise", "archive_share", "coverage_km"]
+    )]
+    encounters: Option<usize>,
+    /// The encounter model: `uncor` (MIT LL's uncorrelated model of VFR 1200-code aircraft),
+    /// `glider`, `terminal` (the correlated terminal geometry), or a model file in their format.
+    #[arg(
+        long,
+        value_name = "uncor|glider|terminal|PATH",
+        default_value = "uncor",
+        requires = "encounters"
+    )]
+    encounter_model: String,
+    /// Where the encounter set goes: one geodetic track CSV (`time_s,id,lat,lon,alt_ft`).
+    #[arg(long, value_name = "FILE.csv", requires = "encounters")]
+    encounter_out: Option<PathBuf>,
 }
 
 /// The field and its frame: KBTP, or those of `--scene`.
@@ -113,6 +139,9 @@ fn write_scene(out: &Path, def: &SceneDef) -> anyhow::Result<()> {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
+    if let Some(n) = a.encounters {
+        return encounters(&a, n);
+    }
     if let Some(n) = a.region {
         return region(&a, n);
     }
@@ -287,6 +316,62 @@ fn region(a: &Args, n: usize) -> anyhow::Result<()> {
         r.lines,
         log.display(),
         dir.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// `--encounters N`: an encounter set from an MIT LL model, one geodetic CSV.
+fn encounters(a: &Args, n: usize) -> anyhow::Result<()> {
+    use ascent::sim::encounter::{set, Generator, Source};
+    anyhow::ensure!(
+        (1..=set::MAX_ENCOUNTERS).contains(&n),
+        "--encounters {n}: give 1 to {} (docs/LIMITS.md)",
+        set::MAX_ENCOUNTERS
+    );
+    let out = a
+        .encounter_out
+        .as_ref()
+        .expect("clap requires --encounter-out");
+    let source = Source::from_arg(&a.encounter_model);
+    let mut inputs: Vec<(&str, &Path)> = Vec::new();
+    if let Source::File(p) = &source {
+        inputs.push(("--encounter-model", p));
+    }
+    if let Some(p) = &a.scene {
+        inputs.push(("--scene", p));
+    }
+    ascent::files::check_outputs(&inputs, &[("--encounter-out", out)])?;
+    let (scene, field_ft) = match &a.scene {
+        None => (ascent::Scene::kbtp(), ascent::sim::airport::KBTP_FIELD_FT),
+        Some(p) => {
+            let def = scene_json::read_def(p)?;
+            let ft = def.field_elevation_ft.ok_or_else(|| {
+                anyhow::anyhow!(
+                    "{}: no `field_elevation_ft`; the encounters' heights are above it (`ascent scene --elevation-ft N`)",
+                    p.display()
+                )
+            })?;
+            (def.frame, ft)
+        }
+    };
+    let start = Instant::now();
+    let (model, presets) = source.load()?;
+    let generator = Generator::new(&model, presets)?;
+    let place = set::Placement { scene, field_ft };
+    let s = set::write(out, &generator, n, a.seed, &place)?;
+    let st = s.stats;
+    eprintln!(
+        "simulated {n} encounters of {} at {}: {} lose separation (1,500 ft / 450 ft at closest approach), {} rows in {}; {} draws, {} outside the model's limits, {} pairs not placeable, {} empty-column draws ({:.1} s; SIMULATED data, not recorded)",
+        model.origin.display(),
+        place.scene.name,
+        s.losses,
+        s.rows,
+        out.display(),
+        st.drawn,
+        st.rejected,
+        st.unplaced,
+        st.empty_initial + st.held_transition,
         start.elapsed().as_secs_f64()
     );
     Ok(())
