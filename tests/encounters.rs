@@ -236,4 +236,17 @@ fn bad_counts_models_and_scenes_are_refused_with_nothing_written() {
     ]);
     assert_eq!(o.status.code(), Some(2), "a usage error");
     assert!(!out.exists());
+    let traffic = dir.join("traffic");
+    let o = simulate(&[
+        "--encounter-model",
+        "glider",
+        "--out",
+        traffic.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "--encounter-model without --encounters"
+    );
+    assert!(!traffic.exists());
 }

@@ -94,15 +94,16 @@ pub struct Args {
         conflicts_with_all = ["out", "sbs", "fields", "region", "hours", "test_hours", "max_aircraft", "no_noise", "archive_share", "coverage_km"]
     )]
     encounters: Option<usize>,
-    /// The encounter model: `uncor` (MIT LL's uncorrelated model of VFR 1200-code aircraft),
-    /// `glider`, `terminal` (the correlated terminal geometry), or a model file in their format.
+    /// The encounter model: `uncor` (MIT LL's uncorrelated model of VFR 1200-code aircraft; the
+    /// default), `glider`, `terminal` (the correlated terminal geometry), or a model file in
+    /// their format.
     #[arg(
         long,
         value_name = "uncor|glider|terminal|PATH",
-        default_value = "uncor",
-        requires = "encounters"
+        requires = "encounters",
+        conflicts_with_all = ["out", "sbs", "fields", "region"]
     )]
-    encounter_model: String,
+    encounter_model: Option<String>,
     /// Where the encounter set goes: one geodetic track CSV (`time_s,id,lat,lon,alt_ft`).
     #[arg(long, value_name = "FILE.csv", requires = "encounters")]
     encounter_out: Option<PathBuf>,
@@ -333,7 +334,7 @@ fn encounters(a: &Args, n: usize) -> anyhow::Result<()> {
         .encounter_out
         .as_ref()
         .expect("clap requires --encounter-out");
-    let source = Source::from_arg(&a.encounter_model);
+    let source = Source::from_arg(a.encounter_model.as_deref().unwrap_or("uncor"));
     let mut inputs: Vec<(&str, &Path)> = Vec::new();
     if let Source::File(p) = &source {
         inputs.push(("--encounter-model", p));
