@@ -41,6 +41,8 @@ fn opts(threshold: f64) -> ConflictOptions {
         horizontal_km: 0.5,
         vertical_km: 0.15,
         threshold,
+        // The whole horizon.
+        within_s: 3600.0,
     }
 }
 
@@ -288,6 +290,7 @@ fn on_simulated_traffic_the_probe_agrees_with_dense_sampling() {
         horizontal_km: 1.5,
         vertical_km: 0.3,
         threshold: 0.0,
+        within_s: 3600.0,
     };
     let (mut pairs, mut grazes) = (0, 0);
     for frame in (60..3600).step_by(10) {

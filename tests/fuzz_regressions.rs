@@ -170,6 +170,8 @@ fn feed_seeds_reach_every_part_of_the_update_loop() {
     assert_eq!(get("seed-replay-jump-back").jumps, 1, "{all:?}");
     assert!(get("seed-live-clock-ahead").clock_refused > 0, "{all:?}");
     assert!(get("seed-dense-burst").over_capacity > 0, "{all:?}");
+    // Its burst repeats the same places: standing aircraft, forecast but not paired (surface
+    // traffic); the probe's bounds under a moving dense burst are tests/hostile.rs'.
     let dense = get("seed-live-dense-burst");
-    assert!(dense.predicted > 0 && dense.candidate_pairs > 0, "{all:?}");
+    assert!(dense.predicted > 0 && dense.surface_aircraft > 0, "{all:?}");
 }

@@ -451,6 +451,7 @@ pub fn feed(data: &[u8]) -> FeedReached {
             reached.predicted = reached.predicted.max(u.aircraft.len());
             reached.alerts += u.alerts.len();
             reached.candidate_pairs += u.probe.candidate_pairs;
+            reached.surface_aircraft += u.probe.surface_aircraft;
             reached.jumps += step.jumped.is_some() as u64;
             match step.state {
                 State::Ended => break,
@@ -475,6 +476,8 @@ pub struct FeedReached {
     pub alerts: usize,
     /// Aircraft pairs close enough to probe, summed over the updates.
     pub candidate_pairs: usize,
+    /// Aircraft forecast but left out of the probe as surface traffic, summed over updates.
+    pub surface_aircraft: usize,
     pub jumps: u64,
     /// Live reports refused by the clock policy.
     pub clock_refused: u64,

@@ -71,14 +71,15 @@ impl System {
     }
 }
 
-/// The systems of the main table: the model as configured, and the straight line and the
-/// constant turn over the model's horizon and over 60 s (a caution's look-ahead).
-pub fn systems(model_horizon_s: f64, threshold: f64) -> Vec<System> {
+/// The systems of the main table: the model as configured (`model`: the probe's look-ahead,
+/// at most the horizon, and threshold), and the straight line and the constant turn over the
+/// model's horizon and over 60 s (a caution's look-ahead).
+pub fn systems(model_horizon_s: f64, model: Rule) -> Vec<System> {
     let mut v = vec![System {
         source: Source::Model,
         rule: Rule {
-            within_s: model_horizon_s,
-            threshold,
+            within_s: model.within_s.min(model_horizon_s),
+            threshold: model.threshold,
         },
     }];
     for source in [Source::StraightLine, Source::ConstantTurn] {
@@ -188,7 +189,10 @@ struct LogLine<'a> {
     system: &'a str,
     ids: [&'a str; 2],
     listed: bool,
+    /// Over the forecast's horizon, as `watch` writes it.
     probability: Option<f64>,
+    /// Of a first loss within the system's look-ahead: what its rule compares.
+    probability_within: Option<f64>,
     first_loss_s: Option<f64>,
     tier: Tier,
     /// Seconds from the update to the pair's first second inside the volume within the
@@ -212,15 +216,17 @@ struct Candidate {
     pair: Pair,
     /// The aircraft's ids in the update (the tiers' keys).
     ids: [String; 2],
-    /// Its probability of a loss within the horizon (the probe's sum, bit for bit).
-    probability: f64,
-    /// The first loss of its most likely conflicting mode pair, s (what the tiers grade).
-    first_loss_s: f64,
-    /// P(first loss by the end of step j), steps `dt_s` apart.
-    cumulative: Vec<f64>,
-    dt_s: f64,
+    /// The probe's alert (its first losses by step, its most likely mode pair's).
+    alert: conflict::Alert,
     /// (range km, vertical km, closing km/s) now ([`geometry`]).
     now: [f64; 3],
+}
+
+impl Candidate {
+    /// Its probability of a first loss within `within_s`.
+    fn within(&self, within_s: f64) -> f64 {
+        self.alert.within(within_s)
+    }
 }
 
 /// Two histories' horizontal and vertical distance at their last point, km, and how fast the
@@ -245,18 +251,6 @@ fn geometry(a: &crate::History, b: &crate::History, dt_s: f64) -> [f64; 3] {
         0.0
     };
     [r, v, closing]
-}
-
-impl Candidate {
-    /// Its probability of a first loss within `within_s`.
-    fn within(&self, within_s: f64) -> f64 {
-        let n = (within_s / self.dt_s).round() as usize;
-        match n {
-            0 => 0.0,
-            n if n >= self.cumulative.len() => self.probability,
-            n => self.cumulative[n - 1],
-        }
-    }
 }
 
 /// The model's threshold when an operating curve is asked for: the lowest threshold it tries.
@@ -284,9 +278,15 @@ pub fn evaluate(
     let tier_policy = opts.tiers;
     let every_s = opts.every_s;
     if sweep {
+        // Every pair any point of the curve may alert.
         opts.conflict.threshold = opts.conflict.threshold.min(SWEEP_FLOOR);
+        opts.conflict.within_s = conflict::probe::MAX_WITHIN_S;
     }
-    let probe_opts = opts.conflict;
+    // The kinematic forecasts' pairs over their whole horizon: each system's rule cuts them.
+    let kinematic_opts = conflict::ConflictOptions {
+        within_s: conflict::probe::MAX_WITHIN_S,
+        ..opts.conflict
+    };
     let mut session = Session::start(feed, scene, config, opts)?;
     let horizon = config.fut_len as f64 * config.fut_dt_s;
     // Per source, per update, the candidates.
@@ -305,7 +305,7 @@ pub fn evaluate(
         if u.probe.pairs_not_probed > 0 || u.probe.alerts_not_listed > 0 {
             bounded_updates += 1;
         }
-        let candidates = |alerts: &[conflict::Alert], dt_s: f64| -> Vec<Candidate> {
+        let candidates = |alerts: &[conflict::Alert]| -> Vec<Candidate> {
             alerts
                 .iter()
                 .map(|al| {
@@ -313,10 +313,7 @@ pub fn evaluate(
                     Candidate {
                         pair: pair(a.icao, b.icao),
                         ids: [a.id.clone(), b.id.clone()],
-                        probability: al.probability,
-                        first_loss_s: al.likely.first_loss_s,
-                        cumulative: al.cumulative.clone(),
-                        dt_s,
+                        alert: al.clone(),
                         now: geometry(&a.history, &b.history, config.hist_dt_s),
                     }
                 })
@@ -325,7 +322,7 @@ pub fn evaluate(
         found
             .entry(Source::Model)
             .or_default()
-            .push(candidates(&u.alerts, config.fut_dt_s));
+            .push(candidates(&u.alerts));
         let histories: Vec<crate::History> = u.aircraft.iter().map(|a| a.history.clone()).collect();
         let now: Vec<[f32; 3]> = histories
             .iter()
@@ -339,12 +336,17 @@ pub fn evaluate(
             let steps = ((horizon / dt).round() as usize).max(1);
             let p = kinematic::forecast(kind, &histories, config.hist_dt_s, dt, steps);
             let hs: Vec<&crate::History> = histories.iter().collect();
-            let probe =
-                conflict::surface::probe_airborne(&now, &p, &hs, config.hist_dt_s, &probe_opts)?;
+            let probe = conflict::surface::probe_airborne(
+                &now,
+                &p,
+                &hs,
+                config.hist_dt_s,
+                &kinematic_opts,
+            )?;
             found
                 .entry(source)
                 .or_default()
-                .push(candidates(&probe.alerts, dt));
+                .push(candidates(&probe.alerts));
         }
         if step.state == State::Ended {
             break;
@@ -353,7 +355,11 @@ pub fn evaluate(
     let hours = times.len() as f64 * every_s / 3600.0;
     let name = |i: Icao| names.get(&i).cloned().unwrap_or_else(|| i.to_string());
     let mut scored = Vec::new();
-    for sys in systems(horizon, conflict_opts.threshold) {
+    let model_rule = Rule {
+        within_s: conflict_opts.within_s,
+        threshold: conflict_opts.threshold,
+    };
+    for sys in systems(horizon, model_rule) {
         let graded = grade(&found[&sys.source], &times, sys.rule, tier_policy)?;
         let name_of = sys.name();
         if let Some(w) = log.as_deref_mut() {
@@ -368,16 +374,17 @@ pub fn evaluate(
                         system: &name_of,
                         ids: [&a, &b],
                         listed: c.is_some(),
-                        probability: c.map(|c| c.within(sys.rule.within_s)),
-                        first_loss_s: c.map(|c| c.first_loss_s),
+                        probability: c.map(|c| c.alert.probability),
+                        probability_within: c.map(|c| c.within(sys.rule.within_s)),
+                        first_loss_s: c.map(|c| c.alert.likely.first_loss_s),
                         tier: g.tier,
                         loss_in_s: loss.map(|l| l as f64 - t),
                         judged: loss.is_some() || truth.covers(t + sys.rule.within_s),
                         range_km: c.map(|c| c.now[0]),
                         vertical_km: c.map(|c| c.now[1]),
                         closing_km_s: c.map(|c| c.now[2]),
-                        cumulative: c.map(|c| c.cumulative.as_slice()),
-                        step_s: c.map(|c| c.dt_s),
+                        cumulative: c.map(|c| c.alert.cumulative.as_slice()),
+                        step_s: c.map(|c| c.alert.step_s),
                     };
                     serde_json::to_writer(&mut *w, &line)
                         .map_err(|e| Error::Config(format!("the alert log: {e}")))?;
@@ -450,15 +457,14 @@ fn grade(
         let kept: Vec<usize> = (0..update.len())
             .filter(|&i| update[i].within(rule.within_s) > rule.threshold)
             .collect();
-        let graded: Vec<(&str, &str, f64, f64)> = kept
+        let graded: Vec<(&str, &str, Tier)> = kept
             .iter()
             .map(|&i| {
                 let c = &update[i];
                 (
                     c.ids[0].as_str(),
                     c.ids[1].as_str(),
-                    c.within(rule.within_s),
-                    c.first_loss_s,
+                    policy.grade(|s| c.within(s)),
                 )
             })
             .collect();

@@ -14,9 +14,14 @@ pub struct AlertArgs {
     /// Vertical separation minimum of the conflict probe, ft.
     #[arg(long, default_value_t = 450.0, allow_negative_numbers = true)]
     sep_vertical_ft: f64,
-    /// Alert when the probability of a loss of separation exceeds this (0 to 1).
+    /// Alert when a first loss of separation within --alert-within-s is more likely than this
+    /// (0 to 1).
     #[arg(long, default_value_t = ConflictOptions::default().threshold, allow_negative_numbers = true)]
     alert_threshold: f64,
+    /// The look-ahead of that probability, s (up to 3600; the forecast's horizon, 120 s for the
+    /// embedded models, at most counts).
+    #[arg(long, default_value_t = ConflictOptions::default().within_s, allow_negative_numbers = true)]
+    alert_within_s: f64,
     /// An alert is a caution at this probability or more (0 to 1) ...
     #[arg(long, default_value_t = TierPolicy::default().caution_probability, allow_negative_numbers = true)]
     caution_probability: f64,
@@ -41,6 +46,7 @@ impl AlertArgs {
             horizontal_km: self.sep_horizontal_ft * FT_KM,
             vertical_km: self.sep_vertical_ft * FT_KM,
             threshold: self.alert_threshold,
+            within_s: self.alert_within_s,
         };
         c.validate()?;
         Ok(c)

@@ -13,18 +13,25 @@ pub struct ConflictOptions {
     pub horizontal_km: f64,
     /// Vertical separation below which a pair has lost separation, km.
     pub vertical_km: f64,
-    /// Alert when the probability of a loss of separation within the horizon exceeds this.
+    /// Alert when the probability of a first loss of separation within `within_s` exceeds
+    /// this.
     pub threshold: f64,
+    /// The look-ahead of that probability, s (the forecast horizon at most: a longer one is the
+    /// whole horizon).
+    pub within_s: f64,
 }
 
 impl Default for ConflictOptions {
     /// 1,500 ft and 450 ft: about the terminal-area well-clear values of DO-365 for
-    /// non-cooperative operations; alert above 10 %.
+    /// non-cooperative operations. Alert when a first loss within 60 s is more than 40 %
+    /// likely: the point of the development sets' operating curve chosen in docs/LIVE.md
+    /// ("How the defaults were chosen").
     fn default() -> Self {
         ConflictOptions {
             horizontal_km: 1500.0 * FT_KM,
             vertical_km: 450.0 * FT_KM,
-            threshold: 0.1,
+            threshold: 0.4,
+            within_s: 60.0,
         }
     }
 }
@@ -32,6 +39,8 @@ impl Default for ConflictOptions {
 /// The largest separation minima the probe takes (its pruning boxes grow with them).
 pub const MAX_HORIZONTAL_KM: f64 = 50.0;
 pub const MAX_VERTICAL_KM: f64 = 10.0;
+/// The longest look-ahead an alert's probability may take, s.
+pub const MAX_WITHIN_S: f64 = 3600.0;
 
 impl ConflictOptions {
     /// Checks the minima (positive, at most [`MAX_HORIZONTAL_KM`] and [`MAX_VERTICAL_KM`]) and
@@ -41,13 +50,15 @@ impl ConflictOptions {
             && self.horizontal_km <= MAX_HORIZONTAL_KM
             && self.vertical_km > 0.0
             && self.vertical_km <= MAX_VERTICAL_KM
-            && (0.0..=1.0).contains(&self.threshold);
+            && (0.0..=1.0).contains(&self.threshold)
+            && self.within_s > 0.0
+            && self.within_s <= MAX_WITHIN_S;
         if ok {
             Ok(())
         } else {
             Err(Error::Config(format!(
-                "conflict probe: horizontal {} km (0 to {MAX_HORIZONTAL_KM}], vertical {} km (0 to {MAX_VERTICAL_KM}], threshold {} [0, 1] (docs/LIMITS.md)",
-                self.horizontal_km, self.vertical_km, self.threshold
+                "conflict probe: horizontal {} km (0 to {MAX_HORIZONTAL_KM}], vertical {} km (0 to {MAX_VERTICAL_KM}], threshold {} [0, 1], within {} s (0 to {MAX_WITHIN_S}] (docs/LIMITS.md)",
+                self.horizontal_km, self.vertical_km, self.threshold, self.within_s
             )))
         }
     }
@@ -81,10 +92,29 @@ pub struct Alert {
     /// the sum of p_a(k)·p_b(l) over the mode pairs whose first loss is within (j + 1) steps
     /// (non-decreasing; the last is `probability`).
     pub cumulative: Vec<f64>,
+    /// Seconds between the forecast steps (of `per_step` and `cumulative`).
+    pub step_s: f64,
     /// The earliest loss over every mode pair that loses separation.
     pub earliest: ModePair,
     /// The most likely mode pair that loses separation.
     pub likely: ModePair,
+}
+
+impl Alert {
+    /// The probability of a first loss of separation within `s` seconds (of the step ends at or
+    /// before it; the whole horizon's beyond it).
+    pub fn within(&self, s: f64) -> f64 {
+        let n = if self.step_s > 0.0 {
+            (s / self.step_s + 1e-9).floor() as usize
+        } else {
+            usize::MAX
+        };
+        match n {
+            0 => 0.0,
+            n if n >= self.cumulative.len() => self.probability,
+            n => self.cumulative[n - 1],
+        }
+    }
 }
 
 /// How much work one probe may do: what bounds an update whatever the feed holds (1,000
@@ -165,7 +195,7 @@ pub fn probe_bounded(
     let mut alerts: Vec<Alert> = pairs
         .into_iter()
         .filter_map(|(a, b)| pair(&paths, a, b, opts))
-        .filter(|al| al.probability > opts.threshold)
+        .filter(|al| al.within(opts.within_s) > opts.threshold)
         .collect();
     alerts.sort_by(|x, y| {
         y.probability
@@ -450,6 +480,7 @@ fn pair(paths: &Paths, a: usize, b: usize, opts: &ConflictOptions) -> Option<Ale
         probability: probability.clamp(0.0, 1.0),
         per_step,
         cumulative: cumulative(&first_at),
+        step_s: paths.dt_s,
         earliest: earliest?,
         likely: likely?,
     })
@@ -522,6 +553,7 @@ mod tests {
             }
             let opts = ConflictOptions {
                 threshold: 0.0,
+                within_s: MAX_WITHIN_S,
                 ..Default::default()
             };
             let paths = Paths::new(&current, &p);
@@ -614,6 +646,7 @@ mod tests {
             probability: probability.clamp(0.0, 1.0),
             per_step,
             cumulative: cumulative(&first_at),
+            step_s: paths.dt_s,
             earliest: earliest?,
             likely: likely?,
         })
@@ -661,6 +694,7 @@ mod tests {
             }
             let opts = ConflictOptions {
                 threshold: 0.0,
+                within_s: MAX_WITHIN_S,
                 ..Default::default()
             };
             let paths = Paths::new(&current, &p);

@@ -48,14 +48,16 @@ pub struct TierPolicy {
 }
 
 impl Default for TierPolicy {
-    /// Every alert (its probability above the probe's threshold, a loss within the horizon) is
-    /// an advisory; 30 % within 60 s a caution; 50 % within 30 s a warning; raised on 2 of the
-    /// last 4 updates, held 8 s.
+    /// Every alert (a first loss within the probe's look-ahead more likely than its threshold)
+    /// is an advisory; a first loss within 60 s 60 % likely a caution, within 30 s 60 % likely
+    /// a warning; raised on 2 of the last 4 updates, held 8 s. The caution's probability is the
+    /// point of the development sets' operating curve chosen in docs/LIVE.md; the warning takes
+    /// it at half the look-ahead.
     fn default() -> Self {
         TierPolicy {
-            caution_probability: 0.3,
+            caution_probability: 0.6,
             caution_s: 60.0,
-            warning_probability: 0.5,
+            warning_probability: 0.6,
             warning_s: 30.0,
             window: 4,
             raise_of: 2,
@@ -87,11 +89,12 @@ impl TierPolicy {
         }
     }
 
-    /// The grade of one update's alert.
-    pub fn grade(&self, probability: f64, first_loss_s: f64) -> Tier {
-        if probability >= self.warning_probability && first_loss_s <= self.warning_s {
+    /// The grade of one update's alert from `within(s)`, its probability of a first loss of
+    /// separation within s seconds ([`crate::conflict::Alert::within`]).
+    pub fn grade(&self, within: impl Fn(f64) -> f64) -> Tier {
+        if within(self.warning_s) >= self.warning_probability {
             Tier::Warning
-        } else if probability >= self.caution_probability && first_loss_s <= self.caution_s {
+        } else if within(self.caution_s) >= self.caution_probability {
             Tier::Caution
         } else {
             Tier::Advisory
@@ -124,15 +127,20 @@ impl Tiers {
         })
     }
 
-    /// Takes one update at `time_s`: `alerts` as (id, id, probability, first loss s), each pair
-    /// once. Returns the tier of each of them, in their order; pairs without an alert now are
-    /// graded `None` for this update and forgotten once their tier has fallen.
-    pub fn update(&mut self, time_s: f64, alerts: &[(&str, &str, f64, f64)]) -> Vec<Tier> {
+    /// The policy the tiers follow.
+    pub fn policy(&self) -> &TierPolicy {
+        &self.policy
+    }
+
+    /// Takes one update at `time_s`: `alerts` as (id, id, grade) ([`TierPolicy::grade`]), each
+    /// pair once. Returns the tier of each of them, in their order; pairs without an alert now
+    /// are graded `None` for this update and forgotten once their tier has fallen.
+    pub fn update(&mut self, time_s: f64, alerts: &[(&str, &str, Tier)]) -> Vec<Tier> {
         let pol = self.policy;
         let mut now: BTreeMap<(String, String), Tier> = BTreeMap::new();
-        for &(a, b, p, t) in alerts {
+        for &(a, b, g) in alerts {
             let key = if a <= b { (a, b) } else { (b, a) };
-            now.insert((key.0.to_string(), key.1.to_string()), pol.grade(p, t));
+            now.insert((key.0.to_string(), key.1.to_string()), g);
         }
         for key in now.keys() {
             self.pairs.entry(key.clone()).or_default();
@@ -165,7 +173,7 @@ impl Tiers {
             .retain(|_, st| st.tier > Tier::None || st.grades.iter().any(|&g| g > Tier::None));
         alerts
             .iter()
-            .map(|&(a, b, _, _)| {
+            .map(|&(a, b, _)| {
                 let key = if a <= b { (a, b) } else { (b, a) };
                 self.pairs
                     .get(&(key.0.to_string(), key.1.to_string()))
@@ -201,9 +209,14 @@ impl Tiers {
 mod tests {
     use super::*;
 
+    /// The grade of an alert whose first loss is `p` likely at `s` seconds (and not before).
+    fn graded(p: f64, s: f64) -> Tier {
+        TierPolicy::default().grade(|within| if within >= s { p } else { 0.0 })
+    }
+
     fn run(tiers: &mut Tiers, t: f64, alert: Option<(f64, f64)>) -> Tier {
         let v: Vec<_> = alert
-            .map(|(p, s)| ("a00001", "a00002", p, s))
+            .map(|(p, s)| ("a00001", "a00002", graded(p, s)))
             .into_iter()
             .collect();
         tiers.update(t, &v);
@@ -215,12 +228,24 @@ mod tests {
 
     #[test]
     fn grades_follow_probability_and_time_to_loss() {
-        let p = TierPolicy::default();
-        assert_eq!(p.grade(0.9, 10.0), Tier::Warning);
-        assert_eq!(p.grade(0.9, 45.0), Tier::Caution);
-        assert_eq!(p.grade(0.4, 10.0), Tier::Caution);
-        assert_eq!(p.grade(0.2, 10.0), Tier::Advisory);
-        assert_eq!(p.grade(0.9, 100.0), Tier::Advisory);
+        assert_eq!(graded(0.9, 10.0), Tier::Warning);
+        assert_eq!(graded(0.9, 45.0), Tier::Caution);
+        assert_eq!(graded(0.6, 60.0), Tier::Caution);
+        assert_eq!(graded(0.5, 60.0), Tier::Advisory);
+        assert_eq!(graded(0.4, 10.0), Tier::Advisory);
+        assert_eq!(graded(0.2, 10.0), Tier::Advisory);
+        assert_eq!(graded(0.9, 100.0), Tier::Advisory);
+        // A probability spread over the horizon: 20 % by 30 s, 60 % by 60 s.
+        let spread = |s: f64| {
+            if s >= 60.0 {
+                0.6
+            } else if s >= 30.0 {
+                0.2
+            } else {
+                0.0
+            }
+        };
+        assert_eq!(TierPolicy::default().grade(spread), Tier::Caution);
     }
 
     #[test]
@@ -268,8 +293,8 @@ mod tests {
     #[test]
     fn pairs_are_the_same_whichever_id_comes_first_and_bad_policies_are_refused() {
         let mut t = Tiers::new(TierPolicy::default()).unwrap();
-        t.update(0.0, &[("b", "a", 0.9, 10.0)]);
-        let got = t.update(1.0, &[("a", "b", 0.9, 10.0)]);
+        t.update(0.0, &[("b", "a", Tier::Warning)]);
+        let got = t.update(1.0, &[("a", "b", Tier::Warning)]);
         assert_eq!(got, [Tier::Warning]);
         for bad in [
             TierPolicy {

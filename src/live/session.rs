@@ -288,7 +288,7 @@ impl Session {
             self.config.hist_dt_s,
             t,
         )?;
-        let graded = update::graded(&update.aircraft, &update.alerts);
+        let graded = update::graded(&update.aircraft, &update.alerts, &self.opts.tiers);
         let tiers = self.tiers.update(t, &graded);
         let every = self.opts.every_s;
         let mut jumped = None;

@@ -4,6 +4,7 @@
 
 use web_time::Instant;
 
+use crate::conflict::tier::{Tier, TierPolicy};
 use crate::conflict::{self, Alert, ConflictOptions, Probe};
 use crate::data::Envelope;
 use crate::error::{Error, Result};
@@ -37,17 +38,20 @@ pub struct Update {
     pub fell_back: Option<String>,
 }
 
-/// What the tiers grade of each alert: the pair's ids, its probability and the first loss of its
-/// most likely mode pair, s ([`crate::conflict::tier::Tiers::update`]).
-pub fn graded<'a>(aircraft: &'a [Tracked], alerts: &[Alert]) -> Vec<(&'a str, &'a str, f64, f64)> {
+/// Each alert's pair of ids and its grade under `policy` ([`TierPolicy::grade`]): what
+/// [`crate::conflict::tier::Tiers::update`] takes.
+pub fn graded<'a>(
+    aircraft: &'a [Tracked],
+    alerts: &[Alert],
+    policy: &TierPolicy,
+) -> Vec<(&'a str, &'a str, Tier)> {
     alerts
         .iter()
         .map(|al| {
             (
                 aircraft[al.a].id.as_str(),
                 aircraft[al.b].id.as_str(),
-                al.probability,
-                al.likely.first_loss_s,
+                policy.grade(|s| al.within(s)),
             )
         })
         .collect()

@@ -360,6 +360,7 @@ pub(crate) mod tests {
             probability: -1.2345678901234567e-300,
             per_step: vec![-1.2345678901234567e-300; c.fut_len],
             cumulative: vec![-1.2345678901234567e-300; c.fut_len],
+            step_s: c.fut_dt_s,
             earliest: crate::conflict::ModePair {
                 modes: [c.modes - 1; 2],
                 probability: -1.2345678901234567e-300,
@@ -459,6 +460,7 @@ pub(crate) mod tests {
                 probability: rng.uniform(),
                 per_step: (0..c.fut_len).map(|_| rng.uniform()).collect(),
                 cumulative: (0..c.fut_len).map(|_| rng.uniform()).collect(),
+                step_s: c.fut_dt_s,
                 earliest: pair(rng),
                 likely: pair(rng),
             })
