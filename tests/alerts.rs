@@ -295,7 +295,13 @@ fn eval_alerts_refuses_what_it_cannot_score() {
     assert!(err.contains("one moment"), "{err}");
     let scene = d.join("s.txt");
     std::fs::write(&scene, scripted()).unwrap();
-    for bad in [["--every", "0"], ["--sep-horizontal-ft", "-5"]] {
+    for bad in [
+        ["--every", "0"],
+        ["--sep-horizontal-ft", "-5"],
+        // Shorter than the model's 10 s forecast step: it would read no probability at all.
+        ["--alert-within-s", "5"],
+        ["--warning-within-s", "5"],
+    ] {
         let mut args = vec!["eval", "--alerts", scene.to_str().unwrap()];
         args.extend(bad);
         let o = ascent(&args, Duration::from_secs(60));
@@ -327,10 +333,15 @@ fn parked_aircraft_without_surface_flags_are_never_paired() {
     for t in 0..=200 {
         // A few metres of position noise, as a parked transponder reports.
         let j = 0.003 * f64::from((t * 7) % 5) - 0.006;
-        s += &format!("{t} P1 {:.4} 3.0000 -0.0610\n", 4.0 + j);
-        s += &format!("{t} P2 {:.4} 3.0100 -0.0610\n", 4.01 - j);
+        // Named to sort before the flying ones: the probe's indices over the airborne aircraft
+        // must be carried back to the update's.
+        s += &format!("{t} 0P1 {:.4} 3.0000 -0.0610\n", 4.0 + j);
+        s += &format!("{t} 0P2 {:.4} 3.0100 -0.0610\n", 4.01 - j);
         // A third taxis past them at 15 kt.
-        s += &format!("{t} P3 {:.4} 3.0300 -0.0610\n", 3.5 + 0.0077 * f64::from(t));
+        s += &format!(
+            "{t} 0P3 {:.4} 3.0300 -0.0610\n",
+            3.5 + 0.0077 * f64::from(t)
+        );
     }
     let scene = d.join("parked.txt");
     std::fs::write(&scene, s).unwrap();
@@ -345,8 +356,29 @@ fn parked_aircraft_without_surface_flags_are_never_paired() {
     for l in &log {
         let ids = l["ids"].as_array().unwrap();
         assert!(
-            !ids.iter().any(|i| i.as_str().unwrap().starts_with('P')),
+            !ids.iter().any(|i| i.as_str().unwrap().starts_with("0P")),
             "a parked aircraft alerted: {l}"
         );
     }
+}
+
+/// A scene file whose frames leave a gap of 10^9 s (a day apart would do): the replay
+/// re-anchors after it, as `watch --sbs-file` does, instead of stepping through it a second at
+/// a time; the hours are those of the updates.
+#[test]
+fn a_gap_in_a_recording_is_jumped_not_stepped_through() {
+    let d = common::Scratch::new("alerts-gap");
+    let mut s = String::from("Frame ID x y z\n");
+    for base in [0i64, 1_000_000_000] {
+        for t in 0..40 {
+            s += &format!("{} A {:.4} 0.0 0.9\n", base + t, 0.06 * t as f64);
+        }
+    }
+    let scene = d.join("gap.txt");
+    std::fs::write(&scene, s).unwrap();
+    let (v, _) = eval_alerts(&scene, &d.join("alerts.jsonl"), &[]);
+    let ev = &v["evaluation"];
+    let updates = ev["updates"].as_u64().unwrap();
+    assert!((70..=90).contains(&updates), "{updates} updates: {ev}");
+    assert!(ev["hours"].as_f64().unwrap() < 0.03, "{ev}");
 }

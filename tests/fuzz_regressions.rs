@@ -171,7 +171,7 @@ fn feed_seeds_reach_every_part_of_the_update_loop() {
     assert!(get("seed-live-clock-ahead").clock_refused > 0, "{all:?}");
     assert!(get("seed-dense-burst").over_capacity > 0, "{all:?}");
     // Its burst repeats the same places: standing aircraft, forecast but not paired (surface
-    // traffic); the probe's bounds under a moving dense burst are tests/hostile.rs'.
+    // traffic); the probe's bounds on dense traffic are checked in tests/conflict.rs.
     let dense = get("seed-live-dense-burst");
     assert!(dense.predicted > 0 && dense.surface_aircraft > 0, "{all:?}");
 }

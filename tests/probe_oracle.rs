@@ -116,8 +116,9 @@ fn oracle(current: &[[f32; 3]], p: &Predictions, o: &ConflictOptions) -> Vec<Ale
         .filter(|al| al.within(o.within_s) > o.threshold)
         .collect();
     v.sort_by(|x, y| {
-        y.probability
-            .total_cmp(&x.probability)
+        y.within(o.within_s)
+            .total_cmp(&x.within(o.within_s))
+            .then(y.probability.total_cmp(&x.probability))
             .then(x.earliest.first_loss_s.total_cmp(&y.earliest.first_loss_s))
             .then((x.a, x.b).cmp(&(y.a, y.b)))
     });

@@ -10,8 +10,8 @@ use crate::data::input::{parse_tracks, Format};
 use crate::data::{Icao, Report};
 use crate::error::{Error, Result};
 use crate::geo::Projection;
-use crate::live::feed::{Feed, FeedStats, SbsFile, Speed, State};
-use crate::live::tracker::{TWO_PLACES_JUMPS, TWO_PLACES_WINDOW_S};
+use crate::live::feed::{Feed, FeedStats, SbsFile, Speed, State, MAX_REPLAY_JUMP_S};
+use crate::live::tracker::{TWO_PLACES_HOLD_S, TWO_PLACES_JUMPS, TWO_PLACES_WINDOW_S};
 
 use super::truth::Truth;
 
@@ -37,11 +37,14 @@ impl Recording {
     /// Reads `path` (an SBS-1 log, a geodetic CSV or a scene file) onto `scene`. An SBS-1 log
     /// is replayed as `watch --sbs-file` replays it; the other formats as their 1 Hz positions,
     /// each aircraft under an address of its own. The truth is every format's 1 Hz positions
-    /// (the reader's: airborne only, resampled, gaps of over 10 s left empty).
+    /// (the reader's: airborne only, resampled, gaps of over 10 s left empty), within
+    /// `radius_km` of the scene's origin (what the tracker takes), without the times an
+    /// address reports two places at once.
     pub fn open(
         path: &Path,
         scene: &Scene,
         sbs_offset_s: f64,
+        radius_km: f64,
         horizontal_km: f64,
         vertical_km: f64,
     ) -> Result<Recording> {
@@ -88,21 +91,48 @@ impl Recording {
             .map(|(&id, &a)| (a, id.to_string()))
             .collect();
         let mut notes = tracks.notes.clone();
-        let two = two_places(tracks.format, &bytes, &tracks.scene, scene, sbs_offset_s);
-        for id in &two {
+        let two = two_places(
+            tracks.format,
+            &bytes,
+            &tracks.scene,
+            scene,
+            sbs_offset_s,
+            t0,
+        );
+        let mut ids_two: Vec<&String> = two.keys().collect();
+        ids_two.sort_unstable();
+        for id in ids_two {
+            let hidden: f64 = two[id].masks.iter().map(|m| m.1 - m.0).sum();
             notes.push(format!(
-                "{}: aircraft {id} reports two places at once (3 steps too far to be flown within 60 s): left out of the truth",
+                "{}: aircraft {id} reports two places at once (3 positions too far to be flown within 60 s): {hidden:.0} s of it left out of the truth, as the tracker hides it",
                 path.display()
             ));
         }
+        let t0_whole = t0.round() as i64;
+        let mut beyond = 0usize;
         let samples: Vec<(Icao, i64, [f64; 3])> = tracks
             .scene
             .rows
             .iter()
-            .filter(|r| !two.contains(&r.id))
-            .map(|r| (address[r.id.as_str()], t0.round() as i64 + r.frame, r.pos))
+            .filter(|r| {
+                let t = t0_whole + r.frame;
+                !two.get(&r.id).is_some_and(|j| j.hidden(t as f64))
+            })
+            .filter(|r| {
+                // What the tracker never takes is not in the truth either.
+                let inside = r.pos[0].hypot(r.pos[1]) <= radius_km;
+                beyond += usize::from(!inside);
+                inside
+            })
+            .map(|r| (address[r.id.as_str()], t0_whole + r.frame, r.pos))
             .collect();
-        let truth = Truth::new(&samples, horizontal_km, vertical_km);
+        if beyond > 0 {
+            notes.push(format!(
+                "{}: {beyond} positions beyond the tracker's {radius_km} km left out of the truth",
+                path.display()
+            ));
+        }
+        let truth = Truth::new(&samples, horizontal_km, vertical_km)?;
         let feed: Box<dyn Feed> = if sbs {
             Box::new(SbsFile::from_reader(
                 path.to_path_buf(),
@@ -140,10 +170,13 @@ impl Recording {
     }
 }
 
-/// Reports in time order, replayed as fast as they are read.
+/// Reports in time order, replayed as fast as they are read; a gap of over
+/// [`MAX_REPLAY_JUMP_S`] re-anchors the replay as `watch --sbs-file` does (the session starts
+/// afresh after it instead of stepping through the gap a second at a time).
 pub struct Reports {
     reports: std::vec::IntoIter<Report>,
     pending: Option<Report>,
+    last_s: Option<f64>,
     stats: FeedStats,
 }
 
@@ -152,6 +185,7 @@ impl Reports {
         Reports {
             reports: reports.into_iter(),
             pending: None,
+            last_s: None,
             stats: FeedStats::default(),
         }
     }
@@ -160,6 +194,7 @@ impl Reports {
 impl Feed for Reports {
     fn start_s(&mut self) -> Result<f64> {
         self.pending = self.reports.next();
+        self.last_s = self.pending.as_ref().map(|r| r.time_s);
         self.pending
             .as_ref()
             .map(|r| r.time_s)
@@ -168,10 +203,26 @@ impl Feed for Reports {
 
     fn read_until(&mut self, until_s: f64, sink: &mut dyn FnMut(Report)) -> Result<State> {
         while let Some(r) = self.pending.take().or_else(|| self.reports.next()) {
+            if let Some(from_s) = self.last_s.filter(|&l| r.time_s - l > MAX_REPLAY_JUMP_S) {
+                let to_s = r.time_s;
+                self.last_s = Some(to_s);
+                self.pending = Some(r);
+                self.stats.jumps += 1;
+                self.stats.last_jump = Some(format!(
+                    "the recording has no position for {:.0} s; the replay re-anchors at {to_s} s",
+                    to_s - from_s
+                ));
+                return Ok(State::Jumped {
+                    from_s,
+                    to_s,
+                    line: self.stats.messages,
+                });
+            }
             if r.time_s > until_s {
                 self.pending = Some(r);
                 return Ok(State::Open);
             }
+            self.last_s = Some(r.time_s);
             self.stats.messages += 1;
             sink(r);
         }
@@ -187,22 +238,26 @@ impl Feed for Reports {
     }
 }
 
-/// Counts one aircraft's implausible steps (longer than the tracker's plausible jump), as
-/// the tracker does: [`TWO_PLACES_JUMPS`] within [`TWO_PLACES_WINDOW_S`] say two aircraft
-/// report on one address, and its truth is neither's.
+/// Follows one aircraft's positions as the tracker does, to find where it reports two places
+/// at once: a position too far from the last one kept is set aside (a glitch costs one jump,
+/// not two), two such that agree restart the track, a repeated or older time is not a step,
+/// and from the [`TWO_PLACES_JUMPS`]th jump within [`TWO_PLACES_WINDOW_S`] the aircraft is
+/// hidden for [`TWO_PLACES_HOLD_S`] after each jump, as the tracker hides it.
 #[derive(Default)]
 struct Jumps {
     last: Option<(f64, [f64; 3])>,
     pending: Option<(f64, [f64; 3])>,
     at: std::collections::VecDeque<f64>,
-    two: bool,
+    /// The times it is hidden, [from, to] s, in order and merged.
+    masks: Vec<(f64, f64)>,
 }
 
 impl Jumps {
-    /// Takes the next position: as the tracker, a position too far from the last one kept is
-    /// set aside (a glitch costs one jump, not two), and two such that agree restart the track.
     fn push(&mut self, t: f64, p: [f64; 3]) {
         use crate::live::tracker::{JUMP_SLACK_KM, MAX_JUMP_KT};
+        if self.last.is_some_and(|(lt, _)| t <= lt) {
+            return;
+        }
         let plausible = |(lt, lp): (f64, [f64; 3])| {
             let d = (p[0] - lp[0]).hypot(p[1] - lp[1]);
             t > lt && d <= MAX_JUMP_KT * crate::data::envelope::KT_KM_S * (t - lt) + JUMP_SLACK_KM
@@ -210,14 +265,17 @@ impl Jumps {
         match self.last {
             Some(last) if !plausible(last) => {
                 self.at.push_back(t);
-                while self
-                    .at
-                    .front()
-                    .is_some_and(|&j| t - j > TWO_PLACES_WINDOW_S)
-                {
+                while self.at.len() > TWO_PLACES_JUMPS {
                     self.at.pop_front();
                 }
-                self.two |= self.at.len() >= TWO_PLACES_JUMPS;
+                let first = self.at.front().copied().unwrap_or(t);
+                if self.at.len() == TWO_PLACES_JUMPS && t - first <= TWO_PLACES_WINDOW_S {
+                    let until = t + TWO_PLACES_HOLD_S;
+                    match self.masks.last_mut() {
+                        Some(m) if m.1 >= t => m.1 = until,
+                        _ => self.masks.push((t, until)),
+                    }
+                }
                 match self.pending.take() {
                     Some(pend) if plausible(pend) => self.last = Some((t, p)),
                     _ => self.pending = Some((t, p)),
@@ -229,16 +287,24 @@ impl Jumps {
             }
         }
     }
+
+    /// Whether the aircraft is hidden at `t`.
+    fn hidden(&self, t: f64) -> bool {
+        let i = self.masks.partition_point(|m| m.1 < t);
+        self.masks.get(i).is_some_and(|m| m.0 <= t)
+    }
 }
 
-/// The addresses of an SBS-1 log, or the aircraft of a scene, that report two places at once.
+/// Per aircraft of an SBS-1 log (every position line, as the tracker reads them) or of a scene
+/// (its rows, at `t0_s` + frame), when it reports two places at once; only those that ever do.
 fn two_places(
     format: Format,
     bytes: &[u8],
     scene_file: &crate::data::scene_file::SceneFile,
     scene: &Scene,
     offset_s: f64,
-) -> Vec<String> {
+    t0_s: f64,
+) -> HashMap<String, Jumps> {
     let mut by: HashMap<String, Jumps> = HashMap::new();
     if format == Format::Sbs {
         let proj = Projection::new(scene);
@@ -258,17 +324,12 @@ fn two_places(
         for (id, track) in scene_file.tracks() {
             let j = by.entry(id.to_string()).or_default();
             for (&f, &p) in &track {
-                j.push(f as f64, p);
+                j.push(t0_s + f as f64, p);
             }
         }
     }
-    let mut out: Vec<String> = by
-        .into_iter()
-        .filter(|(_, j)| j.two)
-        .map(|(id, _)| id)
-        .collect();
-    out.sort_unstable();
-    out
+    by.retain(|_, j| !j.masks.is_empty());
+    by
 }
 
 #[cfg(test)]
@@ -283,7 +344,8 @@ mod tests {
             let x = if k % 2 == 0 { 0.0 } else { 9.0 };
             two.push(0.5 * f64::from(k), [x, 0.0, 1.0]);
         }
-        assert!(two.two);
+        // Hidden from the third jump (2.5 s) for 60 s after the last.
+        assert!(two.hidden(3.0) && two.hidden(62.0) && !two.hidden(2.0) && !two.hidden(63.0));
         // One bad decode a minute on a steady track: never three within 60 s.
         let mut one = Jumps::default();
         for k in 0..300 {
@@ -291,6 +353,13 @@ mod tests {
             let y = if k % 45 == 20 { 5.0 } else { 0.0 };
             one.push(t, [0.06 * t, y, 1.0]);
         }
-        assert!(!one.two);
+        assert!(one.masks.is_empty());
+        // Repeated times are not steps.
+        let mut rep = Jumps::default();
+        for k in 0..10 {
+            rep.push(f64::from(k / 2), [0.06 * f64::from(k / 2), 0.0, 1.0]);
+            rep.push(f64::from(k / 2), [5.0, 0.0, 1.0]);
+        }
+        assert!(rep.masks.is_empty());
     }
 }

@@ -292,6 +292,8 @@ pub fn evaluate(
     // Per source, per update, the candidates.
     let mut found: HashMap<Source, Vec<Vec<Candidate>>> = HashMap::new();
     let mut times: Vec<f64> = Vec::new();
+    // The updates from which the session started afresh (after a replay's clock jump).
+    let mut fresh: Vec<usize> = Vec::new();
     let mut forecast_seen: std::collections::HashSet<Icao> = Default::default();
     let mut bounded_updates = 0;
     loop {
@@ -300,7 +302,18 @@ pub fn evaluate(
             fallback: None,
         })?;
         let u = &step.update;
+        if let Some(&last) = times.last() {
+            if u.time_s <= last {
+                return Err(Error::Config(format!(
+                    "the recording's clock goes back (an update at {} s after one at {last} s): score its parts one by one",
+                    u.time_s
+                )));
+            }
+        }
         times.push(u.time_s);
+        if step.jumped.is_some() {
+            fresh.push(times.len());
+        }
         forecast_seen.extend(u.aircraft.iter().map(|a| a.icao));
         if u.probe.pairs_not_probed > 0 || u.probe.alerts_not_listed > 0 {
             bounded_updates += 1;
@@ -360,7 +373,7 @@ pub fn evaluate(
         threshold: conflict_opts.threshold,
     };
     for sys in systems(horizon, model_rule) {
-        let graded = grade(&found[&sys.source], &times, sys.rule, tier_policy)?;
+        let graded = grade(&found[&sys.source], &times, &fresh, sys.rule, tier_policy)?;
         let name_of = sys.name();
         if let Some(w) = log.as_deref_mut() {
             for (n, update) in graded.iter().enumerate() {
@@ -407,7 +420,7 @@ pub fn evaluate(
         });
     }
     let curve = match sweep {
-        true => operating_curves(&found, &times, &truth, horizon, tier_policy, hours)?,
+        true => operating_curves(&found, &times, &fresh, &truth, horizon, tier_policy, hours)?,
         false => Vec::new(),
     };
     let onsets = truth
@@ -448,12 +461,17 @@ struct Graded {
 fn grade(
     found: &[Vec<Candidate>],
     times: &[f64],
+    fresh: &[usize],
     rule: Rule,
     policy: TierPolicy,
 ) -> Result<Vec<Vec<Graded>>> {
     let mut tiers = Tiers::new(policy)?;
     let mut out = Vec::with_capacity(found.len());
-    for (update, &t) in found.iter().zip(times) {
+    for (n, (update, &t)) in found.iter().zip(times).enumerate() {
+        if fresh.contains(&n) {
+            // The session started afresh here, its tiers too.
+            tiers = Tiers::new(policy)?;
+        }
         let kept: Vec<usize> = (0..update.len())
             .filter(|&i| update[i].within(rule.within_s) > rule.threshold)
             .collect();
@@ -519,6 +537,7 @@ fn alerted(graded: &[Vec<Graded>], level: Level) -> Alerted {
 fn operating_curves(
     found: &HashMap<Source, Vec<Vec<Candidate>>>,
     times: &[f64],
+    fresh: &[usize],
     truth: &Truth,
     horizon: f64,
     policy: TierPolicy,
@@ -549,7 +568,7 @@ fn operating_curves(
     }
     let mut out = Vec::new();
     for (source, rule) in rules {
-        let graded = grade(&found[&source], times, rule, policy)?;
+        let graded = grade(&found[&source], times, fresh, rule, policy)?;
         for held in [false, true] {
             let level = if held { Level::Advisory } else { Level::Any };
             let a = alerted(&graded, level);

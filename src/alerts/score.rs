@@ -3,7 +3,8 @@
 //!
 //! - A loss is **warned L s ahead** when the pair was alerted at every update from L s before
 //!   its onset up to the last update before it (an alert that lapses and comes back counts from
-//!   its return). L = 0 when the last update before the onset had no alert.
+//!   its return), L at most the look-ahead. L = 0 when the last update before the onset had no
+//!   alert.
 //! - A loss is **missed** when the pair had no alert at any update within the system's horizon
 //!   before the onset.
 //! - An alerted pair-update at t is a **nuisance** when the pair is not inside the volume at any
@@ -124,7 +125,10 @@ pub fn score(alerted: &Alerted, times: &[f64], truth: &Truth, horizon_s: f64, ho
         let before = times.partition_point(|&t| t < onset);
         let mut lead = 0.0;
         let mut u = before;
-        while u > 0 && alerted.contains((u - 1) as u32, o.pair) {
+        // Back while alerted, no further than the look-ahead: an alert held longer before it
+        // was not this loss's warning.
+        while u > 0 && times[u - 1] >= onset - horizon_s && alerted.contains((u - 1) as u32, o.pair)
+        {
             u -= 1;
             lead = onset - times[u];
         }
@@ -198,7 +202,7 @@ mod tests {
             s.push((Icao(3), t, [50.0, 0.0, 1.0]));
             s.push((Icao(4), t, [50.0, 3.0, 1.0]));
         }
-        Truth::new(&s, 0.4572, 0.1372)
+        Truth::new(&s, 0.4572, 0.1372).unwrap()
     }
 
     #[test]

@@ -50,6 +50,10 @@ pub struct Truth {
     pub aircraft: usize,
 }
 
+/// The most pair-seconds inside the volume a recording may hold (docs/LIMITS.md): 3,000
+/// aircraft stacked at one point make 4.5 million a second; no traffic comes near this.
+pub const MAX_LOSS_PAIR_SECONDS: usize = 20_000_000;
+
 /// Seconds either side of a sample over which its ground speed is measured.
 const SPEED_WINDOW_S: i64 = 5;
 
@@ -59,23 +63,23 @@ impl Truth {
     /// [`crate::conflict::surface::MIN_AIRBORNE_KT`] over the seconds around it is on the surface
     /// (a recording without surface flags holds parked and taxiing aircraft): it is seen, but
     /// never in a loss of separation, as the probe never pairs such an aircraft.
-    pub fn new(samples: &[(Icao, i64, [f64; 3])], horizontal_km: f64, vertical_km: f64) -> Truth {
+    pub fn new(
+        samples: &[(Icao, i64, [f64; 3])],
+        horizontal_km: f64,
+        vertical_km: f64,
+    ) -> crate::error::Result<Truth> {
         let mut tracks: HashMap<Icao, BTreeMap<i64, [f64; 3]>> = HashMap::new();
         for &(icao, t, p) in samples {
             tracks.entry(icao).or_default().insert(t, p);
         }
         let min_km_s = MIN_AIRBORNE_KT * crate::data::envelope::KT_KM_S;
         let moving = |icao: Icao, t: i64| {
-            let tr = &tracks[&icao];
-            let before = tr.range(t - SPEED_WINDOW_S..=t).next();
-            let after = tr.range(t..=t + SPEED_WINDOW_S).next_back();
-            match (before, after) {
-                (Some((&ta, pa)), Some((&tb, pb))) if tb - ta >= 2 => {
-                    (pb[0] - pa[0]).hypot(pb[1] - pa[1]) >= min_km_s * (tb - ta) as f64
-                }
-                // Too short a track to tell: taken as airborne.
-                _ => true,
-            }
+            let around: Vec<(f64, [f64; 3])> = tracks[&icao]
+                .range(t - SPEED_WINDOW_S..=t + SPEED_WINDOW_S)
+                .map(|(&s, &p)| (s as f64, p))
+                .collect();
+            // Too short a track to tell: taken as airborne.
+            crate::conflict::surface::track_speed_km_s(&around).is_none_or(|v| v >= min_km_s)
         };
         let mut seconds: BTreeMap<i64, Vec<(Icao, [f64; 3])>> = BTreeMap::new();
         let mut surface: std::collections::HashSet<(Icao, i64)> = Default::default();
@@ -89,6 +93,7 @@ impl Truth {
         aircraft.sort_unstable();
         aircraft.dedup();
         let mut losses: HashMap<Pair, Vec<i64>> = HashMap::new();
+        let mut pair_seconds = 0usize;
         for (&t, now) in seconds.iter_mut() {
             // Sorted by x: a sweep finds the pairs within the horizontal minimum on x.
             now.sort_by(|a, b| a.1[0].total_cmp(&b.1[0]).then(a.0.cmp(&b.0)));
@@ -106,6 +111,12 @@ impl Truth {
                     let h = (q[0] - p[0]).hypot(q[1] - p[1]);
                     if h < horizontal_km && (q[2] - p[2]).abs() < vertical_km {
                         losses.entry(pair(a, b)).or_default().push(t);
+                        pair_seconds += 1;
+                        if pair_seconds > MAX_LOSS_PAIR_SECONDS {
+                            return Err(crate::error::Error::Config(format!(
+                                "the recording holds more than {MAX_LOSS_PAIR_SECONDS} pair-seconds inside the separation volume (by second {t}): denser than any traffic, not scored (docs/LIMITS.md)"
+                            )));
+                        }
                     }
                 }
             }
@@ -136,7 +147,7 @@ impl Truth {
         onsets.sort_by_key(|o| (o.time_s, o.pair));
         let start_s = seconds.keys().next().copied().unwrap_or(0);
         let end_s = seconds.keys().next_back().copied().unwrap_or(0);
-        Truth {
+        Ok(Truth {
             seconds,
             losses,
             onsets,
@@ -144,7 +155,7 @@ impl Truth {
             start_s,
             end_s,
             aircraft: aircraft.len(),
-        }
+        })
     }
 
     /// The first second in `[from_s, to_s]` at which `p` is inside the volume, if any.
@@ -183,7 +194,7 @@ mod tests {
             // A third, 300 ft above the first: vertical 0.0914 km, inside too once close.
             s.push((Icao(3), t, [50.0, 0.0, 1.0]));
         }
-        let truth = Truth::new(&s, h, 0.1372);
+        let truth = Truth::new(&s, h, 0.1372).unwrap();
         // Distance 10 - 0.2 t < 0.4572 from t = 47.714: the first whole second is 48.
         assert_eq!(
             truth.onsets,
@@ -210,7 +221,7 @@ mod tests {
             s.push((Icao(7), t, [x, 0.0, 1.0]));
             s.push((Icao(9), t, [x, dy, 1.0]));
         }
-        let truth = Truth::new(&s, 0.4572, 0.1372);
+        let truth = Truth::new(&s, 0.4572, 0.1372).unwrap();
         // The 5 s apart at 75..80 is shorter than REARM_S: still the loss of 60.
         assert_eq!(truth.onsets.len(), 1);
         assert_eq!(truth.onsets[0].time_s, 60);
@@ -224,7 +235,7 @@ mod tests {
                 ]
             })
             .collect();
-        let truth = Truth::new(&parked, 0.4572, 0.1372);
+        let truth = Truth::new(&parked, 0.4572, 0.1372).unwrap();
         assert_eq!((truth.onsets.len(), truth.inside_at_first_sight), (0, 0));
     }
 }

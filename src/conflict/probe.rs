@@ -149,7 +149,8 @@ impl ProbeLimits {
 /// A bounded probe's alerts and what its bounds left out, counted.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Probe {
-    /// The most probable alerts, at most [`ProbeLimits::max_alerts`].
+    /// The alerts likeliest to lose separation within the look-ahead, at most
+    /// [`ProbeLimits::max_alerts`].
     #[serde(skip)]
     pub alerts: Vec<Alert>,
     /// Aircraft pairs whose boxes overlap (the candidates).
@@ -197,9 +198,11 @@ pub fn probe_bounded(
         .filter_map(|(a, b)| pair(&paths, a, b, opts))
         .filter(|al| al.within(opts.within_s) > opts.threshold)
         .collect();
+    // The likeliest first loss within the look-ahead first: what the bound on alerts keeps.
     alerts.sort_by(|x, y| {
-        y.probability
-            .total_cmp(&x.probability)
+        y.within(opts.within_s)
+            .total_cmp(&x.within(opts.within_s))
+            .then(y.probability.total_cmp(&x.probability))
             .then(x.earliest.first_loss_s.total_cmp(&y.earliest.first_loss_s))
             .then((x.a, x.b).cmp(&(y.a, y.b)))
     });

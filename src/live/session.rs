@@ -110,6 +110,20 @@ impl Session {
             )));
         }
         opts.conflict.validate()?;
+        // Probabilities are read at the forecast's steps: a look-ahead shorter than one step
+        // would read none and silently never alert.
+        for (what, s) in [
+            ("--alert-within-s", opts.conflict.within_s),
+            ("--caution-within-s", opts.tiers.caution_s),
+            ("--warning-within-s", opts.tiers.warning_s),
+        ] {
+            if s < config.fut_dt_s {
+                return Err(Error::Config(format!(
+                    "{what} {s}: shorter than the model's forecast step of {} s",
+                    config.fut_dt_s
+                )));
+            }
+        }
         let tiers = Tiers::new(opts.tiers)?;
         let tracker = Tracker::new(scene, config, opts.tracker)?;
         let t = on_step(feed.start_s()?, opts.every_s);

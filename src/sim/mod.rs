@@ -10,6 +10,7 @@
 pub mod airport;
 pub mod archive;
 pub mod coverage;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod encounter;
 pub mod fields;
 pub mod flight;

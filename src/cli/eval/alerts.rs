@@ -36,6 +36,7 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         &a.dir,
         &scene,
         a.input_args.sbs_offset_s()?,
+        tracker.radius_km,
         conflict.horizontal_km,
         conflict.vertical_km,
     )?;
