@@ -23,15 +23,15 @@ pub struct ConflictOptions {
 
 impl Default for ConflictOptions {
     /// 1,500 ft and 450 ft: about the terminal-area well-clear values of DO-365 for
-    /// non-cooperative operations. Alert when a first loss within 90 s is more than 50 %
+    /// non-cooperative operations. Alert when a first loss within 60 s is more than 30 %
     /// likely: the point of the development sets' operating curve chosen in docs/LIVE.md
     /// ("How the defaults were chosen").
     fn default() -> Self {
         ConflictOptions {
             horizontal_km: 1500.0 * FT_KM,
             vertical_km: 450.0 * FT_KM,
-            threshold: 0.5,
-            within_s: 90.0,
+            threshold: 0.3,
+            within_s: 60.0,
         }
     }
 }

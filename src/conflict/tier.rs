@@ -49,15 +49,15 @@ pub struct TierPolicy {
 
 impl Default for TierPolicy {
     /// Every alert (a first loss within the probe's look-ahead more likely than its threshold)
-    /// is an advisory; a first loss within 60 s 60 % likely a caution, within 30 s 60 % likely
+    /// is an advisory; a first loss within 60 s 50 % likely a caution, within 30 s 50 % likely
     /// a warning; raised on 2 of the last 4 updates, held 8 s. The caution's probability is the
     /// point of the development sets' operating curve chosen in docs/LIVE.md; the warning takes
     /// it at half the look-ahead.
     fn default() -> Self {
         TierPolicy {
-            caution_probability: 0.6,
+            caution_probability: 0.5,
             caution_s: 60.0,
-            warning_probability: 0.6,
+            warning_probability: 0.5,
             warning_s: 30.0,
             window: 4,
             raise_of: 2,
@@ -230,8 +230,8 @@ mod tests {
     fn grades_follow_probability_and_time_to_loss() {
         assert_eq!(graded(0.9, 10.0), Tier::Warning);
         assert_eq!(graded(0.9, 45.0), Tier::Caution);
-        assert_eq!(graded(0.6, 60.0), Tier::Caution);
-        assert_eq!(graded(0.5, 60.0), Tier::Advisory);
+        assert_eq!(graded(0.5, 60.0), Tier::Caution);
+        assert_eq!(graded(0.45, 60.0), Tier::Advisory);
         assert_eq!(graded(0.4, 10.0), Tier::Advisory);
         assert_eq!(graded(0.2, 10.0), Tier::Advisory);
         assert_eq!(graded(0.9, 100.0), Tier::Advisory);
