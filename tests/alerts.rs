@@ -267,6 +267,26 @@ fn eval_alerts_on_a_replay_lists_the_alerts_watch_writes() {
     );
     let ev = &v["evaluation"];
     assert_eq!(ev["updates"].as_u64().unwrap() as usize, records.len());
+    // The reliability of the alert probabilities is over every judged alert listed.
+    let judged = log
+        .iter()
+        .filter(|l| l["system"] == "model" && l["listed"] == true && l["judged"] == true)
+        .count();
+    let rel = &ev["reliability"];
+    assert_eq!(rel["samples"].as_u64().unwrap() as usize, judged, "{rel}");
+    let binned: u64 = rel["bins"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| b["count"].as_u64().unwrap())
+        .sum();
+    assert_eq!(binned as usize, judged);
+    assert!(
+        rel["ece"]
+            .as_f64()
+            .is_some_and(|e| (0.0..=1.0).contains(&e)),
+        "{rel}"
+    );
     let model = &ev["systems"][0];
     assert_eq!(model["name"], "model");
     assert_eq!(

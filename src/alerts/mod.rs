@@ -6,6 +6,7 @@
 pub mod kinematic;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod recording;
+pub mod reliability;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod replay;
 pub mod score;

@@ -171,6 +171,9 @@ pub struct Evaluation {
     pub systems: Vec<SystemScore>,
     /// The operating curves, when asked for (`evaluate`'s `sweep`).
     pub curve: Vec<CurvePoint>,
+    /// The reliability of the model's alert probabilities over its look-ahead, on every
+    /// pair-update its probe listed (above the threshold; from 0.05 with `sweep`).
+    pub reliability: super::reliability::Reliability,
     /// Updates at which the probe's bounds left pairs or alerts out (denser than real traffic).
     pub bounded_updates: usize,
 }
@@ -419,6 +422,19 @@ pub fn evaluate(
             levels,
         });
     }
+    let look = model_rule.within_s.min(horizon);
+    let outcomes: Vec<(f64, bool)> = found[&Source::Model]
+        .iter()
+        .zip(&times)
+        .flat_map(|(update, &t)| {
+            let truth = &truth;
+            update.iter().filter_map(move |c| {
+                let loss = truth.loss_within(c.pair, t, t + look);
+                (loss.is_some() || truth.covers(t + look)).then(|| (c.within(look), loss.is_some()))
+            })
+        })
+        .collect();
+    let reliability = super::reliability::Reliability::new(look, &outcomes);
     let curve = match sweep {
         true => operating_curves(&found, &times, &fresh, &truth, horizon, tier_policy, hours)?,
         false => Vec::new(),
@@ -443,6 +459,7 @@ pub fn evaluate(
         onsets,
         systems: scored,
         curve,
+        reliability,
         bounded_updates,
     })
 }

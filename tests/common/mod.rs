@@ -232,8 +232,10 @@ pub fn linear_weights_rounded_to_f16(w: &ascent::Weights) -> ascent::Weights {
 }
 
 /// Runs this build's `ascent` with `args`, stdout and stderr captured; killed, and the test
-/// failed, after `limit`.
+/// failed, after `limit`. Both pipes are drained while it runs: a child writing more than a
+/// pipe holds (64 KiB) would otherwise wait for a reader for ever.
 pub fn ascent_bounded(args: &[&str], limit: std::time::Duration) -> std::process::Output {
+    use std::io::Read;
     use std::process::{Command, Stdio};
     let mut child = Command::new(env!("CARGO_BIN_EXE_ascent"))
         .args(args)
@@ -241,13 +243,29 @@ pub fn ascent_bounded(args: &[&str], limit: std::time::Duration) -> std::process
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
+    let drain = |mut r: Box<dyn Read + Send>| {
+        std::thread::spawn(move || {
+            let mut v = Vec::new();
+            let _ = r.read_to_end(&mut v);
+            v
+        })
+    };
+    let out = drain(Box::new(child.stdout.take().unwrap()));
+    let err = drain(Box::new(child.stderr.take().unwrap()));
     let start = std::time::Instant::now();
-    while child.try_wait().unwrap().is_none() {
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
         if start.elapsed() > limit {
             let _ = child.kill();
             panic!("ascent {args:?} ran for over {limit:?}");
         }
         std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    std::process::Output {
+        status,
+        stdout: out.join().unwrap(),
+        stderr: err.join().unwrap(),
     }
-    child.wait_with_output().unwrap()
 }

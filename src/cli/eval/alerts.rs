@@ -152,6 +152,19 @@ fn print_table(ev: &Evaluation, model: &str, ran: &str, scene: &str, seconds: f6
             );
         }
     }
+    let r = &ev.reliability;
+    if let Some(ece) = r.ece {
+        println!(
+            "the model's alert probabilities (a first loss within {:.0} s) against what followed, {} pair-updates, ECE {ece:.3}:",
+            r.look_ahead_s, r.samples
+        );
+        for b in r.bins.iter().filter(|b| b.count > 0) {
+            println!(
+                "  p {:.1} - {:.1}  {:>8} pair-updates   mean p {:.3}   loss followed {:.3}",
+                b.lo, b.hi, b.count, b.mean_p, b.rate
+            );
+        }
+    }
     println!(
         "(≥15 s, ≥30 s: losses warned that far ahead; <30 s: not warned 30 s ahead; alerts/h: alerted pair-updates an hour; nuisance: the share followed by no loss within the horizon; {seconds:.1} s)"
     );
