@@ -32,7 +32,7 @@ pub const BINS: usize = 10;
 impl Reliability {
     /// From (p, followed by a loss) of every judged pair-update.
     pub fn new(look_ahead_s: f64, outcomes: &[(f64, bool)]) -> Reliability {
-        let mut sums = vec![(0usize, 0.0f64, 0usize); BINS];
+        let mut sums = [(0usize, 0.0f64, 0usize); BINS];
         for &(p, hit) in outcomes {
             let b = ((p.clamp(0.0, 1.0) * BINS as f64) as usize).min(BINS - 1);
             sums[b].0 += 1;
