@@ -254,14 +254,12 @@ struct Jumps {
 
 impl Jumps {
     fn push(&mut self, t: f64, p: [f64; 3]) {
-        use crate::live::tracker::{JUMP_SLACK_KM, MAX_JUMP_KT};
         if self.last.is_some_and(|(lt, _)| t <= lt) {
             return;
         }
-        let plausible = |(lt, lp): (f64, [f64; 3])| {
-            let d = (p[0] - lp[0]).hypot(p[1] - lp[1]);
-            t > lt && d <= MAX_JUMP_KT * crate::data::envelope::KT_KM_S * (t - lt) + JUMP_SLACK_KM
-        };
+        // The tracker's own test, after its own order checks.
+        let plausible =
+            |(lt, lp): (f64, [f64; 3])| t > lt && crate::live::tracker::plausible(lp, lt, p, t);
         match self.last {
             Some(last) if !plausible(last) => {
                 self.at.push_back(t);

@@ -218,7 +218,7 @@ pub const MAX_JUMP_KT: f64 = 800.0;
 pub const JUMP_SLACK_KM: f64 = 0.3;
 
 /// Whether a position at `b` km, `tb` s, can follow one at `a`, `ta` (horizontal distance).
-fn plausible(a: [f64; 3], ta: f64, b: [f64; 3], tb: f64) -> bool {
+pub(crate) fn plausible(a: [f64; 3], ta: f64, b: [f64; 3], tb: f64) -> bool {
     let d = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
     d <= MAX_JUMP_KT * crate::data::envelope::KT_KM_S * (tb - ta).abs() + JUMP_SLACK_KM
 }
