@@ -12,6 +12,7 @@ use ascent::{Config, History, Predictions};
 use indicatif::{ProgressBar, ProgressStyle};
 
 mod alerts;
+mod sweep_plot;
 
 /// A forecaster that can be scored.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -85,6 +86,15 @@ pub struct Args {
     /// look-ahead vary (the model's probe then runs at threshold 0.05).
     #[arg(long, requires = "alerts")]
     sweep: bool,
+    /// With --sweep: also draw the operating curves into FILE, a PNG of 1600 x 800 pixels (the
+    /// table's losses not warned 30 s ahead, as a share, against its nuisance per hour; every
+    /// alert listed and held by the tiers side by side, the model's point as run marked).
+    #[arg(long, value_name = "FILE.png", requires = "sweep")]
+    sweep_plot: Option<PathBuf>,
+    /// The TrueType font of --sweep-plot's text (default: the first of DejaVu Sans's and
+    /// Liberation Sans's usual paths; Debian's package fonts-dejavu-core).
+    #[arg(long, value_name = "FILE.ttf", requires = "sweep_plot")]
+    plot_font: Option<PathBuf>,
     /// Data set folder (all *.txt scene files below it) or one track file of any format (one
     /// recording with --alerts).
     dir: PathBuf,

@@ -34,6 +34,11 @@ impl InputArgs {
         Ok(s)
     }
 
+    /// The `--scene` file, if one is named.
+    pub fn scene_path(&self) -> Option<&Path> {
+        self.scene.as_deref()
+    }
+
     /// How far `--sbs-timezone` is ahead of UTC, s.
     pub fn sbs_offset_s(&self) -> anyhow::Result<f64> {
         parse_offset(&self.sbs_timezone).with_context(|| {

@@ -2,6 +2,8 @@
 //! model and of the straight-line and constant-turn probes scored against what the recorded
 //! aircraft did next (docs/EVAL.md, "Alerts").
 
+use std::path::Path;
+
 use anyhow::Context;
 use ascent::alerts::recording::Recording;
 use ascent::alerts::replay::{self, Evaluation};
@@ -16,6 +18,28 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         "--every {}: it must be between {MIN_EVERY_S} and {MAX_EVERY_S} s",
         a.every
     );
+    // Outputs never touch inputs or each other, and the plot's font is there: checked before
+    // anything is opened or replayed.
+    let inputs: Vec<(&str, &Path)> = [
+        ("the recording", Some(a.dir.as_path())),
+        ("--scene", a.input_args.scene_path()),
+        ("--weights", a.model.weights.as_deref()),
+        ("--plot-font", a.plot_font.as_deref()),
+    ]
+    .into_iter()
+    .filter_map(|(f, p)| Some((f, p?)))
+    .collect();
+    let outputs: Vec<(&str, &Path)> = [
+        ("--alert-log", a.alert_log.as_deref()),
+        ("--sweep-plot", a.sweep_plot.as_deref()),
+    ]
+    .into_iter()
+    .filter_map(|(f, p)| Some((f, p?)))
+    .collect();
+    ascent::files::check_outputs(&inputs, &outputs)?;
+    if a.sweep_plot.is_some() {
+        super::sweep_plot::load_font(a.plot_font.as_deref())?;
+    }
     let weights = a.model.load()?;
     let config = weights.config.clone();
     let scene = a.input_args.scene(&config.scene, Some(&weights.fields))?;
@@ -29,9 +53,6 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         ..defaults
     };
     let log_path = a.alert_log.as_deref();
-    if let Some(p) = log_path {
-        ascent::files::check_outputs(&[("the recording", a.dir.as_path())], &[("--alert-log", p)])?;
-    }
     let rec = Recording::open(
         &a.dir,
         &scene,
@@ -97,6 +118,14 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         if a.sweep {
             print_curve(&ev);
         }
+    }
+    if let Some(path) = &a.sweep_plot {
+        let (png, skipped) = super::sweep_plot::png(&ev, &a.dir).context("--sweep-plot")?;
+        if skipped > 0 {
+            eprintln!("--sweep-plot: {skipped} points not finite (a share of no loss), not drawn");
+        }
+        ascent::files::write_atomically(path, &png)
+            .with_context(|| format!("--sweep-plot {}", path.display()))?;
     }
     Ok(())
 }
