@@ -129,6 +129,12 @@ fn sweep_plot_refuses_a_missing_font_or_input_path_and_writes_nothing() {
         assert!(err.contains("--plot-font") && err.contains(says), "{err}");
         assert!(!plot.exists(), "a plot written without a font");
     }
+    // A folder that is not there fails before the replay.
+    let nowhere = d.join("no-such-folder").join("curve.png");
+    let o = sweep(&sbs, &["--sweep-plot", nowhere.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--sweep-plot"));
+    assert!(o.stdout.is_empty(), "it replayed first");
     // The plot may not overwrite the recording; it needs the sweep.
     let o = sweep(&sbs, &["--sweep-plot", sbs.to_str().unwrap()]);
     assert!(!o.status.success());

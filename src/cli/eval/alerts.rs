@@ -40,6 +40,16 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
     if a.sweep_plot.is_some() {
         super::sweep_plot::load_font(a.plot_font.as_deref())?;
     }
+    // Started now, so that a folder that cannot take it fails before the replay; dropped on an
+    // error, it leaves nothing.
+    let plot = a
+        .sweep_plot
+        .as_deref()
+        .map(|p| {
+            ascent::files::AtomicFile::create(p)
+                .with_context(|| format!("--sweep-plot {}", p.display()))
+        })
+        .transpose()?;
     let weights = a.model.load()?;
     let config = weights.config.clone();
     let scene = a.input_args.scene(&config.scene, Some(&weights.fields))?;
@@ -119,13 +129,15 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
             print_curve(&ev);
         }
     }
-    if let Some(path) = &a.sweep_plot {
+    if let Some(mut f) = plot {
+        use std::io::Write;
         let (png, skipped) = super::sweep_plot::png(&ev, &a.dir).context("--sweep-plot")?;
         if skipped > 0 {
             eprintln!("--sweep-plot: {skipped} points not finite (a share of no loss), not drawn");
         }
-        ascent::files::write_atomically(path, &png)
-            .with_context(|| format!("--sweep-plot {}", path.display()))?;
+        f.write_all(&png).context("--sweep-plot")?;
+        f.commit(ascent::files::Durability::Synced)
+            .context("--sweep-plot")?;
     }
     Ok(())
 }

@@ -9,7 +9,7 @@
 //! main table's kinematic systems are marked and named.
 //!
 //! The picture is drawn into a pixel buffer and encoded in memory, then written by
-//! [`ascent::files::write_atomically`]: the file appears whole or not at all. The text needs a
+//! [`ascent::files::AtomicFile`]: the file appears whole or not at all. The text needs a
 //! TrueType font, read at run time (`--plot-font`, or the first of [`FONT_PATHS`]); none is
 //! shipped. A point that is not finite (a recording without a loss has no share) is counted
 //! and left out, never drawn.
@@ -48,7 +48,7 @@ const FAMILY: &str = "sans-serif";
 /// Reads the font (`flag`, or the first of [`FONT_PATHS`] that exists) and registers it for the
 /// plot's text; an error names what was tried and how to get one. Called before the replay, so
 /// a missing font costs nothing.
-pub fn load_font(flag: Option<&Path>) -> anyhow::Result<PathBuf> {
+pub fn load_font(flag: Option<&Path>) -> anyhow::Result<()> {
     let path = match flag {
         Some(p) => p.to_path_buf(),
         None => FONT_PATHS
@@ -79,7 +79,7 @@ pub fn load_font(flag: Option<&Path>) -> anyhow::Result<PathBuf> {
             path.display()
         )
     })?;
-    Ok(path)
+    Ok(())
 }
 
 /// One line of a panel: a source (and the model's look-ahead) through the sweep's points.
