@@ -166,6 +166,39 @@ fn glider_and_terminal_sets_and_another_scene() {
 }
 
 #[test]
+fn field_scenarios_fly_two_aircraft_per_encounter_in_its_window() {
+    let dir = Scratch::new("encounters-field");
+    let out = dir.join("mixed.csv");
+    let o = simulate(&[
+        "--encounters",
+        "16",
+        "--encounter-scenario",
+        "mixed",
+        "--seed",
+        "4",
+        "--encounter-out",
+        out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(stderr.contains("16 `mixed` encounters at KBTP") && stderr.contains("SIMULATED"));
+    let by_id = rows(&out);
+    assert_eq!(by_id.len(), 32, "two aircraft per encounter");
+    for (id, rows) in &by_id {
+        let k: usize = id[1..7].parse().unwrap();
+        let (lo, hi) = (270 * k, 270 * k + 180);
+        assert!(rows.len() >= 30, "{id}: {} rows", rows.len());
+        // One row a second, in the encounter's window, at heights near the field's.
+        assert!(rows.windows(2).all(|w| w[1].0 == w[0].0 + 1), "{id}");
+        assert!(rows.iter().all(|r| (lo..=hi).contains(&r.0)), "{id}");
+        assert!(
+            rows.iter().all(|r| (1_200.0..12_000.0).contains(&r.3)),
+            "{id}"
+        );
+    }
+}
+
+#[test]
 fn bad_counts_models_and_scenes_are_refused_with_nothing_written() {
     let dir = Scratch::new("encounters-bad");
     let out = dir.join("out.csv");
@@ -202,6 +235,26 @@ fn bad_counts_models_and_scenes_are_refused_with_nothing_written() {
                 no_elevation.to_str().unwrap(),
             ],
             "field_elevation_ft",
+        ),
+        (
+            vec![
+                "--encounters",
+                "5",
+                "--encounter-scenario",
+                "no-such-scenario",
+            ],
+            "not a scenario (give one of overshoot, opposite-ends,",
+        ),
+        (
+            vec![
+                "--encounters",
+                "5",
+                "--encounter-scenario",
+                "parallel",
+                "--scene",
+                no_elevation.to_str().unwrap(),
+            ],
+            "has no `runway`",
         ),
     ];
     for (args, needle) in cases {

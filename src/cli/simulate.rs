@@ -101,9 +101,17 @@ pub struct Args {
         long,
         value_name = "uncor|glider|terminal|PATH",
         requires = "encounters",
-        conflicts_with_all = ["out", "sbs", "fields", "region"]
+        conflicts_with_all = ["out", "sbs", "fields", "region", "encounter_scenario"]
     )]
     encounter_model: Option<String>,
+    /// Instead of an LL model, encounters flown by this simulator at the field (--scene, default
+    /// KBTP): `overshoot` (a base turn through the final of a straight-in), `opposite-ends` (the
+    /// two runway ends' patterns), `straight-in` (against the circuit), `go-around` (under a
+    /// departure), `thermal` (two gliders in one), `towplane` (descending through a glider),
+    /// `helicopter` (crossing the circuit), `parallel` (an overshoot towards a parallel runway's
+    /// final), or `mixed` (all in turn). docs/DATA.md, "Field scenarios".
+    #[arg(long, value_name = "NAME", requires = "encounters")]
+    encounter_scenario: Option<String>,
     /// Where the encounter set goes: one geodetic track CSV (`time_s,id,lat,lon,alt_ft`).
     #[arg(long, value_name = "FILE.csv", requires = "encounters")]
     encounter_out: Option<PathBuf>,
@@ -334,6 +342,9 @@ fn encounters(a: &Args, n: usize) -> anyhow::Result<()> {
         .encounter_out
         .as_ref()
         .expect("clap requires --encounter-out");
+    if let Some(name) = &a.encounter_scenario {
+        return scenario_encounters(a, n, name, out);
+    }
     let source = Source::from_arg(a.encounter_model.as_deref().unwrap_or("uncor"));
     let mut inputs: Vec<(&str, &Path)> = Vec::new();
     if let Source::File(p) = &source {
@@ -373,6 +384,47 @@ fn encounters(a: &Args, n: usize) -> anyhow::Result<()> {
         st.rejected,
         st.unplaced,
         st.empty_initial + st.held_transition,
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// `--encounters N --encounter-scenario NAME`: encounters flown by the simulator at the field.
+fn scenario_encounters(a: &Args, n: usize, name: &str, out: &Path) -> anyhow::Result<()> {
+    use ascent::sim::encounter::scenario::{Choice, Scenario, Scenarios};
+    use ascent::sim::encounter::{set, Generator};
+    let choice = Choice::from_name(name).ok_or_else(|| {
+        let names: Vec<_> = Scenario::ALL.iter().map(|s| s.name()).collect();
+        anyhow::anyhow!(
+            "--encounter-scenario {name}: not a scenario (give one of {} or mixed)",
+            names.join(", ")
+        )
+    })?;
+    let inputs: Vec<(&str, &Path)> = a.scene.iter().map(|p| ("--scene", p.as_path())).collect();
+    ascent::files::check_outputs(&inputs, &[("--encounter-out", out)])?;
+    let (airfield, def) = field(a)?;
+    let scene = def.map_or_else(ascent::Scene::kbtp, |d| d.frame);
+    let place = set::Placement {
+        scene,
+        field_ft: airfield.field_ft,
+    };
+    let start = Instant::now();
+    let generator = Generator::Field(Scenarios {
+        field: airfield,
+        choice,
+    });
+    let s = set::write(out, &generator, n, a.seed, &place)?;
+    let st = s.stats;
+    eprintln!(
+        "simulated {n} `{name}` encounters at {}: {} lose separation (1,500 ft / 450 ft at closest approach), {} rows in {}; {} pairs flown, {} that never met, {} without the drawn outcome, {} without a thermal ({:.1} s; SIMULATED data, not recorded)",
+        place.scene.name,
+        s.losses,
+        s.rows,
+        out.display(),
+        st.drawn,
+        st.unplaced,
+        st.rejected,
+        st.empty_initial,
         start.elapsed().as_secs_f64()
     );
     Ok(())

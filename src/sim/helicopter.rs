@@ -94,3 +94,30 @@ pub fn build(id: u64, dir: Direction, rwy: Runway, rng: &mut Rng) -> Aircraft {
     };
     Aircraft::new(id, pos, heading, speed, route, p, rwy, false)
 }
+
+/// A helicopter crossing the field low, as the encounter scenarios fly one
+/// ([`crate::sim::encounter::scenario`]): level at 500-1,200 ft above the field and 90-120 kt,
+/// on a straight line through a point within 1.5 km of the runway's midpoint, from 6 km out on
+/// a random bearing to 6 km beyond.
+pub fn transit(id: u64, rwy: Runway, rng: &mut Rng) -> Aircraft {
+    let p = pilot(rng);
+    let mid = rwy.point(rwy.length_km / 2.0, 0.0);
+    let (r, a) = (rng.range(0.0, 1.5), rng.range(0.0, std::f64::consts::TAU));
+    let through = [mid[0] + r * a.cos(), mid[1] + r * a.sin()];
+    let bearing = rng.range(0.0, std::f64::consts::TAU);
+    let (s, c) = bearing.sin_cos();
+    let z = rwy.elevation_km + rng.range(500.0, 1200.0) * FT_KM;
+    let start = [through[0] - 6.0 * c, through[1] - 6.0 * s];
+    let end = [through[0] + 6.0 * c, through[1] + 6.0 * s];
+    let route = vec![wp(end, z, p.cruise, false)];
+    Aircraft::new(
+        id,
+        [start[0], start[1], z],
+        bearing,
+        p.cruise,
+        route,
+        p,
+        rwy,
+        false,
+    )
+}

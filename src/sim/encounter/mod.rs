@@ -1,7 +1,7 @@
 //! SIMULATED encounter sets sampled from MIT Lincoln Laboratory's published airspace encounter
-//! models (BSD-2-Clause, `data/encounter-models/`): pairs of aircraft that come close, to score
-//! conflict alerts the way ACAS X and DAIDALUS are scored. `docs/DATA.md` ("Encounter sets")
-//! says what is sampled, from what, with which limits.
+//! models (BSD-2-Clause, `data/encounter-models/`), or flown by the field simulator's scenarios:
+//! pairs of aircraft that come close, to score conflict alerts the way ACAS X and DAIDALUS are
+//! scored. `docs/DATA.md` ("Encounter sets") says what is sampled, from what, with which limits.
 //!
 //! A model file ([`parse`]) holds a Bayesian network of initial conditions and, for the
 //! uncorrelated models, a dynamic network of their changes second by second. Sampling goes
@@ -12,6 +12,8 @@
 //! ```
 //!
 //! with the correlated terminal model's geometry instead of `dbn`/`track`/`pair` ([`terminal`]).
+//! The field scenarios ([`scenario`]) fly two aircraft of the project's own simulator instead,
+//! each alone, and [`align`] shifts one in time so that they meet.
 //! Every draw comes from [`crate::rng::Rng`] seeded per encounter, so a set is the same for a
 //! seed, and encounter `k` the same whatever the set's size.
 //!
@@ -25,6 +27,7 @@
 //! assert!(e.hmd_ft <= 3000.0 && e.vmd_ft.abs() <= 900.0);
 //! ```
 
+pub mod align;
 pub mod bn;
 pub mod dbn;
 pub mod limits;
@@ -32,6 +35,7 @@ pub mod model;
 pub mod network;
 pub mod pair;
 pub mod parse;
+pub mod scenario;
 pub mod set;
 pub mod terminal;
 pub mod track;
@@ -138,11 +142,13 @@ pub fn read(path: &Path) -> Result<Model> {
     parse::parse(crate::files::utf8(&bytes, path)?, path)
 }
 
-/// What makes encounters of a model: pairs of uncorrelated tracks, or the terminal geometry.
+/// What makes encounters: a model's pairs of uncorrelated tracks or its terminal geometry, or
+/// the field simulator's scenarios.
 #[derive(Clone, Debug)]
 pub enum Generator<'m> {
     Pairs(pair::Pairs<'m>),
     Terminal(terminal::Terminal<'m>),
+    Field(scenario::Scenarios),
 }
 
 /// Mixed into every encounter's seed, apart from the simulator's other streams.
@@ -168,6 +174,7 @@ impl<'m> Generator<'m> {
         match self {
             Generator::Pairs(p) => p.encounter(&mut rng, stats),
             Generator::Terminal(t) => t.encounter(&mut rng, stats),
+            Generator::Field(s) => s.encounter(k, &mut rng, stats),
         }
     }
 }
