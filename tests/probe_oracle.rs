@@ -95,7 +95,10 @@ fn pair(
             f64::clamp(sum, 0.0, 1.0)
         })
         .collect();
+    let (p0, q0) = (current[a].map(f64::from), current[b].map(f64::from));
+    let (h, v) = (o.horizontal_km, o.vertical_km);
     Some(Alert {
+        inside_now: (q0[0] - p0[0]).hypot(q0[1] - p0[1]) < h && (q0[2] - p0[2]).abs() < v,
         a,
         b,
         probability: probability.clamp(0.0, 1.0),

@@ -895,3 +895,59 @@ fn an_address_reporting_two_places_at_once_is_neither_forecast_nor_alerted() {
         .iter()
         .any(|a| a["id"] == "a00011"));
 }
+
+#[test]
+fn a_formation_inside_the_volume_says_so_and_is_an_advisory_once_together() {
+    let d = dir("formation");
+    let log = d.join("formation.sbs");
+    let mut s = String::new();
+    // A lead and its wingman 120 m behind and 30 m above, east at 60 m/s for 100 s: inside the
+    // volume (1,500 ft, 450 ft) all along.
+    for k in 0..100 {
+        let t = T0 + k as f64 + 0.3;
+        let x = -3.0 + 0.06 * k as f64;
+        s += &msg3("A0F001", t, [x, 2.0, 0.9]);
+        s += &msg3("A0F002", t + 0.1, [x - 0.12, 2.0, 0.93]);
+    }
+    std::fs::write(&log, s).unwrap();
+    let jsonl = d.join("out.jsonl");
+    let o = ascent(
+        &[
+            "watch",
+            "--sbs-file",
+            log.to_str().unwrap(),
+            "--speed",
+            "max",
+            "--backend",
+            "cpu",
+            "--out-jsonl",
+            jsonl.to_str().unwrap(),
+        ],
+        Duration::from_secs(60),
+    );
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    let mut first = None;
+    let (mut urgent, mut together) = (0, 0);
+    for r in records(&jsonl) {
+        let t = r["time_s"].as_f64().unwrap();
+        for al in r["alerts"].as_array().unwrap() {
+            assert_eq!(al["inside_now"], true, "t = {t}: {al}");
+            assert_eq!(al["first_loss_s"], 0.0, "{al}");
+            let first = *first.get_or_insert(t);
+            let tier = al["tier"].as_str().unwrap();
+            if t - first >= 30.0 {
+                assert_eq!(tier, "advisory", "t = {t}, together since {first}: {al}");
+                together += 1;
+            } else if tier == "warning" {
+                urgent += 1;
+            }
+        }
+    }
+    assert!(urgent > 0, "first inside: a warning, as any loss is");
+    assert!(together > 30, "{together} updates together");
+    assert!(stderr.contains("a0f001 and a0f002: inside the volume now, tier warning"));
+    assert!(stderr
+        .contains("a0f001 and a0f002: inside the volume now, together on purpose, tier advisory"));
+    assert!(!stderr.contains("first loss in 0 s"), "{stderr}");
+}

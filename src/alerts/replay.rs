@@ -13,7 +13,7 @@ use std::io::Write;
 
 use crate::config::{Config, Scene};
 use crate::conflict;
-use crate::conflict::tier::{Tier, TierPolicy, Tiers};
+use crate::conflict::tier::{PairGrade, Tier, TierPolicy, Tiers};
 use crate::data::Icao;
 use crate::error::{Error, Result};
 use crate::live::feed::State;
@@ -492,15 +492,16 @@ fn grade(
         let kept: Vec<usize> = (0..update.len())
             .filter(|&i| update[i].within(rule.within_s) > rule.threshold)
             .collect();
-        let graded: Vec<(&str, &str, Tier)> = kept
+        let graded: Vec<PairGrade> = kept
             .iter()
             .map(|&i| {
                 let c = &update[i];
-                (
-                    c.ids[0].as_str(),
-                    c.ids[1].as_str(),
-                    policy.grade(|s| c.within(s)),
-                )
+                PairGrade {
+                    a: c.ids[0].as_str(),
+                    b: c.ids[1].as_str(),
+                    grade: policy.grade(|s| c.within(s)),
+                    inside_now: c.alert.inside_now,
+                }
             })
             .collect();
         let listed = tiers.update(t, &graded);

@@ -37,6 +37,11 @@ pub struct AlertArgs {
     /// A tier is held at least this long after its grade last held, s (0 to 600).
     #[arg(long, default_value_t = TierPolicy::default().hold_s, allow_negative_numbers = true)]
     alert_hold_s: f64,
+    /// A pair inside the separation volume at every update for this long is flying together on
+    /// purpose (aerotow, formation, one thermal): an advisory at most while it stays inside, s
+    /// (0 to 3600; 0: never).
+    #[arg(long, default_value_t = TierPolicy::default().together_s, allow_negative_numbers = true)]
+    together_s: f64,
 }
 
 impl AlertArgs {
@@ -60,6 +65,7 @@ impl AlertArgs {
             warning_probability: self.warning_probability,
             warning_s: self.warning_within_s,
             hold_s: self.alert_hold_s,
+            together_s: self.together_s,
             ..TierPolicy::default()
         };
         t.validate().context("the alert tiers")?;

@@ -478,10 +478,23 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
         // At most MAX_ALERT_LINES on stderr per update, the most probable; the rest counted.
         for (al, tier) in u.alerts.iter().zip(&step.tiers).take(MAX_ALERT_LINES) {
-            eprintln!(
-                "ALERT t={t:.0}: {} and {}: p = {:.2}, first loss in {:.0} s, tier {tier}",
-                map[al.a].id, map[al.b].id, al.probability, al.likely.first_loss_s
-            );
+            let (a, b) = (&map[al.a].id, &map[al.b].id);
+            if al.inside_now {
+                // No loss to come: they are inside the volume (a tow, a formation, one thermal).
+                let together = if session.tiers().together(a, b, t) {
+                    ", together on purpose"
+                } else {
+                    ""
+                };
+                eprintln!(
+                    "ALERT t={t:.0}: {a} and {b}: inside the volume now{together}, tier {tier}"
+                );
+            } else {
+                eprintln!(
+                    "ALERT t={t:.0}: {a} and {b}: p = {:.2}, first loss in {:.0} s, tier {tier}",
+                    al.probability, al.likely.first_loss_s
+                );
+            }
         }
         let unprinted = u.alerts.len().saturating_sub(MAX_ALERT_LINES) + u.probe.alerts_not_listed;
         if unprinted > 0 {

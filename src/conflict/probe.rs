@@ -98,6 +98,11 @@ pub struct Alert {
     pub earliest: ModePair,
     /// The most likely mode pair that loses separation.
     pub likely: ModePair,
+    /// The two are inside the separation volume now (their current positions): every mode
+    /// pair's first loss is at 0 s and `probability` is 1. What an output says instead of
+    /// "first loss in 0 s"; a pair inside it for long is flying together on purpose
+    /// ([`super::tier::TierPolicy::together_s`]).
+    pub inside_now: bool,
 }
 
 impl Alert {
@@ -477,7 +482,9 @@ fn pair(paths: &Paths, a: usize, b: usize, opts: &ConflictOptions) -> Option<Ale
     for v in &mut per_step {
         *v = v.clamp(0.0, 1.0);
     }
+    let r = sub(paths.path(b, 0)[0], paths.path(a, 0)[0]);
     Some(Alert {
+        inside_now: r[0].hypot(r[1]) < h && r[2].abs() < v,
         a,
         b,
         probability: probability.clamp(0.0, 1.0),

@@ -3,6 +3,11 @@
 //! pair's tier rises only when the grade holds in [`TierPolicy::raise_of`] of the last
 //! [`TierPolicy::window`] updates, and falls only after it has not held for
 //! [`TierPolicy::hold_s`]. So one noisy update neither raises an alarm nor silences one.
+//!
+//! A pair inside the separation volume at every update for [`TierPolicy::together_s`] is flying
+//! together on purpose (a glider on tow behind its towplane, a formation, two gliders circling
+//! in one thermal): it stays an advisory while it stays inside, so the cockpit is told once, not
+//! alarmed all the way.
 
 use std::collections::{BTreeMap, VecDeque};
 
@@ -45,6 +50,9 @@ pub struct TierPolicy {
     pub raise_of: usize,
     /// A tier stays at least this long after it last held, s.
     pub hold_s: f64,
+    /// A pair inside the volume at every update for at least this long is together on purpose:
+    /// an advisory at most until it is outside at an update, s (0: never).
+    pub together_s: f64,
 }
 
 impl Default for TierPolicy {
@@ -52,7 +60,7 @@ impl Default for TierPolicy {
     /// is an advisory; a first loss within 60 s 50 % likely a caution, within 30 s 50 % likely
     /// a warning; raised on 2 of the last 4 updates, held 8 s. The caution's probability is the
     /// point of the development sets' operating curve chosen in docs/LIVE.md; the warning takes
-    /// it at half the look-ahead.
+    /// it at half the look-ahead. A pair inside the volume for 30 s is together on purpose.
     fn default() -> Self {
         TierPolicy {
             caution_probability: 0.5,
@@ -62,6 +70,7 @@ impl Default for TierPolicy {
             window: 4,
             raise_of: 2,
             hold_s: 8.0,
+            together_s: 30.0,
         }
     }
 }
@@ -79,12 +88,13 @@ impl TierPolicy {
             && self.warning_s <= self.caution_s
             && (1..=16).contains(&self.window)
             && (1..=self.window).contains(&self.raise_of)
-            && (0.0..=600.0).contains(&self.hold_s);
+            && (0.0..=600.0).contains(&self.hold_s)
+            && (0.0..=3600.0).contains(&self.together_s);
         if ok {
             Ok(())
         } else {
             Err(Error::Config(format!(
-                "alert tiers {self:?}: probabilities in [0, 1] with warning ≥ caution, times in (0, 3600] s with warning ≤ caution, 1 ≤ raise_of ≤ window ≤ 16, hold 0 to 600 s"
+                "alert tiers {self:?}: probabilities in [0, 1] with warning ≥ caution, times in (0, 3600] s with warning ≤ caution, 1 ≤ raise_of ≤ window ≤ 16, hold 0 to 600 s, together 0 to 3600 s"
             )))
         }
     }
@@ -102,6 +112,18 @@ impl TierPolicy {
     }
 }
 
+/// One update's alert of a pair, as [`Tiers::update`] takes it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PairGrade<'a> {
+    /// The two aircraft's ids (either order).
+    pub a: &'a str,
+    pub b: &'a str,
+    /// Its grade ([`TierPolicy::grade`]).
+    pub grade: Tier,
+    /// Inside the volume now ([`crate::conflict::Alert::inside_now`]).
+    pub inside_now: bool,
+}
+
 /// One pair's recent grades and its tier.
 #[derive(Clone, Debug, Default)]
 struct PairState {
@@ -109,6 +131,17 @@ struct PairState {
     tier: Tier,
     /// When the tier last held by the 2-of-4 rule, s.
     held_at_s: f64,
+    /// The first of the updates in a row, up to now, at which the pair was inside the volume.
+    inside_since_s: Option<f64>,
+}
+
+impl PairState {
+    fn together(&self, now_s: f64, policy: &TierPolicy) -> bool {
+        policy.together_s > 0.0
+            && self
+                .inside_since_s
+                .is_some_and(|s| now_s - s >= policy.together_s)
+    }
 }
 
 /// The tier of every pair, by the pair's two ids (in order).
@@ -132,21 +165,39 @@ impl Tiers {
         &self.policy
     }
 
-    /// Takes one update at `time_s`: `alerts` as (id, id, grade) ([`TierPolicy::grade`]), each
-    /// pair once. Returns the tier of each of them, in their order; pairs without an alert now
-    /// are graded `None` for this update and forgotten once their tier has fallen.
-    pub fn update(&mut self, time_s: f64, alerts: &[(&str, &str, Tier)]) -> Vec<Tier> {
+    /// Takes one update at `time_s`: its `alerts`, each pair once. Returns the tier of each of
+    /// them, in their order; pairs without an alert now are graded `None` for this update and
+    /// forgotten once their tier has fallen. A pair together on purpose ([`Tiers::together`])
+    /// is an advisory at most, at once.
+    pub fn update(&mut self, time_s: f64, alerts: &[PairGrade]) -> Vec<Tier> {
         let pol = self.policy;
-        let mut now: BTreeMap<(String, String), Tier> = BTreeMap::new();
-        for &(a, b, g) in alerts {
+        let mut now: BTreeMap<(String, String), (Tier, bool)> = BTreeMap::new();
+        for al in alerts {
+            let (a, b) = (al.a, al.b);
             let key = if a <= b { (a, b) } else { (b, a) };
-            now.insert((key.0.to_string(), key.1.to_string()), g);
+            now.insert(
+                (key.0.to_string(), key.1.to_string()),
+                (al.grade, al.inside_now),
+            );
         }
         for key in now.keys() {
             self.pairs.entry(key.clone()).or_default();
         }
         for (key, st) in self.pairs.iter_mut() {
-            let g = now.get(key).copied().unwrap_or(Tier::None);
+            let (mut g, inside) = now.get(key).copied().unwrap_or((Tier::None, false));
+            st.inside_since_s = if inside {
+                st.inside_since_s.or(Some(time_s))
+            } else {
+                None
+            };
+            let together = st.together(time_s, &pol);
+            if together {
+                g = g.min(Tier::Advisory);
+                for old in &mut st.grades {
+                    *old = (*old).min(Tier::Advisory);
+                }
+                st.tier = st.tier.min(Tier::Advisory);
+            }
             if st.grades.len() == pol.window {
                 st.grades.pop_front();
             }
@@ -173,13 +224,20 @@ impl Tiers {
             .retain(|_, st| st.tier > Tier::None || st.grades.iter().any(|&g| g > Tier::None));
         alerts
             .iter()
-            .map(|&(a, b, _)| {
-                let key = if a <= b { (a, b) } else { (b, a) };
-                self.pairs
-                    .get(&(key.0.to_string(), key.1.to_string()))
-                    .map_or(Tier::None, |st| st.tier)
-            })
+            .map(|al| self.state(al.a, al.b).map_or(Tier::None, |st| st.tier))
             .collect()
+    }
+
+    fn state(&self, a: &str, b: &str) -> Option<&PairState> {
+        let key = if a <= b { (a, b) } else { (b, a) };
+        self.pairs.get(&(key.0.to_string(), key.1.to_string()))
+    }
+
+    /// Whether the pair `a`, `b` was together on purpose at the last update: inside the
+    /// volume at every update for at least [`TierPolicy::together_s`].
+    pub fn together(&self, a: &str, b: &str, now_s: f64) -> bool {
+        self.state(a, b)
+            .is_some_and(|st| st.together(now_s, &self.policy))
     }
 
     /// The pairs with a tier now, most urgent first: what an output that lists every active
@@ -216,7 +274,12 @@ mod tests {
 
     fn run(tiers: &mut Tiers, t: f64, alert: Option<(f64, f64)>) -> Tier {
         let v: Vec<_> = alert
-            .map(|(p, s)| ("a00001", "a00002", graded(p, s)))
+            .map(|(p, s)| PairGrade {
+                a: "a00001",
+                b: "a00002",
+                grade: graded(p, s),
+                inside_now: false,
+            })
             .into_iter()
             .collect();
         tiers.update(t, &v);
@@ -293,8 +356,14 @@ mod tests {
     #[test]
     fn pairs_are_the_same_whichever_id_comes_first_and_bad_policies_are_refused() {
         let mut t = Tiers::new(TierPolicy::default()).unwrap();
-        t.update(0.0, &[("b", "a", Tier::Warning)]);
-        let got = t.update(1.0, &[("a", "b", Tier::Warning)]);
+        let warn = |a, b| PairGrade {
+            a,
+            b,
+            grade: Tier::Warning,
+            inside_now: false,
+        };
+        t.update(0.0, &[warn("b", "a")]);
+        let got = t.update(1.0, &[warn("a", "b")]);
         assert_eq!(got, [Tier::Warning]);
         for bad in [
             TierPolicy {
@@ -309,8 +378,66 @@ mod tests {
                 hold_s: f64::NAN,
                 ..TierPolicy::default()
             },
+            TierPolicy {
+                together_s: -1.0,
+                ..TierPolicy::default()
+            },
         ] {
             assert!(Tiers::new(bad).is_err(), "{bad:?}");
+        }
+    }
+
+    #[test]
+    fn a_pair_inside_the_volume_for_the_together_time_is_an_advisory_until_it_is_outside() {
+        let mut t = Tiers::new(TierPolicy::default()).unwrap();
+        let inside = |grade, inside_now| PairGrade {
+            a: "tow",
+            b: "glider",
+            grade,
+            inside_now,
+        };
+        // Inside from t = 0, a warning at every update: a warning until 30 s inside, then an
+        // advisory at once, for as long as they stay inside.
+        let mut seen = Vec::new();
+        for k in 0..60 {
+            let got = t.update(k as f64, &[inside(Tier::Warning, true)]);
+            seen.push(got[0]);
+            assert_eq!(t.together("glider", "tow", k as f64), k >= 30, "t = {k}");
+        }
+        assert!(seen[1..30].iter().all(|&x| x == Tier::Warning), "{seen:?}");
+        assert!(seen[30..].iter().all(|&x| x == Tier::Advisory), "{seen:?}");
+        // Outside at one update (the tow released, say), then a warning again: it counts afresh,
+        // and rises by the 2-of-4 rule.
+        assert_eq!(
+            t.update(60.0, &[inside(Tier::Warning, false)]),
+            [Tier::Advisory]
+        );
+        assert!(!t.together("tow", "glider", 60.0));
+        assert_eq!(
+            t.update(61.0, &[inside(Tier::Warning, true)]),
+            [Tier::Warning]
+        );
+        // An update without the alert breaks the run too.
+        let mut t = Tiers::new(TierPolicy::default()).unwrap();
+        for k in 0..29 {
+            t.update(k as f64, &[inside(Tier::Warning, true)]);
+        }
+        t.update(29.0, &[]);
+        assert_eq!(
+            t.update(35.0, &[inside(Tier::Warning, true)]),
+            [Tier::Warning]
+        );
+        // together_s 0: never together.
+        let mut t = Tiers::new(TierPolicy {
+            together_s: 0.0,
+            ..TierPolicy::default()
+        })
+        .unwrap();
+        for k in 0..100 {
+            assert_eq!(
+                t.update(k as f64, &[inside(Tier::Warning, true)])[0] == Tier::Warning,
+                k >= 1
+            );
         }
     }
 }

@@ -4,7 +4,7 @@
 
 use web_time::Instant;
 
-use crate::conflict::tier::{Tier, TierPolicy};
+use crate::conflict::tier::{PairGrade, TierPolicy};
 use crate::conflict::{self, Alert, ConflictOptions, Probe};
 use crate::data::Envelope;
 use crate::error::{Error, Result};
@@ -38,21 +38,20 @@ pub struct Update {
     pub fell_back: Option<String>,
 }
 
-/// Each alert's pair of ids and its grade under `policy` ([`TierPolicy::grade`]): what
-/// [`crate::conflict::tier::Tiers::update`] takes.
+/// Each alert's pair of ids, its grade under `policy` ([`TierPolicy::grade`]) and whether the
+/// pair is inside the volume now: what [`crate::conflict::tier::Tiers::update`] takes.
 pub fn graded<'a>(
     aircraft: &'a [Tracked],
     alerts: &[Alert],
     policy: &TierPolicy,
-) -> Vec<(&'a str, &'a str, Tier)> {
+) -> Vec<PairGrade<'a>> {
     alerts
         .iter()
-        .map(|al| {
-            (
-                aircraft[al.a].id.as_str(),
-                aircraft[al.b].id.as_str(),
-                policy.grade(|s| al.within(s)),
-            )
+        .map(|al| PairGrade {
+            a: aircraft[al.a].id.as_str(),
+            b: aircraft[al.b].id.as_str(),
+            grade: policy.grade(|s| al.within(s)),
+            inside_now: al.inside_now,
         })
         .collect()
 }

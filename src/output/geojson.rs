@@ -118,6 +118,7 @@ impl Serialize for Features<'_, '_> {
                     probability: al.probability,
                     first_loss_s: al.likely.first_loss_s,
                     earliest_loss_s: al.earliest.first_loss_s,
+                    inside_now: al.inside_now,
                     modes: al.likely.modes,
                     time_s: c.time_s,
                 },
@@ -228,6 +229,7 @@ enum Properties<'a> {
         probability: f64,
         first_loss_s: f64,
         earliest_loss_s: f64,
+        inside_now: bool,
         modes: [usize; 2],
         time_s: Option<f64>,
     },
@@ -270,7 +272,7 @@ mod tests {
             let place = al.likely.place_km.map(|v| v as f32);
             features.push(json!({"type": "Feature", "geometry": {"type": "Point", "coordinates": position(proj, place)},
                 "properties": {"kind": "alert", "ids": [aircraft[al.a].id, aircraft[al.b].id], "probability": al.probability,
-                    "first_loss_s": al.likely.first_loss_s, "earliest_loss_s": al.earliest.first_loss_s,
+                    "first_loss_s": al.likely.first_loss_s, "earliest_loss_s": al.earliest.first_loss_s, "inside_now": al.inside_now,
                     "modes": al.likely.modes, "time_s": time_s}}));
         }
         json!({"type": "FeatureCollection", "features": features})

@@ -274,6 +274,7 @@ impl<K, S> Serialize for Alerts<'_, '_, K, S> {
                 modes: al.likely.modes,
                 modes_probability: al.likely.probability,
                 earliest_loss_s: al.earliest.first_loss_s,
+                inside_now: al.inside_now,
                 tier: r.tiers.and_then(|t| t.get(i)),
             })?;
         }
@@ -294,6 +295,8 @@ struct AlertRecord<'a> {
     modes: [usize; 2],
     modes_probability: f64,
     earliest_loss_s: f64,
+    /// Inside the volume now: no loss to come (the first loss "in 0 s" is now).
+    inside_now: bool,
     #[serde(skip_serializing_if = "Option::is_none")]
     tier: Option<&'a Tier>,
 }
@@ -373,6 +376,7 @@ pub(crate) mod tests {
                 first_loss_s: -1.2345678901234567e-300,
                 place_km: [worst32 as f64; 3],
             },
+            inside_now: true,
         };
         let proj = Projection::new(&Scene::kbtp());
         let (none, two) = (Predictions::empty(&c), [alert.clone(), alert]);
@@ -463,6 +467,7 @@ pub(crate) mod tests {
                 step_s: c.fut_dt_s,
                 earliest: pair(rng),
                 likely: pair(rng),
+                inside_now: rng.chance(0.5),
             })
             .collect();
         (ids, histories, p, alerts)
@@ -550,6 +555,7 @@ pub(crate) mod tests {
                     "modes": al.likely.modes,
                     "modes_probability": al.likely.probability,
                     "earliest_loss_s": al.earliest.first_loss_s,
+                    "inside_now": al.inside_now,
                     "tier": tier,
                 })
             })

@@ -83,6 +83,8 @@ pub struct MapAlert<'a> {
     pub b: &'a str,
     pub probability: f64,
     pub first_loss_s: f64,
+    /// Inside the volume now ([`crate::conflict::Alert::inside_now`]): no loss to come.
+    pub inside_now: bool,
     pub tier: Tier,
     pub at: [f64; 2],
 }
@@ -179,6 +181,7 @@ pub fn update<'a>(
                 b: aircraft[al.b].id,
                 probability: round(al.probability.clamp(0.0, 1.0), 1e4),
                 first_loss_s: round(al.likely.first_loss_s, 10.0),
+                inside_now: al.inside_now,
                 tier,
                 at: [at[0], at[1]],
             }
