@@ -40,6 +40,24 @@ fn msg1(hex: &str, t: f64, callsign: &str) -> String {
 
 const T0: f64 = 1_797_360_000.0;
 
+/// `ascent watch --sbs-file LOG --speed max --backend cpu --out-jsonl JSONL`, within 60 s.
+fn replay(log: &Path, jsonl: &Path) -> std::process::Output {
+    ascent(
+        &[
+            "watch",
+            "--sbs-file",
+            log.to_str().unwrap(),
+            "--speed",
+            "max",
+            "--backend",
+            "cpu",
+            "--out-jsonl",
+            jsonl.to_str().unwrap(),
+        ],
+        Duration::from_secs(60),
+    )
+}
+
 /// Two aircraft head-on at the same altitude, 5 km apart and closing at 100 m/s, a third far
 /// off, and three garbage lines.
 fn head_on_log() -> String {
@@ -562,20 +580,7 @@ fn a_replay_whose_clock_jumps_re_anchors_and_says_so() {
         let log = d.join(format!("{name}.sbs"));
         std::fs::write(&log, &text).unwrap();
         let jsonl = d.join(format!("{name}.jsonl"));
-        let o = ascent(
-            &[
-                "watch",
-                "--sbs-file",
-                log.to_str().unwrap(),
-                "--speed",
-                "max",
-                "--backend",
-                "cpu",
-                "--out-jsonl",
-                jsonl.to_str().unwrap(),
-            ],
-            Duration::from_secs(60),
-        );
+        let o = replay(&log, &jsonl);
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(o.status.success(), "{name}: {err}");
         assert!(
@@ -700,20 +705,7 @@ fn a_last_line_without_its_newline_is_read() {
         let log = d.join(name);
         std::fs::write(&log, text).unwrap();
         let jsonl = d.join(format!("{name}.jsonl"));
-        let o = ascent(
-            &[
-                "watch",
-                "--sbs-file",
-                log.to_str().unwrap(),
-                "--speed",
-                "max",
-                "--backend",
-                "cpu",
-                "--out-jsonl",
-                jsonl.to_str().unwrap(),
-            ],
-            Duration::from_secs(60),
-        );
+        let o = replay(&log, &jsonl);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let last = records(&jsonl).pop().unwrap();
         counts.push((
@@ -838,20 +830,7 @@ fn an_address_reporting_two_places_at_once_is_neither_forecast_nor_alerted() {
     }
     std::fs::write(&log, s).unwrap();
     let jsonl = d.join("out.jsonl");
-    let o = ascent(
-        &[
-            "watch",
-            "--sbs-file",
-            log.to_str().unwrap(),
-            "--speed",
-            "max",
-            "--backend",
-            "cpu",
-            "--out-jsonl",
-            jsonl.to_str().unwrap(),
-        ],
-        Duration::from_secs(60),
-    );
+    let o = replay(&log, &jsonl);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let recs = records(&jsonl);
     let mut real_alerts = 0;
@@ -911,20 +890,7 @@ fn a_formation_inside_the_volume_says_so_and_is_an_advisory_once_together() {
     }
     std::fs::write(&log, s).unwrap();
     let jsonl = d.join("out.jsonl");
-    let o = ascent(
-        &[
-            "watch",
-            "--sbs-file",
-            log.to_str().unwrap(),
-            "--speed",
-            "max",
-            "--backend",
-            "cpu",
-            "--out-jsonl",
-            jsonl.to_str().unwrap(),
-        ],
-        Duration::from_secs(60),
-    );
+    let o = replay(&log, &jsonl);
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{stderr}");
     let mut first = None;
