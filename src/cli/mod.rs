@@ -18,6 +18,7 @@ mod scene;
 mod simulate;
 mod watch;
 mod watch_fields;
+mod watch_model;
 mod watch_status;
 
 use std::path::PathBuf;

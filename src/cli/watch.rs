@@ -55,6 +55,10 @@ pub struct Args {
     fields_poll_s: f64,
     #[command(flatten)]
     model: super::ModelArgs,
+    /// Seconds between two looks at the --weights file, which is read again, between updates,
+    /// when it was replaced (an atomic rename) and on SIGHUP (0.1 to 3600).
+    #[arg(long, default_value_t = super::watch_fields::POLL_S, allow_negative_numbers = true)]
+    weights_poll_s: f64,
     #[arg(long, value_enum, default_value = "auto")]
     backend: super::Backend,
     /// Seconds between updates (0.1 to 60).
@@ -205,7 +209,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
         None => None,
     };
-    let weights = a.model.load()?;
+    let (weights, info) = super::watch_model::load(&a.model)?;
+    let mut model_status = super::watch_model::ModelStatus::new(info);
+    let mut reloader =
+        super::watch_model::Reloader::new(a.model.weights.as_deref(), a.weights_poll_s)?;
     let config = weights.config.clone();
     let source = match (&a.fields, &a.icao) {
         (Some(d), _) => Some(watch_fields::Source::Dir(d.clone())),
@@ -338,11 +345,23 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let mut previous_line_ms = 0.0;
     let mut line_buffers = out::jsonl::LineBuffers::default();
     let mut clock_named = false;
+    super::watch_model::catch_hangup();
+    // The scene a reloaded model must fit (one field's watch; a region's fields are its own).
+    let fit_scene = region_scene_none(&session, &scene);
     loop {
         if let (Some(w), Some(source)) = (&mut watcher, &source) {
             if w.changed() {
                 reload(&mut session, source, &mut models, &a);
             }
+        }
+        if reloader.due() {
+            reload_model(
+                &reloader,
+                &mut models,
+                &mut model_status,
+                fit_scene.as_ref(),
+                a.backend,
+            );
         }
         let t = session.next_time_s();
         let step = session.step_models(&mut models.forwards())?;
@@ -451,6 +470,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 late_ms: step.late_ms,
                 updates_skipped: session.updates_skipped(),
                 fields: session.region().map(|r| r.fields().len()),
+                model: &model_status,
                 two_places: tracker
                     .two_places(t)
                     .iter()
@@ -537,6 +557,62 @@ fn field_names(r: &ascent::region::Region) -> String {
     match names.len() {
         n if n <= 8 => names.join(", "),
         n => format!("{}, and {} more", names[..8].join(", "), n - 8),
+    }
+}
+
+/// The scene a reloaded model must fit: a one-field watch's, none for a region.
+fn region_scene_none(session: &Session, scene: &ascent::Scene) -> Option<ascent::Scene> {
+    session.region().is_none().then(|| scene.clone())
+}
+
+/// Reads the `--weights` file again and runs it from the next update, or keeps the running
+/// model and says why (docs/LIVE.md, "New weights, live").
+fn reload_model(
+    reloader: &super::watch_model::Reloader,
+    models: &mut watch_fields::Models,
+    status: &mut super::watch_model::ModelStatus,
+    scene: Option<&ascent::Scene>,
+    backend: super::Backend,
+) {
+    let Some(path) = reloader.path() else {
+        eprintln!(
+            "model: SIGHUP: the model is {}, built in: nothing to reload (run with --weights FILE)",
+            status.info.name
+        );
+        return;
+    };
+    let taken =
+        super::watch_model::candidate(path, &models.weights[0], scene).and_then(|(w, info)| {
+            let p = super::runner::open(&w, backend, &models.opts)?;
+            Ok((w, p, info))
+        });
+    match taken {
+        Ok((w, p, info)) => {
+            models.weights[0] = w;
+            models.predictors[0] = p;
+            status.reloads += 1;
+            eprintln!(
+                "model: reloaded {} (sha256 {}, trained at {}): it runs from the next update",
+                info.name,
+                &info.sha256[..16],
+                if info.fields.is_empty() {
+                    "its config's scene".to_string()
+                } else {
+                    info.fields.join(", ")
+                }
+            );
+            status.info = info;
+        }
+        Err(e) => {
+            let why = format!("{e:#}");
+            eprintln!(
+                "warning: model not reloaded, {} (sha256 {}) kept: {why}",
+                status.info.name,
+                &status.info.sha256[..16]
+            );
+            status.refused += 1;
+            status.last_refused = Some(why);
+        }
     }
 }
 

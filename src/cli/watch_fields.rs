@@ -36,7 +36,7 @@ pub struct Models {
 
 /// What every model of one watch must share with model 0: the tracker builds one history
 /// shape and the outputs one forecast shape.
-fn same_shape(a: &ascent::Config, b: &ascent::Config) -> bool {
+pub fn same_shape(a: &ascent::Config, b: &ascent::Config) -> bool {
     a.hist_len == b.hist_len
         && a.hist_dt_s == b.hist_dt_s
         && a.fut_len == b.fut_len

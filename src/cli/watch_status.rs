@@ -40,6 +40,9 @@ pub struct Status<'a> {
     pub updates_skipped: u64,
     /// The fields of a region's watch (`--fields`, `--icao`), else `null`.
     pub fields: Option<usize>,
+    /// The model in use (its file, SHA-256, when loaded, the fields it trained at) and what its
+    /// live reloads did.
+    pub model: &'a super::watch_model::ModelStatus,
     /// Addresses reporting two places at once now (shared, duplicated or spoofed): tracked, not
     /// forecast or alerted (`tracker.two_places` counts them).
     pub two_places: Vec<String>,

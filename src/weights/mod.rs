@@ -134,6 +134,22 @@ impl Embedded {
         }
     }
 
+    /// The file's bytes, as compiled in.
+    pub fn bytes(self) -> &'static [u8] {
+        match self {
+            Embedded::H11K5 => EMBEDDED,
+            Embedded::H16K5 => {
+                include_bytes!("../../weights/ascent-general-h16-0.2hz-k5.safetensors")
+            }
+            Embedded::H40K20 => include_bytes!("../../weights/ascent-general-h40-k20.safetensors"),
+            Embedded::KbtpH11K5 => include_bytes!("../../weights/ascent-kbtp-h11-k5.safetensors"),
+            Embedded::KbtpH16K5 => {
+                include_bytes!("../../weights/ascent-kbtp-h16-0.2hz-k5.safetensors")
+            }
+            Embedded::KbtpH40K20 => include_bytes!("../../weights/ascent-kbtp-h40-k20.safetensors"),
+        }
+    }
+
     /// The parsed weights (once per model, on first use).
     pub fn load(self) -> Option<Weights> {
         static H16: std::sync::OnceLock<Option<Weights>> = std::sync::OnceLock::new();
@@ -141,30 +157,15 @@ impl Embedded {
         static KBTP: std::sync::OnceLock<Option<Weights>> = std::sync::OnceLock::new();
         static KBTP16: std::sync::OnceLock<Option<Weights>> = std::sync::OnceLock::new();
         static KBTP40: std::sync::OnceLock<Option<Weights>> = std::sync::OnceLock::new();
-        let (cell, bytes): (&std::sync::OnceLock<Option<Weights>>, &[u8]) = match self {
+        let cell = match self {
             Embedded::H11K5 => return embedded(),
-            Embedded::H16K5 => (
-                &H16,
-                include_bytes!("../../weights/ascent-general-h16-0.2hz-k5.safetensors"),
-            ),
-            Embedded::H40K20 => (
-                &H40,
-                include_bytes!("../../weights/ascent-general-h40-k20.safetensors"),
-            ),
-            Embedded::KbtpH11K5 => (
-                &KBTP,
-                include_bytes!("../../weights/ascent-kbtp-h11-k5.safetensors"),
-            ),
-            Embedded::KbtpH16K5 => (
-                &KBTP16,
-                include_bytes!("../../weights/ascent-kbtp-h16-0.2hz-k5.safetensors"),
-            ),
-            Embedded::KbtpH40K20 => (
-                &KBTP40,
-                include_bytes!("../../weights/ascent-kbtp-h40-k20.safetensors"),
-            ),
+            Embedded::H16K5 => &H16,
+            Embedded::H40K20 => &H40,
+            Embedded::KbtpH11K5 => &KBTP,
+            Embedded::KbtpH16K5 => &KBTP16,
+            Embedded::KbtpH40K20 => &KBTP40,
         };
-        cell.get_or_init(|| Weights::from_bytes(bytes, self.file()).ok())
+        cell.get_or_init(|| Weights::from_bytes(self.bytes(), self.file()).ok())
             .clone()
     }
 }
