@@ -1,12 +1,18 @@
 #!/usr/bin/env bash
 # The live map of `ascent watch --http` in headless Chromium, on a replay of simulated pattern
-# traffic with scripted encounters (scripts/encounter-replay.py): the page goes live, draws the
-# aircraft and the alerts, and the counts it drew at five updates are those of the same updates
-# in `--out-jsonl`. Also checks the server's other routes. SCREENSHOT=PATH saves the page with an
-# alert drawn (docs/LIVE.md's picture). Needs chromium, node, npm and python3.
+# traffic with scripted encounters 25 km out and four aircraft orbiting 18-30 km out
+# (scripts/encounter-replay.py), as gliders and holds are, well beyond the pattern: the page goes
+# live, draws the aircraft and the alerts, and the counts it drew at five updates are those of
+# the same updates in `--out-jsonl`; at each of them every aircraft is inside the view with its
+# label whole; dragged away, the page marks at the edge what left the view (the alerted pair as
+# one mark); an alert clicked in the list shows its pair; "fit" brings everything back
+# (tests/browser/live-map.mjs --check-view). Also checks the server's other routes.
+# SCREENSHOT=PATH saves the page with an alert drawn (docs/LIVE.md's picture); SHOTS=DIR saves
+# the page at each step of the view's check. Needs chromium, node, npm and python3.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --quiet --bin ascent
+ascent="${CARGO_TARGET_DIR:-target}/debug/ascent"
 out="$(mktemp -d "${TMPDIR:-/tmp}/ascent-live-map.XXXXXX")"
 pid=""
 cleanup() {
@@ -14,10 +20,11 @@ cleanup() {
   rm -rf "$out"
 }
 trap cleanup EXIT
-target/debug/ascent simulate --sbs "$out/sim.sbs" --hours 0.25 --max-aircraft 8 --seed 7 2>/dev/null
-python3 scripts/encounter-replay.py "$out/sim.sbs" "$out/replay.sbs" --every-s 120
+"$ascent" simulate --sbs "$out/sim.sbs" --hours 0.25 --max-aircraft 8 --seed 7 2>/dev/null
+python3 scripts/encounter-replay.py "$out/sim.sbs" "$out/replay.sbs" --every-s 120 \
+  --south-km 25 --distant 4
 # Port 0: the server picks a free one and says which on stderr.
-target/debug/ascent watch --sbs-file "$out/replay.sbs" --speed 3 --backend cpu \
+"$ascent" watch --sbs-file "$out/replay.sbs" --speed 3 --backend cpu \
   --http 127.0.0.1:0 --out-jsonl "$out/watch.jsonl" 2>"$out/watch.err" &
 pid=$!
 url=""
@@ -30,8 +37,9 @@ done
 (cd tests/browser && { [ -d node_modules/puppeteer-core ] || npm ci --silent --no-audit --no-fund; })
 shot=()
 if [ -n "${SCREENSHOT:-}" ]; then shot=(--screenshot "$SCREENSHOT"); fi
+if [ -n "${SHOTS:-}" ]; then mkdir -p "$SHOTS"; shot+=(--shots "$SHOTS"); fi
 timeout 200 node tests/browser/live-map.mjs --url "$url" --min-aircraft 3 --min-alerts 1 \
-  --samples 5 --timeout-s 180 "${shot[@]}" >"$out/page.json"
+  --samples 5 --timeout-s 180 --check-view "${shot[@]}" >"$out/page.json"
 # The other routes, as a poller or another map sees them (python3: curl is not on every machine).
 python3 - "$url" "$out" <<'PY'
 import sys, urllib.error, urllib.request
@@ -49,7 +57,7 @@ kill "$pid"
 wait "$pid" 2>/dev/null || true
 pid=""
 python3 - "$out/page.json" "$out/watch.jsonl" <<'PY'
-import json, sys
+import json, math, sys
 page = json.load(open(sys.argv[1]))
 lines = {}
 for l in open(sys.argv[2]):
@@ -65,9 +73,19 @@ for s in samples:
     assert v is not None, f"the page drew an update at {s['time']} that the JSONL does not have"
     want = (len(v["aircraft"]), len(v["alerts"]))
     assert (s["aircraft"], s["alerts"]) == want, f"at {s['time']}: page drew {s}, JSONL has {want}"
-print(f"live map: {len(samples)} updates drawn as the JSONL has them "
+    # The view follows the traffic: every aircraft of the update inside it, its label whole.
+    assert s["autoFit"] == "on" and s["inView"] == s["aircraft"] and s["labelsCut"] == 0, \
+        f"at {s['time']}: not every aircraft in view with its label whole: {s}"
+far = max((math.hypot(*a["position"][:2]) for v in lines.values() for a in v["aircraft"]), default=0)
+assert far > 20, f"the replay forecast no aircraft beyond 20 km (at most {far:.1f} km)"
+print(f"live map: {len(samples)} updates drawn as the JSONL has them, every aircraft in view "
       f"({', '.join(str(s['aircraft']) + ' aircraft/' + str(s['alerts']) + ' alerts' for s in samples)}); "
       f"{page['drawn']} pixels drawn")
+v = page["view"]
+print(f"live map view: dragged away, {v['panned']['aircraft'] - v['panned']['inView']} of "
+      f"{v['panned']['aircraft']} aircraft out of view, marked: {' '.join(v['panned']['edge'])}; "
+      f"alert {v['shown']['pair'] or '(none listed)'} clicked: shown; 'fit': {v['fitted']['inView']} of "
+      f"{v['fitted']['aircraft']} in view, rings every {v['fitted']['ringsNm']} NM")
 PY
 python3 - "$out/aircraft.json" "$out/forecast.geojson" <<'PY'
 import json, sys

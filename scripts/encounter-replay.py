@@ -5,9 +5,13 @@ head-on pair at the same altitude from 8 km, closing at 200 m/s (first loss of 1
 separation about 37 s later), and a pair flying parallel 5 km apart (never a conflict). All
 simulated; the output is sorted by time, as a receiver's log is.
 
-Usage: encounter-replay.py IN.sbs OUT.sbs [--every-s 300] [--ownship-first]
+Usage: encounter-replay.py IN.sbs OUT.sbs [--every-s 300] [--ownship-first] [--south-km 4]
+                           [--distant N]
 With --ownship-first the first head-on pair's westbound aircraft is A0B001 (the --ownship of
 the cockpit checks) in every encounter; otherwise each encounter has fresh addresses.
+--south-km puts the encounters that far south of the field (4 km: in the pattern's view).
+--distant N adds N aircraft orbiting 2 km circles 18-30 km out for the whole log, as gliders and
+holds far from the field are (the live map must open on them, not on the pattern).
 """
 import argparse
 import datetime
@@ -32,10 +36,10 @@ def parse_time(line):
     return d.replace(tzinfo=datetime.timezone.utc).timestamp()
 
 
-def encounter(n, t0, ownship_first):
+def encounter(n, t0, ownship_first, south_km):
     """Lines of encounter `n` starting at t0: 70 s of one position a second per aircraft."""
     m_per_deg_lon = M_PER_DEG_LAT * math.cos(math.radians(LAT0))
-    south = LAT0 - 4000 / M_PER_DEG_LAT  # 4 km south of the field
+    south = LAT0 - south_km * 1000 / M_PER_DEG_LAT
     base = 0xA0C000 + 16 * (n % 4096)
     ids = {
         "west": "A0B001" if ownship_first else f"{base:06X}",
@@ -59,12 +63,33 @@ def encounter(n, t0, ownship_first):
     return out
 
 
+def distant(n, start, end):
+    """Lines of distant aircraft `n`: one position a second from start to end, orbiting a 2 km
+    circle at 60 m/s, its centre 18-30 km from the field on a bearing of its own."""
+    m_per_deg_lon = M_PER_DEG_LAT * math.cos(math.radians(LAT0))
+    bearing = math.radians(40 + 97 * n)  # spread round the field, never two alike
+    dist_m = 18000 + (n * 4000) % 12000
+    cn, ce = dist_m * math.cos(bearing), dist_m * math.sin(bearing)
+    hexid = f"{0xA0D000 + n:06X}"
+    out, t, k = [], start + 0.6, 0
+    while t <= end:
+        a = (60.0 / 2000.0) * k + n  # angular speed v/r, rad/s; a phase of its own
+        lat = LAT0 + (cn + 2000 * math.cos(a)) / M_PER_DEG_LAT
+        lon = LON0 + (ce + 2000 * math.sin(a)) / m_per_deg_lon
+        out.append((t, msg3(hexid, t, lat, lon, 4500 + 500 * n).rstrip("\n")))
+        t += 1.0
+        k += 1
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("input")
     ap.add_argument("output")
     ap.add_argument("--every-s", type=float, default=300.0)
     ap.add_argument("--ownship-first", action="store_true")
+    ap.add_argument("--south-km", type=float, default=4.0)
+    ap.add_argument("--distant", type=int, default=0)
     a = ap.parse_args()
     lines = []
     with open(a.input) as f:
@@ -78,15 +103,18 @@ def main():
     start, end = lines[0][0], lines[-1][0]
     t, n = start + 20.0, 0
     while t + 70 <= end:
-        lines += encounter(n, t, a.ownship_first)
+        lines += encounter(n, t, a.ownship_first, a.south_km)
         t += a.every_s
         n += 1
+    for k in range(a.distant):
+        lines += distant(k, start, end)
     lines.sort(key=lambda x: x[0])
     tmp = a.output + ".part"
     with open(tmp, "w") as f:
         f.writelines(line + "\n" for _, line in lines)
     os.replace(tmp, a.output)
-    print(f"{a.output}: {len(lines)} lines, {n} encounters (simulated)")
+    print(f"{a.output}: {len(lines)} lines, {n} encounters {a.south_km:g} km south, "
+          f"{a.distant} distant aircraft (simulated)")
 
 
 if __name__ == "__main__":

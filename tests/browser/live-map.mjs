@@ -5,6 +5,12 @@
 // ({"samples": [{time, aircraft, alerts}, ...]}), for the script to compare with the JSONL of
 // the same updates. --screenshot PATH saves the page once an alert is drawn; --hold-s N keeps
 // it open N s more, reading its state every 10 s.
+//
+// --check-view: the view's contract too (the replay must have traffic far out and alerts). At
+// every sampled update, while the view follows the traffic, every forecast aircraft is inside
+// the canvas with its label whole; after the user drags the map away, whatever left the view
+// is marked at the edge (an alerted pair as one mark); clicking an alert in the list shows its
+// pair; "fit" brings every aircraft back into view. --shots DIR saves the page at each step.
 import { withChromium } from "./harness.mjs";
 
 function parseArgs(argv) {
@@ -19,6 +25,8 @@ function parseArgs(argv) {
     else if (k === "--min-alerts") a.minAlerts = Number(argv[++i]);
     else if (k === "--samples") a.samples = Number(argv[++i]);
     else if (k === "--hold-s") a.holdS = Number(argv[++i]);
+    else if (k === "--check-view") a.checkView = true;
+    else if (k === "--shots") a.shots = argv[++i];
     else throw new Error(`unexpected argument ${k}`);
   }
   if (!a.url) throw new Error("--url http://HOST:PORT/ is required");
@@ -61,6 +69,9 @@ const result = await withChromium({ chromium: a.chromium, timeoutS: a.timeoutS, 
         time: Number(document.body.dataset.time),
         aircraft: Number(document.body.dataset.aircraft),
         alerts: Number(document.body.dataset.alerts),
+        inView: Number(document.body.dataset.inView),
+        labelsCut: Number(document.body.dataset.labelsCut),
+        autoFit: document.body.dataset.autoFit,
       }));
       if (s.status !== "live") break; // the replay ended: the stream is down
       if (s.time !== last) {
@@ -69,6 +80,7 @@ const result = await withChromium({ chromium: a.chromium, timeoutS: a.timeoutS, 
       }
       await new Promise((r) => setTimeout(r, 150));
     }
+    const view = a.checkView ? await checkView(page, left, a.shots) : null;
     // --hold-s: the page stays open (scripts/soak-cockpit.py), its state read every 10 s.
     const hold = { reads: 0, live: 0, statuses: {}, maxAircraft: 0, maxAlerts: 0, lastTime: null };
     const until = Date.now() + a.holdS * 1000;
@@ -82,6 +94,76 @@ const result = await withChromium({ chromium: a.chromium, timeoutS: a.timeoutS, 
       hold.maxAlerts = Math.max(hold.maxAlerts, Number(s.alerts));
       hold.lastTime = Number(s.time);
     }
-    return { drawn, samples, hold };
+    return { drawn, samples, view, hold };
   });
 console.log(JSON.stringify(result));
+
+// The page's view contract, as read after one draw.
+function state() {
+  const d = document.body.dataset;
+  return { time: Number(d.time), aircraft: Number(d.aircraft), alerts: Number(d.alerts),
+    inView: Number(d.inView), labelsCut: Number(d.labelsCut), autoFit: d.autoFit,
+    edge: d.edge ? d.edge.split(" ") : [], shown: d.shown ?? null, ringsNm: Number(d.ringsNm) };
+}
+
+// Every aircraft not in view is marked at the edge, alone or in its pair's mark.
+function allMarked(s, where) {
+  const marked = s.edge.flatMap((e) => e.split("+")).length;
+  if (marked !== s.aircraft - s.inView) {
+    throw new Error(`${where}: ${s.aircraft - s.inView} aircraft out of view but ${marked} marked: ${JSON.stringify(s)}`);
+  }
+}
+
+async function checkView(page, left, shots) {
+  const shot = async (name) => shots && page.screenshot({ path: `${shots}/${name}.png` });
+  const afterDraw = () => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r)));
+  const first = await page.evaluate(state);
+  await shot("1-first");
+  if (first.autoFit !== "on" || first.inView !== first.aircraft || first.labelsCut !== 0) {
+    throw new Error(`first view: not every aircraft in view with its label whole: ${JSON.stringify(first)}`);
+  }
+  // The user drags the map twice, far from the traffic: the view stays where it was put.
+  for (let i = 0; i < 2; i++) {
+    await page.mouse.move(1000, 650);
+    await page.mouse.down();
+    for (let k = 1; k <= 10; k++) await page.mouse.move(1000 - 90 * k, 650 - 50 * k);
+    await page.mouse.up();
+  }
+  // An alerted pair out of view, marked as one (the replay's encounters come every few updates).
+  await page.waitForFunction(() => (document.body.dataset.edge || "").includes("+"),
+    { timeout: left(), polling: 100 });
+  const panned = await page.evaluate(state);
+  await shot("2-panned");
+  if (panned.autoFit !== "off" || panned.inView === panned.aircraft) {
+    throw new Error(`after the drag: the view still follows or shows everything: ${JSON.stringify(panned)}`);
+  }
+  allMarked(panned, "after the drag");
+  // The alert list's first alert, clicked: its pair in view, not marked. (Read at the next
+  // draw; the view stays put whatever update comes between.)
+  const pair = await page.evaluate(() => {
+    const el = document.querySelector("#alert-list .alert[data-pair]");
+    el?.click();
+    return el ? el.dataset.pair : null;
+  });
+  await page.evaluate(afterDraw);
+  const shown = { pair, ...(await page.evaluate(state)) };
+  await shot("3-alert-shown");
+  if (pair) {
+    const [pa, pb] = pair.split("+");
+    const marked = shown.edge.flatMap((e) => e.split("+"));
+    if (shown.shown !== pair || marked.includes(pa) || marked.includes(pb)) {
+      throw new Error(`the alert clicked: its pair is not shown: ${JSON.stringify(shown)}`);
+    }
+    allMarked(shown, "the alert clicked");
+  }
+  // "fit": every aircraft in view again, and followed.
+  await page.click("#fit");
+  await page.evaluate(afterDraw);
+  const fitted = await page.evaluate(state);
+  await shot("4-fit");
+  if (fitted.autoFit !== "on" || fitted.inView !== fitted.aircraft || fitted.labelsCut !== 0 ||
+      fitted.edge.length !== 0) {
+    throw new Error(`after "fit": not every aircraft in view: ${JSON.stringify(fitted)}`);
+  }
+  return { first, panned, shown, fitted };
+}

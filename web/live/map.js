@@ -5,7 +5,18 @@
 //
 // The contract the tests read: <body data-status> is "connecting", then "live" once an update is
 // drawn ("stale" after three missed updates, "disconnected" while the stream is down);
-// data-aircraft and data-alerts are the counts drawn, data-time the update's feed time.
+// data-aircraft and data-alerts are the counts drawn, data-time the update's feed time. Each
+// draw also sets data-in-view (forecast aircraft whose position is inside the canvas),
+// data-labels-cut (labels of those that do not lie whole inside it: 0 unless the canvas is
+// narrower than a label), data-edge (the ids marked at the edge, space separated, a pair as
+// "A+B"), data-auto-fit ("on" while the view follows the traffic) and data-rings-nm (the
+// range rings' spacing).
+//
+// The view: the first one fits the field and every aircraft forecast within the tracking
+// radius (gliders and holds are tens of km out, where a fixed pattern-sized view showed
+// nothing), and is fitted again at each update until the user pans or zooms; "fit" brings
+// that back. What lies outside the view is marked at the edge with its bearing and distance
+// from the middle of the view, so that nothing forecast or alerted is out of sight unsaid.
 "use strict";
 
 const canvas = document.getElementById("map");
@@ -17,9 +28,15 @@ const MODE_COLOURS = ["#80cbc4", "#b39ddb", "#f48fb1", "#ffcc80", "#a5d6a7"];
 const NM_M = 1852;
 const TRAIL_S = 180; // seconds of trail kept per aircraft
 const MAX_TILES = 400; // tile images kept
+const RING_STEPS_NM = [0.5, 1, 2, 5, 10, 20, 50];
+const MIN_FIT_M = 2 * NM_M; // the fitted view shows at least this far round the field
+const MAX_ZOOM = 18;
+const MIN_ZOOM = 3;
 
 let latest = null; // the last update drawn
 let view = null; // { lat, lon, zoom }
+let autoFit = true; // the view follows the traffic until the user pans or zooms
+let markers = []; // the edge markers of the last draw, for clicks: { x, y, ids }
 const trails = new Map(); // id -> [[time_s, lat, lon], ...]
 const tiles = new Map(); // url -> Image
 let lastUpdateAt = 0;
@@ -50,17 +67,99 @@ function screen(lat, lon) {
   return [p[0] - c[0] + canvas.width / 2, p[1] - c[1] + canvas.height / 2];
 }
 
-function fitView(field) {
-  const r = Math.min(5 * NM_M, field.radius_km * 1000) * 1.1; // the pattern and what joins it
-  const px = Math.max(200, Math.min(canvas.width, canvas.height) / 2);
-  const z = Math.log2((156543.03392 * Math.cos((field.lat * Math.PI) / 180) * px) / r);
-  view = { lat: field.lat, lon: field.lon, zoom: Math.max(3, Math.min(17, z)) };
+function dpr() {
+  return window.devicePixelRatio || 1;
+}
+
+// World pixels at zoom z back to a position.
+function fromWorld(p, z) {
+  const scale = 256 * Math.pow(2, z);
+  const lon = (p[0] / scale) * 360 - 180;
+  const n = Math.PI - (2 * Math.PI * p[1]) / scale;
+  return [(180 / Math.PI) * Math.atan(0.5 * (Math.exp(n) - Math.exp(-n))), lon];
+}
+
+// Great-circle distance (m) and initial bearing (degrees true) from a to b.
+function rangeBearing(a, b) {
+  const r = Math.PI / 180;
+  const [p1, p2, dl] = [a[0] * r, b[0] * r, (b[1] - a[1]) * r];
+  const h = Math.sin((p2 - p1) / 2) ** 2 + Math.cos(p1) * Math.cos(p2) * Math.sin(dl / 2) ** 2;
+  const d = 2 * 6371008.8 * Math.asin(Math.min(1, Math.sqrt(h)));
+  const y = Math.sin(dl) * Math.cos(p2);
+  const x = Math.cos(p1) * Math.sin(p2) - Math.sin(p1) * Math.cos(p2) * Math.cos(dl);
+  return [d, ((Math.atan2(y, x) / r) + 360) % 360];
+}
+
+// The canvas less what the panels and labels need (device pixels): the fitted view puts every
+// point inside it, so no aircraft starts under a panel or with its label off the canvas.
+function fitFrame() {
+  const k = dpr();
+  const bottomOf = (id) => document.getElementById(id).getBoundingClientRect().bottom;
+  const topOf = (id) => document.getElementById(id).getBoundingClientRect().top;
+  // A label reaches 11 px above its aircraft and 15 below.
+  const top = Math.max(30, bottomOf("status") + 24) * k;
+  const bottom = Math.max(30, window.innerHeight - topOf("legend") + 28) * k;
+  const left = 30 * k;
+  const right = 130 * k; // a label to the right of its aircraft
+  return { left, top, w: Math.max(50, canvas.width - left - right),
+    h: Math.max(50, canvas.height - top - bottom) };
+}
+
+// The view that shows `points` ([lat, lon]) and at least `minM` round `centre` in the frame.
+function fitted(points, centre, minM) {
+  const mpw = 156543.03392 * Math.cos((centre[0] * Math.PI) / 180); // m per world px at zoom 0
+  const c = world(centre[0], centre[1], 0);
+  const rw = minM / mpw;
+  let [x0, y0, x1, y1] = [c[0] - rw, c[1] - rw, c[0] + rw, c[1] + rw];
+  for (const p of points) {
+    const w = world(p[0], p[1], 0);
+    x0 = Math.min(x0, w[0]); y0 = Math.min(y0, w[1]);
+    x1 = Math.max(x1, w[0]); y1 = Math.max(y1, w[1]);
+  }
+  const f = fitFrame();
+  const z = Math.max(MIN_ZOOM, Math.min(MAX_ZOOM - 1,
+    Math.log2(Math.min(f.w / (x1 - x0), f.h / (y1 - y0)))));
+  const s = Math.pow(2, z);
+  // The box's middle at the frame's middle.
+  const mid = [((x0 + x1) / 2) * s - (f.left + f.w / 2 - canvas.width / 2),
+    ((y0 + y1) / 2) * s - (f.top + f.h / 2 - canvas.height / 2)];
+  const [lat, lon] = fromWorld(mid, z);
+  return { lat, lon, zoom: z };
+}
+
+// Forecast aircraft the fitted view must show: those within the tracking radius of the field.
+function fitPoints(u) {
+  const f = u.field;
+  return u.aircraft.filter((a) => rangeBearing([f.lat, f.lon], [a.lat, a.lon])[0] <=
+    f.radius_km * 1000 * 1.05).map((a) => [a.lat, a.lon]);
+}
+
+// Fits the view to the field and its traffic, keeping the present one while it still shows
+// everything and is not much too wide (a view that jumped every second would be hard to read).
+function fitTraffic(u, always) {
+  const want = fitted(fitPoints(u), [u.field.lat, u.field.lon],
+    Math.min(MIN_FIT_M, u.field.radius_km * 1000));
+  if (!always && view) {
+    const f = fitFrame();
+    const inside = fitPoints(u).every((p) => {
+      const [x, y] = screen(p[0], p[1]);
+      return x >= f.left && x <= f.left + f.w && y >= f.top && y <= f.top + f.h;
+    });
+    if (inside && want.zoom - view.zoom < 0.5) return;
+  }
+  view = want;
+}
+
+function setAutoFit(on) {
+  autoFit = on;
+  body.dataset.autoFit = on ? "on" : "off";
+  document.getElementById("fit").classList.toggle("off", !on);
 }
 
 function resize() {
-  const dpr = window.devicePixelRatio || 1;
-  canvas.width = Math.round(window.innerWidth * dpr);
-  canvas.height = Math.round(window.innerHeight * dpr);
+  canvas.width = Math.round(window.innerWidth * dpr());
+  canvas.height = Math.round(window.innerHeight * dpr());
+  if (autoFit && latest) fitTraffic(latest, true);
   queueDraw();
 }
 
@@ -104,13 +203,24 @@ function drawTiles(template) {
   ctx.fillRect(0, 0, canvas.width, canvas.height);
 }
 
+// Ring spacing for the present zoom: the smallest step that needs at most four rings across
+// half the view's diagonal.
+function ringStepNm() {
+  const half = (metresPerPixel(view.lat, view.zoom) * Math.hypot(canvas.width, canvas.height)) / 2;
+  return RING_STEPS_NM.find((nm) => nm * NM_M * 4 >= half) ?? RING_STEPS_NM[RING_STEPS_NM.length - 1];
+}
+
 function drawField(f) {
   const [cx, cy] = screen(f.lat, f.lon);
   const mpp = metresPerPixel(f.lat, view.zoom);
   ctx.lineWidth = 1;
-  ctx.font = `${11 * (window.devicePixelRatio || 1)}px system-ui, sans-serif`;
-  for (const nm of [1, 2, 5, 10, 20]) {
-    if (nm * NM_M > f.radius_km * 1000 * 1.05) break;
+  ctx.font = `${11 * dpr()}px system-ui, sans-serif`;
+  // Rings out to the radius, but none wholly beyond the farthest corner of the canvas.
+  const step = ringStepNm();
+  const far = Math.max(...[[0, 0], [canvas.width, 0], [0, canvas.height],
+    [canvas.width, canvas.height]].map(([x, y]) => Math.hypot(x - cx, y - cy))) * mpp;
+  for (let k = 1; k * step * NM_M <= Math.min(f.radius_km * 1000 * 1.05, far + step * NM_M); k++) {
+    const nm = k * step;
     const r = (nm * NM_M) / mpp;
     ctx.strokeStyle = "rgba(120, 150, 180, 0.45)";
     ctx.beginPath();
@@ -119,6 +229,8 @@ function drawField(f) {
     ctx.fillStyle = "rgba(150, 175, 200, 0.8)";
     ctx.fillText(`${nm} NM`, cx + r * 0.707 + 3, cy - r * 0.707 - 3);
   }
+  body.dataset.ringsNm = String(step);
+  document.getElementById("rings").textContent = `rings every ${step} NM`;
   ctx.strokeStyle = "rgba(200, 80, 80, 0.35)"; // the tracking radius
   ctx.setLineDash([6, 6]);
   ctx.beginPath();
@@ -182,16 +294,40 @@ function drawTrail(a) {
   ctx.stroke();
 }
 
+// Where a label of `lines` goes beside a point: to its right (or `side`: "left", "above"),
+// else its left, moved up or down so that it lies whole inside the canvas. Returns the box, its lines' baselines and whether
+// it fits whole (only not when the canvas is smaller than the label).
+function placeLabel(x, y, lines, side) {
+  const k = dpr();
+  const lineH = 13 * k;
+  const w = Math.max(...lines.map((l) => ctx.measureText(l).width));
+  const h = lineH * lines.length;
+  const m = 2 * k;
+  let left = side === "left" ? x - 10 * k - w : side === "above" ? x - w / 2 : x + 10 * k;
+  if (left + w > canvas.width - m) left = side === "above" ? canvas.width - m - w : x - 10 * k - w;
+  if (left < m) left = Math.min(m, canvas.width - m - w);
+  let top = side === "above" ? y - 14 * k - h : y - 11 * k;
+  if (top + h > canvas.height - m) top = canvas.height - m - h;
+  if (top < m) top = m;
+  const whole = left >= 0 && top >= 0 && left + w <= canvas.width && top + h <= canvas.height;
+  return { left, top, w, h, whole, base: lines.map((_, i) => top + lineH * (i + 0.78)) };
+}
+
+function inCanvas(x, y) {
+  return x >= 0 && x <= canvas.width && y >= 0 && y <= canvas.height;
+}
+
+// The aircraft's symbol; its label when it is in view. Returns whether the label is whole.
 function drawAircraft(a) {
   const [x, y] = screen(a.lat, a.lon);
-  const dpr = window.devicePixelRatio || 1;
+  const k = dpr();
   ctx.save();
   ctx.translate(x, y);
   ctx.rotate((((a.track_deg ?? 0) * Math.PI) / 180));
   ctx.fillStyle = TIER_COLOUR[a.tier] || TIER_COLOUR.none;
   ctx.strokeStyle = "#0d1620";
   ctx.lineWidth = 1;
-  const s = 7 * dpr;
+  const s = 7 * k;
   ctx.beginPath();
   ctx.moveTo(0, -s * 1.3);
   ctx.lineTo(s * 0.8, s);
@@ -201,18 +337,22 @@ function drawAircraft(a) {
   ctx.fill();
   ctx.stroke();
   ctx.restore();
+  if (!inCanvas(x, y)) return true;
   const alt = Math.round(a.alt_ft / 100).toString().padStart(3, "0");
   const vr = a.vr_fpm == null ? "" : a.vr_fpm > 300 ? "↑" : a.vr_fpm < -300 ? "↓" : "";
   const gs = a.gs_kt == null ? "" : ` ${Math.round(a.gs_kt)}kt`;
-  ctx.font = `${11 * dpr}px system-ui, sans-serif`;
+  ctx.font = `${11 * k}px system-ui, sans-serif`;
+  const lines = [(a.callsign || a.id).trim(), `${alt}${vr}${gs}`];
+  const box = placeLabel(x, y, lines);
   ctx.fillStyle = TIER_COLOUR[a.tier] || TIER_COLOUR.none;
-  ctx.fillText((a.callsign || a.id).trim(), x + 10 * dpr, y - 2 * dpr);
+  ctx.fillText(lines[0], box.left, box.base[0]);
   ctx.fillStyle = "#9fb2c5";
-  ctx.fillText(`${alt}${vr}${gs}`, x + 10 * dpr, y + 11 * dpr);
+  ctx.fillText(lines[1], box.left, box.base[1]);
+  return box.whole;
 }
 
 function drawAlerts(u, byId) {
-  ctx.font = `${11 * (window.devicePixelRatio || 1)}px system-ui, sans-serif`;
+  ctx.font = `${11 * dpr()}px system-ui, sans-serif`;
   for (const al of u.alerts) {
     const a = byId.get(al.a);
     const b = byId.get(al.b);
@@ -232,10 +372,106 @@ function drawAlerts(u, byId) {
     ctx.beginPath();
     ctx.arc(at[0], at[1], 9, 0, 2 * Math.PI);
     ctx.stroke();
+    if (!inCanvas(at[0], at[1])) continue;
+    const text = `p ${al.probability.toFixed(2)} · loss in ${Math.round(al.first_loss_s)} s`;
+    // Above the circle: the pair's own labels are beside the aircraft, often on either side.
+    const box = placeLabel(at[0], at[1], [text], "above");
     ctx.fillStyle = ctx.strokeStyle;
-    ctx.fillText(`p ${al.probability.toFixed(2)} · loss in ${Math.round(al.first_loss_s)} s`,
-      at[0] + 12, at[1] + 4);
+    ctx.fillText(text, box.left, box.base[0]);
   }
+}
+
+// Where the ray from the canvas's middle towards (x, y) leaves the canvas, `inset` inside it,
+// then drawn back towards the middle until it is clear of the panels.
+function edgePoint(x, y, inset, panels) {
+  const [cx, cy] = [canvas.width / 2, canvas.height / 2];
+  const [dx, dy] = [x - cx, y - cy];
+  const t = Math.min(Math.abs((cx - inset) / (dx || 1e-9)), Math.abs((cy - inset) / (dy || 1e-9)));
+  for (let f = 1; f > 0.05; f -= 0.02) {
+    const p = [cx + dx * t * f, cy + dy * t * f];
+    if (!panels.some((r) => p[0] > r.left - inset && p[0] < r.right + inset &&
+        p[1] > r.top - inset && p[1] < r.bottom + inset)) return p;
+  }
+  return [cx + dx * t, cy + dy * t];
+}
+
+// Marks at the edge what lies outside the view: every alerted pair with neither aircraft in
+// view (one mark, the tier's colour, towards the pair's middle), and every other aircraft out
+// of view. Each says its bearing and distance from the middle of the view; marks that would
+// cover one another are one, labelled "+N"; labels that would are left out, their marks kept.
+function drawEdgeMarkers(u, byId, inView) {
+  const k = dpr();
+  const panels = ["status", "alerts", "legend", "zoom"].map((id) => {
+    const r = document.getElementById(id).getBoundingClientRect();
+    return { left: r.left * k, top: r.top * k, right: r.right * k, bottom: r.bottom * k };
+  });
+  const centre = [view.lat, view.lon];
+  const want = [];
+  const paired = new Set();
+  const sorted = [...u.alerts].sort((x, y) => TIER_RANK[y.tier] - TIER_RANK[x.tier]);
+  for (const al of sorted) {
+    const a = byId.get(al.a);
+    const b = byId.get(al.b);
+    if (!a || !b || inView.has(al.a) || inView.has(al.b)) continue;
+    const mid = [(a.lat + b.lat) / 2, (a.lon + b.lon) / 2];
+    want.push({ pos: mid, ids: [al.a, al.b], colour: TIER_COLOUR[al.tier] || TIER_COLOUR.advisory,
+      name: `${al.a} ↔ ${al.b}`, rank: 1 + TIER_RANK[al.tier] });
+    paired.add(al.a);
+    paired.add(al.b);
+  }
+  for (const a of u.aircraft) {
+    if (inView.has(a.id) || paired.has(a.id)) continue;
+    want.push({ pos: [a.lat, a.lon], ids: [a.id], colour: TIER_COLOUR[a.tier] || TIER_COLOUR.none,
+      name: (a.callsign || a.id).trim(), rank: TIER_RANK[a.tier] || 0 });
+  }
+  // Alerts first, then the nearest: those keep their labels where labels would collide.
+  for (const w of want) w.range = rangeBearing(centre, w.pos);
+  want.sort((x, y) => (y.rank - x.rank) || (x.range[0] - y.range[0]));
+  // Marks that would cover one another are one mark, labelled with the first and a count.
+  const groups = [];
+  for (const w of want) {
+    const [x, y] = screen(w.pos[0], w.pos[1]);
+    const [ex, ey] = edgePoint(x, y, 14 * k, panels);
+    const g = groups.find((g) => Math.hypot(g.x - ex, g.y - ey) < 20 * k);
+    if (g) {
+      g.more.push(w);
+    } else {
+      groups.push({ x: ex, y: ey, ang: Math.atan2(y - ey, x - ex), w, more: [] });
+    }
+  }
+  ctx.font = `${11 * k}px system-ui, sans-serif`;
+  const boxes = [];
+  markers = [];
+  for (const { x: ex, y: ey, ang, w, more } of groups) {
+    ctx.save();
+    ctx.translate(ex, ey);
+    ctx.rotate(ang);
+    ctx.fillStyle = w.colour;
+    ctx.strokeStyle = "#0d1620";
+    ctx.beginPath();
+    ctx.moveTo(10 * k, 0);
+    ctx.lineTo(-4 * k, -7 * k);
+    ctx.lineTo(-4 * k, 7 * k);
+    ctx.closePath();
+    ctx.fill();
+    ctx.stroke();
+    ctx.restore();
+    markers.push({ x: ex, y: ey, ids: [w, ...more].flatMap((m) => m.ids) });
+    const [d, brg] = w.range;
+    const lines = [w.name + (more.length ? ` +${more.length}` : ""),
+      `${Math.round(brg).toString().padStart(3, "0")}° ${(d / NM_M).toFixed(1)} NM`];
+    // The label on the side towards the middle.
+    const box = placeLabel(ex, ey, lines, ex > canvas.width / 2 ? "left" : "right");
+    const overlaps = boxes.some((b) => box.left < b.left + b.w && b.left < box.left + box.w &&
+      box.top < b.top + b.h && b.top < box.top + box.h);
+    if (overlaps) continue;
+    boxes.push(box);
+    ctx.fillStyle = w.colour;
+    ctx.fillText(lines[0], box.left, box.base[0]);
+    ctx.fillStyle = "#9fb2c5";
+    ctx.fillText(lines[1], box.left, box.base[1]);
+  }
+  return want.map((w) => w.ids.join("+"));
 }
 
 function alertList(u) {
@@ -249,9 +485,14 @@ function alertList(u) {
   list.replaceChildren(...sorted.slice(0, 50).map((al) => {
     const d = document.createElement("div");
     d.className = `alert tier-${al.tier}`;
+    d.dataset.pair = `${al.a}+${al.b}`;
+    d.title = "show this pair on the map";
+    d.tabIndex = 0;
     const tier = al.tier === "none" ? "alert" : al.tier;
     d.textContent = `${tier.toUpperCase()} ${al.a} ↔ ${al.b}: p ${al.probability.toFixed(2)}, ` +
       `first loss in ${Math.round(al.first_loss_s)} s`;
+    d.onclick = () => showIds([al.a, al.b], al.at);
+    d.onkeydown = (e) => { if (e.key === "Enter") showIds([al.a, al.b], al.at); };
     return d;
   }));
   if (sorted.length > 50) {
@@ -262,6 +503,21 @@ function alertList(u) {
   }
 }
 
+// Centres the view on these aircraft (and `at`, where an alert's pair first loses separation),
+// zoomed to show them; the view then stays there (no auto-fit) until "fit".
+function showIds(ids, at) {
+  if (!latest) return;
+  const pts = latest.aircraft.filter((a) => ids.includes(a.id)).map((a) => [a.lat, a.lon]);
+  if (at) pts.push(at);
+  if (pts.length === 0) return;
+  const mid = [pts.reduce((s, p) => s + p[0], 0) / pts.length,
+    pts.reduce((s, p) => s + p[1], 0) / pts.length];
+  setAutoFit(false);
+  view = fitted(pts, mid, NM_M);
+  body.dataset.shown = ids.join("+");
+  queueDraw();
+}
+
 function draw() {
   ctx.fillStyle = "#0d1620";
   ctx.fillRect(0, 0, canvas.width, canvas.height);
@@ -270,18 +526,25 @@ function draw() {
   if (u.tiles) drawTiles(u.tiles);
   drawField(u.field);
   const byId = new Map(u.aircraft.map((a) => [a.id, a]));
+  const inView = new Set(u.aircraft.filter((a) => inCanvas(...screen(a.lat, a.lon))).map((a) => a.id));
   for (const a of u.aircraft) drawTrail(a);
   for (const a of u.aircraft) drawModes(a);
   drawAlerts(u, byId);
-  for (const a of u.aircraft) drawAircraft(a);
+  let cut = 0;
+  for (const a of u.aircraft) if (!drawAircraft(a)) cut++;
+  const edge = drawEdgeMarkers(u, byId, inView);
   body.dataset.aircraft = String(u.aircraft.length);
   body.dataset.alerts = String(u.alerts.length);
+  body.dataset.inView = String(inView.size);
+  body.dataset.labelsCut = String(cut);
+  body.dataset.edge = edge.join(" ");
   body.dataset.time = String(u.time_s);
   if (body.dataset.status !== "disconnected" && body.dataset.status !== "stale") setStatus("live");
 }
 
 function onUpdate(u) {
-  if (!view) fitView(u.field);
+  latest = u;
+  if (!view || autoFit) fitTraffic(u, !view);
   document.getElementById("field").textContent = `ascent · ${u.field.name}`;
   document.getElementById("clock").textContent =
     new Date(u.time_s * 1000).toISOString().slice(11, 19) + " UTC";
@@ -301,7 +564,6 @@ function onUpdate(u) {
   }
   for (const id of trails.keys()) if (!seen.has(id)) trails.delete(id);
   alertList(u);
-  latest = u;
   lastUpdateAt = performance.now();
   setStatus("live");
   draw();
@@ -324,51 +586,73 @@ setInterval(() => {
       performance.now() - lastUpdateAt > (3 * latest.every_s + 2) * 1000) setStatus("stale");
 }, 1000);
 
-// Zoom about the cursor; drag to pan.
+// Zoom about the cursor; drag to pan. Either ends the auto-fit: the user chose a view.
 canvas.addEventListener("wheel", (e) => {
   if (!view) return;
   e.preventDefault();
-  zoomAt(e.deltaY < 0 ? 0.25 : -0.25, e.offsetX * (window.devicePixelRatio || 1),
-    e.offsetY * (window.devicePixelRatio || 1));
+  setAutoFit(false);
+  zoomAt(e.deltaY < 0 ? 0.25 : -0.25, e.offsetX * dpr(), e.offsetY * dpr());
 }, { passive: false });
 
 function zoomAt(dz, sx, sy) {
   const c = world(view.lat, view.lon, view.zoom);
   const px = c[0] + sx - canvas.width / 2;
   const py = c[1] + sy - canvas.height / 2;
-  const z = Math.max(3, Math.min(18, view.zoom + dz));
+  const z = Math.max(MIN_ZOOM, Math.min(MAX_ZOOM, view.zoom + dz));
   const k = Math.pow(2, z - view.zoom);
   const nc = [px * k - (sx - canvas.width / 2), py * k - (sy - canvas.height / 2)];
   setCentre(nc, z);
 }
 
 function setCentre(p, z) {
-  const scale = 256 * Math.pow(2, z);
-  const lon = (p[0] / scale) * 360 - 180;
-  const n = Math.PI - (2 * Math.PI * p[1]) / scale;
-  const lat = (180 / Math.PI) * Math.atan(0.5 * (Math.exp(n) - Math.exp(-n)));
+  const [lat, lon] = fromWorld(p, z);
   view = { lat, lon, zoom: z };
   queueDraw();
 }
 
+// A press that moves less than a few pixels is a click (on an edge marker: show what it marks),
+// not a pan.
 let drag = null;
 canvas.addEventListener("mousedown", (e) => {
-  drag = [e.clientX, e.clientY];
+  drag = { last: [e.clientX, e.clientY], start: [e.clientX, e.clientY], moved: false };
   canvas.classList.add("dragging");
 });
-window.addEventListener("mouseup", () => {
+window.addEventListener("mouseup", (e) => {
+  if (drag && !drag.moved) {
+    const [x, y] = [e.offsetX * dpr(), e.offsetY * dpr()];
+    const hit = markers.find((m) => Math.hypot(m.x - x, m.y - y) < 16 * dpr());
+    if (hit && e.target === canvas) showIds(hit.ids);
+  }
   drag = null;
   canvas.classList.remove("dragging");
 });
 window.addEventListener("mousemove", (e) => {
   if (!drag || !view) return;
-  const dpr = window.devicePixelRatio || 1;
+  if (!drag.moved && Math.hypot(e.clientX - drag.start[0], e.clientY - drag.start[1]) < 4) return;
+  if (!drag.moved) setAutoFit(false);
+  drag.moved = true;
   const c = world(view.lat, view.lon, view.zoom);
-  setCentre([c[0] - (e.clientX - drag[0]) * dpr, c[1] - (e.clientY - drag[1]) * dpr], view.zoom);
-  drag = [e.clientX, e.clientY];
+  setCentre([c[0] - (e.clientX - drag.last[0]) * dpr(), c[1] - (e.clientY - drag.last[1]) * dpr()],
+    view.zoom);
+  drag.last = [e.clientX, e.clientY];
 });
-document.getElementById("zin").onclick = () => view && zoomAt(0.5, canvas.width / 2, canvas.height / 2);
-document.getElementById("zout").onclick = () => view && zoomAt(-0.5, canvas.width / 2, canvas.height / 2);
+document.getElementById("zin").onclick = () => {
+  if (!view) return;
+  setAutoFit(false);
+  zoomAt(0.5, canvas.width / 2, canvas.height / 2);
+};
+document.getElementById("zout").onclick = () => {
+  if (!view) return;
+  setAutoFit(false);
+  zoomAt(-0.5, canvas.width / 2, canvas.height / 2);
+};
+document.getElementById("fit").onclick = () => {
+  setAutoFit(true);
+  delete body.dataset.shown;
+  if (latest) fitTraffic(latest, true);
+  queueDraw();
+};
 window.addEventListener("resize", resize);
+setAutoFit(true);
 resize();
 connect();
