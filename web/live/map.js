@@ -127,11 +127,21 @@ function fitted(points, centre, minM) {
   return { lat, lon, zoom: z };
 }
 
-// Forecast aircraft the fitted view must show: those within the tracking radius of the field.
+// What the fitted view must show: every forecast aircraft within the tracking radius of the
+// field, where its most probable mode ends, and where each alert's pair first loses separation
+// (so that an alert's label is on the map with its pair).
 function fitPoints(u) {
   const f = u.field;
-  return u.aircraft.filter((a) => rangeBearing([f.lat, f.lon], [a.lat, a.lon])[0] <=
-    f.radius_km * 1000 * 1.05).map((a) => [a.lat, a.lon]);
+  const near = (p) => rangeBearing([f.lat, f.lon], p)[0] <= f.radius_km * 1000 * 1.05;
+  const pts = [];
+  for (const a of u.aircraft) {
+    if (!near([a.lat, a.lon])) continue;
+    pts.push([a.lat, a.lon]);
+    const path = a.modes[0]?.path;
+    if (path?.length) pts.push(path[path.length - 1]);
+  }
+  for (const al of u.alerts) if (near(al.at)) pts.push(al.at);
+  return pts;
 }
 
 // Fits the view to the field and its traffic, keeping the present one while it still shows
@@ -210,7 +220,7 @@ function ringStepNm() {
   return RING_STEPS_NM.find((nm) => nm * NM_M * 4 >= half) ?? RING_STEPS_NM[RING_STEPS_NM.length - 1];
 }
 
-function drawField(f) {
+function drawField(f, taken) {
   const [cx, cy] = screen(f.lat, f.lon);
   const mpp = metresPerPixel(f.lat, view.zoom);
   ctx.lineWidth = 1;
@@ -253,6 +263,8 @@ function drawField(f) {
   }
   ctx.fillStyle = "#f5f5f5";
   ctx.fillText(f.name, cx + 8, cy + 16);
+  // Aircraft labels keep clear of the field's name.
+  taken.push({ left: cx + 8, top: cy + 16 - 11 * dpr(), w: ctx.measureText(f.name).width, h: 13 * dpr() });
 }
 
 function drawModes(a) {
@@ -313,12 +325,36 @@ function placeLabel(x, y, lines, side) {
   return { left, top, w, h, whole, base: lines.map((_, i) => top + lineH * (i + 0.78)) };
 }
 
+function overlaps(a, b) {
+  return a.left < b.left + b.w && b.left < a.left + a.w && a.top < b.top + b.h && b.top < a.top + a.h;
+}
+
+// placeLabel, tried beside the point to the right, the left, and a label's height above or
+// below, keeping the first that covers none of the `taken` boxes (else the first tried); the
+// box is added to `taken`. Aircraft flying together (a formation, a glider on tow) keep
+// readable labels.
+function placeFree(x, y, lines, taken) {
+  const h = 13 * dpr() * lines.length;
+  let first = null;
+  for (const [side, dy] of [["right", 0], ["left", 0], ["right", h], ["right", -h], ["left", h], ["left", -h]]) {
+    const box = placeLabel(x, y + dy, lines, side);
+    first ??= box;
+    if (!taken.some((t) => overlaps(t, box))) {
+      taken.push(box);
+      return box;
+    }
+  }
+  taken.push(first);
+  return first;
+}
+
 function inCanvas(x, y) {
   return x >= 0 && x <= canvas.width && y >= 0 && y <= canvas.height;
 }
 
-// The aircraft's symbol; its label when it is in view. Returns whether the label is whole.
-function drawAircraft(a) {
+// The aircraft's symbol; its label when it is in view, clear of the `taken` label boxes where
+// it can be. Returns whether the label is whole.
+function drawAircraft(a, taken) {
   const [x, y] = screen(a.lat, a.lon);
   const k = dpr();
   ctx.save();
@@ -343,7 +379,7 @@ function drawAircraft(a) {
   const gs = a.gs_kt == null ? "" : ` ${Math.round(a.gs_kt)}kt`;
   ctx.font = `${11 * k}px system-ui, sans-serif`;
   const lines = [(a.callsign || a.id).trim(), `${alt}${vr}${gs}`];
-  const box = placeLabel(x, y, lines);
+  const box = placeFree(x, y, lines, taken);
   ctx.fillStyle = TIER_COLOUR[a.tier] || TIER_COLOUR.none;
   ctx.fillText(lines[0], box.left, box.base[0]);
   ctx.fillStyle = "#9fb2c5";
@@ -462,9 +498,7 @@ function drawEdgeMarkers(u, byId, inView) {
       `${Math.round(brg).toString().padStart(3, "0")}° ${(d / NM_M).toFixed(1)} NM`];
     // The label on the side towards the middle.
     const box = placeLabel(ex, ey, lines, ex > canvas.width / 2 ? "left" : "right");
-    const overlaps = boxes.some((b) => box.left < b.left + b.w && b.left < box.left + box.w &&
-      box.top < b.top + b.h && b.top < box.top + box.h);
-    if (overlaps) continue;
+    if (boxes.some((b) => overlaps(b, box))) continue;
     boxes.push(box);
     ctx.fillStyle = w.colour;
     ctx.fillText(lines[0], box.left, box.base[0]);
@@ -524,14 +558,15 @@ function draw() {
   if (!latest || !view) return;
   const u = latest;
   if (u.tiles) drawTiles(u.tiles);
-  drawField(u.field);
+  const taken = []; // label boxes drawn
+  drawField(u.field, taken);
   const byId = new Map(u.aircraft.map((a) => [a.id, a]));
   const inView = new Set(u.aircraft.filter((a) => inCanvas(...screen(a.lat, a.lon))).map((a) => a.id));
   for (const a of u.aircraft) drawTrail(a);
   for (const a of u.aircraft) drawModes(a);
   drawAlerts(u, byId);
   let cut = 0;
-  for (const a of u.aircraft) if (!drawAircraft(a)) cut++;
+  for (const a of u.aircraft) if (!drawAircraft(a, taken)) cut++;
   const edge = drawEdgeMarkers(u, byId, inView);
   body.dataset.aircraft = String(u.aircraft.length);
   body.dataset.alerts = String(u.alerts.length);
