@@ -10,31 +10,11 @@
 # SCREENSHOT=PATH saves the page with an alert drawn (docs/LIVE.md's picture); SHOTS=DIR saves
 # the page at each step of the view's check. Needs chromium, node, npm and python3.
 set -euo pipefail
-cd "$(dirname "$0")/.."
-cargo build --quiet --bin ascent
-ascent="${CARGO_TARGET_DIR:-target}/debug/ascent"
-out="$(mktemp -d "${TMPDIR:-/tmp}/ascent-live-map.XXXXXX")"
-pid=""
-cleanup() {
-  if [ -n "$pid" ]; then kill "$pid" 2>/dev/null || true; wait "$pid" 2>/dev/null || true; fi
-  rm -rf "$out"
-}
-trap cleanup EXIT
+source "$(dirname "$0")/live-map-watch.sh"
 "$ascent" simulate --sbs "$out/sim.sbs" --hours 0.25 --max-aircraft 8 --seed 7 2>/dev/null
 python3 scripts/encounter-replay.py "$out/sim.sbs" "$out/replay.sbs" --every-s 120 \
   --south-km 25 --distant 4
-# Port 0: the server picks a free one and says which on stderr.
-"$ascent" watch --sbs-file "$out/replay.sbs" --speed 3 --backend cpu \
-  --http 127.0.0.1:0 --out-jsonl "$out/watch.jsonl" 2>"$out/watch.err" &
-pid=$!
-url=""
-for _ in $(seq 100); do
-  url="$(grep -o 'http://127.0.0.1:[0-9]*/' "$out/watch.err" | head -1 || true)"
-  [ -n "$url" ] && break
-  sleep 0.1
-done
-[ -n "$url" ] || { echo "FAIL: watch --http did not start:"; cat "$out/watch.err"; exit 1; }
-(cd tests/browser && { [ -d node_modules/puppeteer-core ] || npm ci --silent --no-audit --no-fund; })
+start_watch --sbs-file "$out/replay.sbs" --speed 3 --backend cpu --out-jsonl "$out/watch.jsonl"
 shot=()
 if [ -n "${SCREENSHOT:-}" ]; then shot=(--screenshot "$SCREENSHOT"); fi
 if [ -n "${SHOTS:-}" ]; then mkdir -p "$SHOTS"; shot+=(--shots "$SHOTS"); fi
@@ -53,9 +33,7 @@ try:
 except urllib.error.HTTPError as e:
     assert e.code == 404, f"FAIL: /no-such-page answered {e.code}, not 404"
 PY
-kill "$pid"
-wait "$pid" 2>/dev/null || true
-pid=""
+stop_watch
 python3 - "$out/page.json" "$out/watch.jsonl" <<'PY'
 import json, math, sys
 page = json.load(open(sys.argv[1]))
