@@ -22,6 +22,9 @@ separation (1,500 ft / 450 ft at the same second, each aircraft at 1 Hz, linear 
 most 10 s apart): onsets after 1 s apart, and after 30 s apart as `eval --alerts` counts them.
 Files are written whole or not at all. `collections/quickstart` is refused: it is kept aside for
 an independent evaluation of this project and must not be used to train, tune or test.
+
+With --sbs, also OUT/NAME.sbs: the same positions as an SBS-1 log (one MSG,3 per fix, at its
+recorded UTC time) that `ascent watch --sbs-file` replays (scripts/live-map-screenshot.sh).
 """
 
 from __future__ import annotations
@@ -36,6 +39,9 @@ import subprocess
 import sys
 import zipfile
 from collections import defaultdict
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from sbs_lines import msg3  # noqa: E402
 
 RESERVED = {"collections/quickstart"}
 DEFAULT_SAMPLES = ("featured/dreamliner_airfrance", "collections/switzerland", "firefighting/calfire")
@@ -104,7 +110,8 @@ def read_rows(wheel, sample):
 
 
 def tracks(rows):
-    """{id: [(time_s, lat, lon, alt_ft)] in time order}, the drop counts and repeated timestamps."""
+    """{id: [(time_s, lat, lon, alt_ft)] in time order}, the drop counts, repeated timestamps and
+    the first kept row's time (s since the epoch: time_s is counted from it)."""
     dropped = {"no position or altitude": 0, "on the ground": 0}
     kept, callsigns = [], defaultdict(set)
     for r in rows:
@@ -116,7 +123,7 @@ def tracks(rows):
             callsigns[str(r.get("icao24"))].add(str(r.get("callsign") or ""))
             kept.append(r)
     if not kept:
-        return {}, dropped, 0  # Timestamps below are in milliseconds in these samples (seconds in some older ones).
+        return {}, dropped, 0, 0.0  # Timestamps below are in milliseconds in these samples (seconds in some older ones).
     scale = 1e-3 if kept[0]["timestamp"] > 1e11 else 1.0
     kept.sort(key=lambda r: r["timestamp"])
     t0, out, repeated = kept[0]["timestamp"] * scale, defaultdict(list), 0
@@ -128,7 +135,7 @@ def tracks(rows):
             repeated += 1
             continue
         out[ident].append((t, r["latitude"], r["longitude"], float(r["altitude"])))
-    return out, dropped, repeated
+    return out, dropped, repeated, t0
 
 
 def per_second(tr):
@@ -202,6 +209,7 @@ def main(argv=None) -> int:
     ap.add_argument("--ascent", default=os.environ.get("ASCENT", "ascent"), help="the ascent binary (ascent scene)")
     ap.add_argument("--radius-km", type=float, default=50.0, help="keep positions this close to the scene origin")
     ap.add_argument("--runways", default=os.path.join(HERE, "..", "scenes", "runways.csv"))
+    ap.add_argument("--sbs", action="store_true", help="also write OUT/NAME.sbs, an SBS-1 log of the kept positions")
     a = ap.parse_args(argv)
     samples = [s.strip("/").removesuffix(".json.gz") for s in (a.sample or DEFAULT_SAMPLES)]
     if reserved := [s for s in samples if s in RESERVED]:
@@ -219,7 +227,7 @@ def main(argv=None) -> int:
     os.makedirs(a.out, exist_ok=True)
     for sample, name in zip(samples, names):
         member, rows = read_rows(a.wheel, sample)
-        tr, dropped, repeated = tracks(rows)
+        tr, dropped, repeated, t0 = tracks(rows)
         if not tr:
             print(f"error: {member} has no airborne rows with a position and an altitude", file=sys.stderr)
             return 2
@@ -248,6 +256,13 @@ def main(argv=None) -> int:
         with open(csv_path + ".tmp", "w", encoding="utf-8") as f:
             f.writelines(lines)
         os.replace(csv_path + ".tmp", csv_path)
+        if a.sbs:
+            # SBS-1 carries a 24-bit address: a split id (address-callsign) keeps its address.
+            sbs_path = os.path.join(a.out, name + ".sbs")
+            with open(sbs_path + ".tmp", "w", encoding="utf-8") as f:
+                f.writelines(msg3(ident.split("-")[0].upper(), t0 + t, lat, lon, alt)
+                             for t, ident, lat, lon, alt in sorted((f[0], i, *f[1:]) for i, fx in tr.items() for f in fx))
+            os.replace(sbs_path + ".tmp", sbs_path)
         span = max(f[-1][0] for f in tr.values()) - min(f[0][0] for f in tr.values())
         print(f"{member}: {len(lines) - 1} rows of {len(tr)} aircraft over {span / 3600:.2f} h to {csv_path}; dropped: "
               + ", ".join(f"{n} {w}" for w, n in dropped.items()) + f", {repeated} repeated timestamps\n"

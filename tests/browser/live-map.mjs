@@ -3,7 +3,8 @@
 // "live", then at least --min-aircraft aircraft and --min-alerts alerts drawn), checks that the
 // canvas holds more than the background, and prints what the page drew as one JSON line
 // ({"samples": [{time, aircraft, alerts}, ...]}), for the script to compare with the JSONL of
-// the same updates. --screenshot PATH saves the page once an alert is drawn; --hold-s N keeps
+// the same updates. --screenshot PATH saves the page once an alert is drawn (with
+// --screenshot-at T, at the first update from feed time T on that has them); --hold-s N keeps
 // it open N s more, reading its state every 10 s.
 //
 // --check-view: the view's contract too (the replay must have traffic far out and alerts). At
@@ -26,6 +27,7 @@ function parseArgs(argv) {
     else if (k === "--samples") a.samples = Number(argv[++i]);
     else if (k === "--hold-s") a.holdS = Number(argv[++i]);
     else if (k === "--check-view") a.checkView = true;
+    else if (k === "--screenshot-at") a.screenshotAt = Number(argv[++i]);
     else if (k === "--shots") a.shots = argv[++i];
     else throw new Error(`unexpected argument ${k}`);
   }
@@ -55,7 +57,17 @@ const result = await withChromium({ chromium: a.chromium, timeoutS: a.timeoutS, 
       return n;
     });
     if (drawn < 500) throw new Error(`the canvas is nearly empty: ${drawn} pixels drawn`);
-    if (a.screenshot) {
+    let shot = null; // the feed time of the update saved, when known
+    if (a.screenshot && a.screenshotAt) {
+      await page.waitForFunction(
+        (at, minAlerts) => Number(document.body.dataset.time) >= at &&
+          Number(document.body.dataset.alerts) >= minAlerts,
+        { timeout: left(), polling: 20 }, a.screenshotAt, a.minAlerts);
+      shot = await page.evaluate(() => Number(document.body.dataset.time));
+      await page.screenshot({ path: a.screenshot });
+      // The update saved is the one read before, unless another came meanwhile.
+      if (await page.evaluate(() => Number(document.body.dataset.time)) !== shot) shot = null;
+    } else if (a.screenshot) {
       // A few updates on, so the alert's tier has been raised (2 of 4 updates) and trails grown.
       await new Promise((r) => setTimeout(r, 2500));
       await page.screenshot({ path: a.screenshot });
@@ -94,7 +106,7 @@ const result = await withChromium({ chromium: a.chromium, timeoutS: a.timeoutS, 
       hold.maxAlerts = Math.max(hold.maxAlerts, Number(s.alerts));
       hold.lastTime = Number(s.time);
     }
-    return { drawn, samples, view, hold };
+    return { drawn, samples, shot, view, hold };
   });
 console.log(JSON.stringify(result));
 
