@@ -117,6 +117,42 @@ fn earlier_frame_and_unknown_frame() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("frame 99999 is not in the file"));
 }
 
+/// A frame inside the file's range where no aircraft reported (a quiet second) is not "not in
+/// the file": the message says no aircraft has a position there and names the nearest frames
+/// that have, before and after, so the user can pick one.
+#[test]
+fn a_quiet_frame_inside_the_file_names_the_nearest_frames_with_positions() {
+    let d = Scratch::new("predict-quiet-frame");
+    let file = d.join("quiet.txt");
+    let mut text = String::new();
+    for frame in (0..=20).chain(40..=60) {
+        text.push_str(&format!(
+            "{frame} 1 {:.3} 0.5 0.6 2 1\n",
+            0.05 * frame as f64
+        ));
+    }
+    std::fs::write(&file, text).unwrap();
+    let path = file.to_str().unwrap();
+    let o = ascent(&["predict", "--weights", WEIGHTS, "--frame", "30", path]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("no aircraft has a position at frame 30")
+            && err.contains("20 (before) and 40 (after)")
+            && err.contains("quiet.txt"),
+        "{err}"
+    );
+    assert!(!err.contains("is not in the file"), "{err}");
+    // Outside the range the message stays what it was.
+    let o = ascent(&["predict", "--weights", WEIGHTS, "--frame", "61", path]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("frame 61 is not in the file (its frames run from 0 to 60)"),
+        "{err}"
+    );
+}
+
 #[test]
 fn malformed_input_names_file_and_line_and_writes_nothing() {
     let d = Scratch::new("predict-malformed");

@@ -41,6 +41,25 @@ pub fn frame_step(config: &Config) -> Result<i64> {
     Ok(step as i64)
 }
 
+/// Why no aircraft can be predicted at `frame`, which no row of `scene` has: outside the file's
+/// frames, or inside them where no aircraft reported (a quiet second of a day's recording), with
+/// the nearest frames before and after that have a position, so the user can pick one.
+fn no_positions_at(scene: &SceneFile, frame: i64, last: i64) -> String {
+    let frames = || scene.rows.iter().map(|r| r.frame);
+    let first = frames().min().unwrap_or(last);
+    if frame < first || frame > last {
+        return format!("frame {frame} is not in the file (its frames run from {first} to {last})");
+    }
+    // Inside the range and not a row's frame, so strictly between first and last, which have
+    // rows: both exist.
+    let before = frames().filter(|&f| f < frame).max().unwrap_or(first);
+    let after = frames().filter(|&f| f > frame).min().unwrap_or(last);
+    format!(
+        "no aircraft has a position at frame {frame}: the nearest frames that have are {before} \
+         (before) and {after} (after); the file's frames run from {first} to {last}"
+    )
+}
+
 /// Histories at `frame` (default: the file's last frame) inside the default [`Envelope`]; see
 /// [`select_histories_in`].
 pub fn select_histories(
@@ -66,11 +85,10 @@ pub fn select_histories_in(
         .ok_or_else(|| Error::parse(&scene.path, 1, "the file has no data rows"))?;
     let frame = frame.unwrap_or(last);
     if !scene.rows.iter().any(|r| r.frame == frame) {
-        let first = scene.rows.iter().map(|r| r.frame).min().unwrap_or(last);
         return Err(Error::parse(
             &scene.path,
             1,
-            format!("frame {frame} is not in the file (its frames run from {first} to {last})"),
+            no_positions_at(scene, frame, last),
         ));
     }
     let t = config.hist_len as i64;
