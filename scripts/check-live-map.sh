@@ -4,7 +4,8 @@
 # (scripts/encounter-replay.py), as gliders and holds are, well beyond the pattern: the page goes
 # live, draws the aircraft and the alerts, and the counts it drew at five updates are those of
 # the same updates in `--out-jsonl`; at each of them every aircraft is inside the view with its
-# label whole; dragged away, the page marks at the edge what left the view (the alerted pair as
+# label whole; at one more, a pair inside the separation volume is said to be on the map and in
+# the alert list ("inside the volume now") as in the JSONL (`inside_now`); dragged away, the page marks at the edge what left the view (the alerted pair as
 # one mark); an alert clicked in the list shows its pair; "fit" brings everything back
 # (tests/browser/live-map.mjs --check-view). Also checks the server's other routes.
 # SCREENSHOT=PATH saves the page with an alert drawn (docs/LIVE.md's picture); SHOTS=DIR saves
@@ -19,7 +20,7 @@ shot=()
 if [ -n "${SCREENSHOT:-}" ]; then shot=(--screenshot "$SCREENSHOT"); fi
 if [ -n "${SHOTS:-}" ]; then mkdir -p "$SHOTS"; shot+=(--shots "$SHOTS"); fi
 timeout 200 node tests/browser/live-map.mjs --url "$url" --min-aircraft 3 --min-alerts 1 \
-  --samples 5 --timeout-s 180 --check-view "${shot[@]}" >"$out/page.json"
+  --samples 5 --min-inside 1 --timeout-s 180 --check-view "${shot[@]}" >"$out/page.json"
 # The other routes, as a poller or another map sees them (python3: curl is not on every machine).
 python3 - "$url" "$out" <<'PY'
 import sys, urllib.error, urllib.request
@@ -45,12 +46,17 @@ for l in open(sys.argv[2]):
         continue  # the last line, cut by the kill
     lines[v["time_s"]] = v
 samples = page["samples"]
-assert len(samples) >= 5, f"the page drew {len(samples)} updates, not 5: {samples}"
+assert len(samples) >= 6, f"the page drew {len(samples)} updates, not 5 and one with a pair inside: {samples}"
+assert samples[-1]["insideNow"] >= 1, f"no update drawn with a pair inside the volume: {samples[-1]}"
 for s in samples:
     v = lines.get(s["time"])
     assert v is not None, f"the page drew an update at {s['time']} that the JSONL does not have"
     want = (len(v["aircraft"]), len(v["alerts"]))
     assert (s["aircraft"], s["alerts"]) == want, f"at {s['time']}: page drew {s}, JSONL has {want}"
+    # A pair inside the volume now is said to be, on the map as in the JSONL.
+    inside = sum(1 for al in v["alerts"] if al["inside_now"])
+    assert s["insideNow"] == inside and s["insideListed"] == min(inside, 50), \
+        f"at {s['time']}: {inside} alerts inside the volume in the JSONL, the page says {s}"
     # The view follows the traffic: every aircraft of the update inside it, its label whole.
     assert s["autoFit"] == "on" and s["inView"] == s["aircraft"] and s["labelsCut"] == 0, \
         f"at {s['time']}: not every aircraft in view with its label whole: {s}"

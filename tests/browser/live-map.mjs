@@ -25,6 +25,7 @@ function parseArgs(argv) {
     else if (k === "--min-aircraft") a.minAircraft = Number(argv[++i]);
     else if (k === "--min-alerts") a.minAlerts = Number(argv[++i]);
     else if (k === "--samples") a.samples = Number(argv[++i]);
+    else if (k === "--min-inside") a.minInside = Number(argv[++i]);
     else if (k === "--hold-s") a.holdS = Number(argv[++i]);
     else if (k === "--check-view") a.checkView = true;
     else if (k === "--screenshot-at") a.screenshotAt = Number(argv[++i]);
@@ -84,6 +85,8 @@ const result = await withChromium({ chromium: a.chromium, timeoutS: a.timeoutS, 
         inView: Number(document.body.dataset.inView),
         labelsCut: Number(document.body.dataset.labelsCut),
         autoFit: document.body.dataset.autoFit,
+        insideNow: Number(document.body.dataset.insideNow),
+        insideListed: Number(document.body.dataset.insideListed),
       }));
       if (s.status !== "live") break; // the replay ended: the stream is down
       if (s.time !== last) {
@@ -91,6 +94,23 @@ const result = await withChromium({ chromium: a.chromium, timeoutS: a.timeoutS, 
         last = s.time;
       }
       await new Promise((r) => setTimeout(r, 150));
+    }
+    // --min-inside N: also an update with at least N pairs inside the volume now, as drawn.
+    if (a.minInside) {
+      await page.waitForFunction(
+        (n) => Number(document.body.dataset.insideNow) >= n, { timeout: left(), polling: 20 },
+        a.minInside);
+      samples.push(await page.evaluate(() => ({
+        status: document.body.dataset.status,
+        time: Number(document.body.dataset.time),
+        aircraft: Number(document.body.dataset.aircraft),
+        alerts: Number(document.body.dataset.alerts),
+        inView: Number(document.body.dataset.inView),
+        labelsCut: Number(document.body.dataset.labelsCut),
+        autoFit: document.body.dataset.autoFit,
+        insideNow: Number(document.body.dataset.insideNow),
+        insideListed: Number(document.body.dataset.insideListed),
+      })));
     }
     const view = a.checkView ? await checkView(page, left, a.shots) : null;
     // --hold-s: the page stays open (scripts/soak-cockpit.py), its state read every 10 s.

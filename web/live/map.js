@@ -409,7 +409,9 @@ function drawAlerts(u, byId) {
     ctx.arc(at[0], at[1], 9, 0, 2 * Math.PI);
     ctx.stroke();
     if (!inCanvas(at[0], at[1])) continue;
-    const text = `p ${al.probability.toFixed(2)} · loss in ${Math.round(al.first_loss_s)} s`;
+    // A pair already inside the volume has no loss to come: it is one now.
+    const text = al.inside_now ? "inside the volume now"
+      : `p ${al.probability.toFixed(2)} · loss in ${Math.round(al.first_loss_s)} s`;
     // Above the circle: the pair's own labels are beside the aircraft, often on either side.
     const box = placeLabel(at[0], at[1], [text], "above");
     ctx.fillStyle = ctx.strokeStyle;
@@ -523,8 +525,9 @@ function alertList(u) {
     d.title = "show this pair on the map";
     d.tabIndex = 0;
     const tier = al.tier === "none" ? "alert" : al.tier;
-    d.textContent = `${tier.toUpperCase()} ${al.a} ↔ ${al.b}: p ${al.probability.toFixed(2)}, ` +
-      `first loss in ${Math.round(al.first_loss_s)} s`;
+    d.textContent = `${tier.toUpperCase()} ${al.a} ↔ ${al.b}: ` + (al.inside_now
+      ? "inside the volume now"
+      : `p ${al.probability.toFixed(2)}, first loss in ${Math.round(al.first_loss_s)} s`);
     d.onclick = () => showIds([al.a, al.b], al.at);
     d.onkeydown = (e) => { if (e.key === "Enter") showIds([al.a, al.b], al.at); };
     return d;
@@ -570,6 +573,10 @@ function draw() {
   const edge = drawEdgeMarkers(u, byId, inView);
   body.dataset.aircraft = String(u.aircraft.length);
   body.dataset.alerts = String(u.alerts.length);
+  // The alerts inside the volume now, and those the list says so of (the page's check).
+  body.dataset.insideNow = String(u.alerts.filter((al) => al.inside_now).length);
+  body.dataset.insideListed = String([...document.querySelectorAll("#alert-list .alert")]
+    .filter((el) => el.textContent.includes("inside the volume now")).length);
   body.dataset.inView = String(inView.size);
   body.dataset.labelsCut = String(cut);
   body.dataset.edge = edge.join(" ");
