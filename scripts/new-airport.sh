@@ -3,10 +3,11 @@
 # on simulated traffic at many fields and on real recordings; or PRETRAINED), or simulate the
 # field's pattern traffic and pretrain on it (PRETRAINED=none), convert the recorded tracks onto the
 # field's frame, hold out the last part of the recording (TEST_FRACTION, a third) untouched,
-# fine-tune on the rest with a validation split by time from its end, write the weights, and print
-# minADE/minFDE beside constant velocity's twice: on the validation windows (which chose the epoch
-# and the temperature) and on the held-out part (which chose nothing) (docs/TRAINING.md, "A model
-# for another field").
+# fine-tune on the rest with a validation split by time from its end, print minADE/minFDE beside
+# constant velocity's twice: on the validation windows (which chose the epoch and the temperature)
+# and on the held-out part (which chose nothing); then train the delivered model on the whole
+# recording with the recipe that run chose (its number of epochs, its temperature), so the model a
+# field runs has seen all of its own traffic (docs/TRAINING.md, "A model for another field").
 #
 # Usage: scripts/new-airport.sh SCENE.json TRACKS.csv OUT.safetensors
 #   SCENE.json  a scene with its runway and elevation (scenes/*.json, `ascent scene`)
@@ -32,11 +33,14 @@
 #   EXTRA_DATA        more recorded tracks for fine-tuning only, as folders of scene files already on
 #                     runway frames of their own (scripts/ils-scenes.py writes one), separated by ':'
 #                     [none]; they never validate. EXTRA_STRIDE [2]
+#   DELIVER           whole: OUT is trained again on all of TRACKS with the scored run's recipe, the
+#                     scored model kept as WORK/scored.safetensors; scored: OUT is the scored model
+#                     itself [whole]
 #   SEED [1]  THREADS [all cores]  BATCH [64]
 # A quick try: FINETUNE_EPOCHS=2 scripts/new-airport.sh ... (from the generalist: a few minutes)
 set -euo pipefail
 if [ $# -ne 3 ]; then
-  sed -n '2,36p' "$0" | sed 's/^# \{0,1\}//' >&2
+  sed -n '2,40p' "$0" | sed 's/^# \{0,1\}//' >&2
   exit 2
 fi
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -62,6 +66,8 @@ TEST_FRACTION=${TEST_FRACTION:-0.33}
 SEED=${SEED:-1}
 BATCH=${BATCH:-64}
 EXTRA_STRIDE=${EXTRA_STRIDE:-2}
+DELIVER=${DELIVER:-whole}
+case "$DELIVER" in whole | scored) ;; *) echo "error: DELIVER=$DELIVER: give whole or scored" >&2; exit 2 ;; esac
 extra=()
 if [ -n "${EXTRA_DATA:-}" ]; then
   IFS=: read -r -a dirs <<< "$EXTRA_DATA"
@@ -99,7 +105,7 @@ NAME=$("$PYTHON" -c 'import json,sys; print(json.load(open(sys.argv[1]))["name"]
 WORK=$(abs "${WORK:-$ROOT/runs/new-airport/$NAME}")
 mkdir -p "$WORK"
 START=$(date +%s)
-step() { echo "== [$1/5] $2 ($(( $(date +%s) - START )) s so far)" >&2; }
+step() { echo "== [$1/6] $2 ($(( $(date +%s) - START )) s so far)" >&2; }
 export OMP_WAIT_POLICY=PASSIVE  # idle trainer threads sleep instead of spinning
 
 if [ "$PRETRAINED" != none ]; then
@@ -217,5 +223,29 @@ if [ -s "$WORK/test/tracks.txt" ]; then
     "$WORK/test" "the held-out part" | tee -a "$WORK/report.txt"
 else
   echo "HELD OUT: none (TEST_FRACTION=$TEST_FRACTION, or nothing after the cut): only the validation figure, which flatters OUT" | tee -a "$WORK/report.txt"
+fi
+if [ "$DELIVER" = scored ]; then
+  step 6 "DELIVER=scored: OUT is the model scored above"
+  echo "DELIVERED: OUT is the model both tables score (DELIVER=scored; it never saw the held-out part)" | tee -a "$WORK/report.txt"
+else
+  # The recipe the scored run chose: its epoch (early stopping) and its temperature.
+  read -r BEST TEMP < <("$PYTHON" - "$OUT" <<'EOF'
+import json, struct, sys
+with open(sys.argv[1], "rb") as f:
+    meta = json.loads(f.read(struct.unpack("<Q", f.read(8))[0])).get("__metadata__", {})
+print(meta.get("ascent.training.best_epoch", meta.get("ascent.training.epochs", "0")),
+      meta.get("ascent.calibration.temperature", "1"))
+EOF
+  )
+  step 6 "the delivered model: the same recipe ($BEST of the $FINETUNE_EPOCHS epochs' schedule, T = $TEMP) on all of TRACKS${EXTRA_DATA:+ and EXTRA_DATA}"
+  mv "$OUT" "$WORK/scored.safetensors"
+  [ ! -f "${OUT%.safetensors}.log.jsonl" ] || mv "${OUT%.safetensors}.log.jsonl" "$WORK/scored.log.jsonl"
+  # The validation windows are in the training data now: they only report, choosing nothing.
+  (cd "$ROOT/training" && "$PYTHON" -m ascent_train --data "$WORK/all" --val-data "$WORK/split/val" \
+    --config "$CONFIG" --init "$START_WEIGHTS" --scene "$SCENE" --field "$SCENE" --out "$OUT" \
+    --epochs "$FINETUNE_EPOCHS" --stop-after-epoch "$BEST" --temperature "$TEMP" --lr "$FINETUNE_LR" \
+    --batch "$BATCH" --stride 1 --threads "$THREADS" --seed "$SEED" "${extra[@]}" \
+    --note "fine-tuned on all of $(basename "$TRACKS") (recorded)${EXTRA_DATA:+ and $EXTRA_DATA} from $(if [ "$PRETRAINED" = none ]; then echo "$NAME pretraining on SIMULATED traffic"; else echo "$(basename "$PRETRAINED")"; fi), with the recipe of $WORK/scored.safetensors (epoch $BEST, T = $TEMP)")
+  echo "DELIVERED: OUT is trained on all of TRACKS with the recipe the tables chose (epoch $BEST of $FINETUNE_EPOCHS, T = $TEMP carried over); the tables score the model that recipe gave without the held-out part, $WORK/scored.safetensors: what OUT does on later traffic is measured by them, not by a figure of its own" | tee -a "$WORK/report.txt"
 fi
 echo "wrote $OUT; the split, logs and report.txt are in $WORK ($(( $(date +%s) - START )) s in all)" >&2

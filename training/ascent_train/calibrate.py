@@ -79,6 +79,14 @@ def calibrate(model: Ascent, hist: np.ndarray, fut: np.ndarray) -> dict[str, flo
     return {"temperature": t, "nll_before": before, "nll_after": after, "samples": len(hist)}
 
 
+def apply_temperature(model: Ascent, t: float, hist: np.ndarray, fut: np.ndarray) -> dict[str, float]:
+    """Folds a given T into `model` (chosen elsewhere); the NLL before and after on (hist, fut)."""
+    scores, target = logits_and_winners(model, hist, fut)
+    before, after = nll(scores, target, 1.0), nll(scores, target, t)
+    fold(model, t)
+    return {"temperature": t, "nll_before": before, "nll_after": after, "samples": len(hist)}
+
+
 def metadata(result: dict[str, float], data: str) -> dict[str, str]:
     return {
         "ascent.calibration.temperature": f"{result['temperature']:.6f}",

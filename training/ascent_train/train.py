@@ -26,7 +26,7 @@ from .config import Config, Scene
 from .data import WindowSpec, concat, load_windows
 from . import fields
 from .export import load_weights, read_metadata, save_weights
-from .calibrate import calibrate, metadata as calibration_metadata
+from .calibrate import apply_temperature, calibrate, metadata as calibration_metadata
 from .split import split_by_time, write_split
 from .loss import DEFAULT_BETA_KM, min_ade_fde, wta_loss
 from .model import Ascent
@@ -96,7 +96,7 @@ def _metadata(a, ms, train_dir, val_dir, train, val, elapsed, metrics, epochs_do
         **({"ascent.training.init": str(a.init)} if a.init else {}),
         **({"ascent.training.split": a.split_note} if getattr(a, "split_note", None) else {}),
         **({"ascent.training.extra_data": a.extra_note} if getattr(a, "extra_note", None) else {}),
-        **({"ascent.training.best_epoch": str(a.best_epoch)} if getattr(a, "best_epoch", None) else {}),
+        **({"ascent.training.best_epoch": str(a.best_epoch)} if getattr(a, "best_epoch", None) is not None else {}),
         **fields.to_metadata(getattr(a, "fields", [])),
     }
 
@@ -120,6 +120,13 @@ def parse_args(argv=None):
     ap.add_argument("--calibrate", action="store_true",
                     help="fit a temperature for the mode probabilities on the validation set and fold it into "
                          "the weights (ascent_train/calibrate.py)")
+    ap.add_argument("--temperature", type=float, default=None, metavar="T",
+                    help="fold this temperature into the weights instead of fitting one (a recipe carried "
+                         "over from a run that chose it; the validation set then only reports)")
+    ap.add_argument("--stop-after-epoch", type=int, default=None, metavar="N",
+                    help="train epochs 1 to N of the --epochs schedule (its learning-rate steps unchanged) "
+                         "and keep the last: a number of epochs chosen by an earlier run (0: the --init "
+                         "model as it is)")
     ap.add_argument("--write-split", metavar="DIR",
                     help="with --val-split-time: write the rows of each side as DIR/train and DIR/val scene files "
                          "(what `ascent eval` scores at stride 1)")
@@ -177,6 +184,15 @@ def main(argv=None) -> dict:
         raise SystemExit("--write-split needs --val-split-time")
     if a.patience is not None and a.patience < 1:
         raise SystemExit(f"--patience must be at least 1, got {a.patience}")
+    if a.temperature is not None and (a.calibrate or not 0.05 <= a.temperature <= 20.0):
+        raise SystemExit(f"--temperature {a.temperature}: between 0.05 and 20, and not with --calibrate")
+    if a.stop_after_epoch is not None:
+        if a.patience is not None:
+            raise SystemExit("--stop-after-epoch and --patience both choose the epoch: give one")
+        if not 0 <= a.stop_after_epoch <= a.epochs:
+            raise SystemExit(f"--stop-after-epoch {a.stop_after_epoch}: between 0 and --epochs ({a.epochs})")
+        if a.stop_after_epoch == 0 and a.init is None:
+            raise SystemExit("--stop-after-epoch 0 keeps the --init model: give --init")
     extra_dirs = []
     for d in map(Path, a.extra_data):
         d = d / "train" if (d / "train").is_dir() else d
@@ -254,7 +270,10 @@ def main(argv=None) -> dict:
               f"minFDE_{config.modes} {metrics['minFDE']:.4f} km", file=sys.stderr)
         save_weights(model, out, _metadata(a, ms, train_dir, val_dir, train, val, 0.0, metrics, 0))
         best_metrics = metrics
-    for epoch in range(1, a.epochs + 1):
+    last_epoch = a.epochs if a.stop_after_epoch is None else a.stop_after_epoch
+    if last_epoch == 0:
+        metrics = evaluate(model, val.hist, val.fut)
+    for epoch in range(1, last_epoch + 1):
         if deadline and epochs_done and time.time() + (time.time() - start) / epochs_done > deadline:
             record({"event": "deadline", "epochs_done": epochs_done, "skipped_epochs": a.epochs - epochs_done})
             print(f"deadline {a.deadline}: stopping after {epochs_done} of {a.epochs} epochs", file=sys.stderr)
@@ -322,6 +341,12 @@ def main(argv=None) -> dict:
         record({"event": "calibrate", **r})
         print(f"calibrated: T = {r['temperature']:.4f}, NLL of the closest mode {r['nll_before']:.4f} -> "
               f"{r['nll_after']:.4f}", file=sys.stderr)
+    elif a.temperature is not None:
+        r = apply_temperature(final, a.temperature, val.hist, val.fut)
+        meta.update(calibration_metadata(r, f"carried over (--temperature), not fitted; NLL on {val_dir}"))
+        record({"event": "temperature", **r})
+        print(f"temperature T = {a.temperature:.4f} folded in (carried over): NLL of the closest mode on the "
+              f"validation set {r['nll_before']:.4f} -> {r['nll_after']:.4f}", file=sys.stderr)
     save_weights(final, out, meta)
     record({"event": "done", "weights": str(out), "time_s": elapsed, "samples_seen": seen,
             "best_epoch": a.best_epoch, **metrics})

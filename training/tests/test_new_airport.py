@@ -40,15 +40,24 @@ def test_new_airport_from_its_own_simulation_runs_the_whole_path_and_reports_aga
     r = subprocess.run(["bash", str(ROOT / "scripts" / "new-airport.sh"), str(scene), str(tracks), str(out)],
                        env=env, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
-    for step in range(1, 6):
-        assert f"== [{step}/5]" in r.stderr
+    for step in range(1, 7):
+        assert f"== [{step}/6]" in r.stderr
     # stderr is a pipe here, as in a log: no progress-bar frames.
     assert "\r" not in r.stderr, r.stderr.count("\r")
     with safe_open(str(out), framework="pt") as f:
         meta = f.metadata()
+    with safe_open(str(tmp_path / "work" / "scored.safetensors"), framework="pt") as f:
+        scored = f.metadata()
     assert '"name": "KLAX"' in meta["ascent.config"]
-    assert "time split" in meta["ascent.training.split"]
-    assert "ascent.calibration.temperature" in meta
+    assert "time split" in scored["ascent.training.split"]
+    assert "ascent.calibration.temperature" in scored
+    # The delivered model: all of the recording, the scored run's epoch and temperature.
+    assert meta["ascent.training.data"] == str(tmp_path / "work" / "all"), meta["ascent.training.data"]
+    assert "ascent.training.split" not in meta
+    assert meta["ascent.training.epochs"] == scored["ascent.training.best_epoch"]
+    assert meta["ascent.calibration.temperature"] == scored["ascent.calibration.temperature"]
+    assert "carried over" in meta["ascent.calibration.data"]
+    assert "with the recipe of" in meta["ascent.training.note"]
     # The extra data trained (all of DATA/train at EXTRA_STRIDE) and did not validate.
     assert str(tmp_path / "extra" / "train") in meta["ascent.training.extra_data"]
     assert "extra training data" in r.stderr
@@ -62,6 +71,7 @@ def test_new_airport_from_its_own_simulation_runs_the_whole_path_and_reports_aga
                          "constant velocity (K = 1)"], report
         assert report[top + 5].split()[-2] == "1.000"  # the FDE ratio column of CV itself
         assert report[top + 6].startswith("mode probabilities of OUT") and "ECE" in report[top + 6]
+    assert report[14].startswith("DELIVERED: OUT is trained on all of TRACKS"), report
     assert (tmp_path / "work" / "split" / "val" / "tracks.txt").stat().st_size > 0
     # The held-out part starts a whole window after the last frame that trained or validated.
     frames = lambda p: [int(line.split()[0]) for line in p.read_text().splitlines()]
@@ -94,6 +104,16 @@ def test_new_airport_starts_from_the_generalist_by_default(tmp_path):
         names = [line[:34].strip() for line in report[top + 2:top + 6]]
         assert names == ["fine-tuned (OUT)", "the starting model, as it is", "KBTP-only kbtp-h11-k5, as it is",
                          "constant velocity (K = 1)"], report
+    # DELIVER=scored keeps the model the tables score as OUT.
+    out2 = tmp_path / "scored.safetensors"
+    r = subprocess.run(["bash", str(ROOT / "scripts" / "new-airport.sh"), str(scene), str(tracks), str(out2)],
+                       env={**env, "DELIVER": "scored", "WORK": str(tmp_path / "work2")},
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    with safe_open(str(out2), framework="pt") as f:
+        assert "time split" in f.metadata()["ascent.training.split"]
+    assert not (tmp_path / "work2" / "scored.safetensors").exists()
+    assert (tmp_path / "work2" / "report.txt").read_text().splitlines()[-1].startswith("DELIVERED: OUT is the model")
 
 
 def test_new_airport_refuses_missing_inputs(tmp_path):

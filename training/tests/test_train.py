@@ -228,3 +228,31 @@ def test_the_fields_of_the_recordings_are_listed_and_carried_through_fine_tuning
     x, y = load_weights(trained), load_weights(tmp_path / "d.safetensors")
     for k, v in x.state_dict().items():
         torch.testing.assert_close(v, y.state_dict()[k], rtol=0, atol=0)
+
+
+def test_a_recipe_carried_over_trains_its_epochs_and_folds_its_temperature(trained, tmp_path):
+    generate(tmp_path / "rec", hours=0.3, seed=9, file_s=1080, test_frac=0.2, rate_per_h=40)
+    common = ["--data", str(tmp_path / "rec"), "--init", str(trained), "--batch", "16", "--max-steps", "2",
+              "--epochs", "4", "--threads", "1", "--seed", "3", "--quiet"]
+    out = tmp_path / "two.safetensors"
+    main([*common, "--out", str(out), "--stop-after-epoch", "2", "--temperature", "1.5"])
+    with safe_open(str(out), framework="pt") as f:
+        meta = f.metadata()
+    assert meta["ascent.training.epochs"] == "2" and meta["ascent.training.epochs_planned"] == "4"
+    assert meta["ascent.calibration.temperature"] == "1.500000"
+    assert "carried over" in meta["ascent.calibration.data"]
+    log = [json.loads(line) for line in out.with_suffix(".log.jsonl").read_text().splitlines()]
+    assert [e["epoch"] for e in log if e["event"] == "epoch"] == [1, 2]
+    # Epoch 0: the --init model as it is, its scores divided by T, its positions untouched.
+    zero = tmp_path / "zero.safetensors"
+    main([*common, "--out", str(zero), "--stop-after-epoch", "0", "--temperature", "2.0"])
+    a, b = load_weights(trained), load_weights(zero)
+    h = torch.from_numpy(np.cumsum(np.random.default_rng(1).normal(0, 0.05, (8, 11, 3)), axis=1).astype(np.float32))
+    torch.testing.assert_close(a(h)["positions"], b(h)["positions"], rtol=0, atol=0)
+    torch.testing.assert_close(a(h)["scores"] / 2.0, b(h)["scores"], rtol=1e-5, atol=1e-6)
+    for bad, why in [(["--stop-after-epoch", "5"], "between 0 and --epochs"),
+                     (["--stop-after-epoch", "1", "--patience", "1"], "both choose the epoch"),
+                     (["--temperature", "0.01"], "between 0.05 and 20"),
+                     (["--temperature", "1.2", "--calibrate"], "not with --calibrate")]:
+        with pytest.raises(SystemExit, match=why):
+            main([*common, "--out", str(tmp_path / "bad.safetensors"), *bad])
