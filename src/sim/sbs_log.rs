@@ -96,8 +96,9 @@ pub(crate) fn push_line(out: &mut String, line: &str, rng: &mut Rng) {
     out.push('\n');
 }
 
-/// An airborne position (MSG 3), the altitude in 25 ft steps.
-pub(crate) fn position_line(hex: &str, t: f64, lat: f64, lon: f64, alt_ft: f64) -> String {
+/// An airborne position (MSG 3), the altitude in 25 ft steps (without its newline; the C
+/// ABI's tests write logs with it too).
+pub fn position_line(hex: &str, t: f64, lat: f64, lon: f64, alt_ft: f64) -> String {
     let f = format!(
         ",,{:.0},,,{lat:.5},{lon:.5},,,0,0,0,0",
         (alt_ft / 25.0).round() * 25.0
@@ -111,8 +112,8 @@ pub(crate) fn velocity_line(hex: &str, t: f64, gs_kt: f64, track_deg: f64, vr_fp
     msg(4, hex, t, &f)
 }
 
-/// An identification (MSG 1).
-pub(crate) fn callsign_line(hex: &str, t: f64, callsign: &str) -> String {
+/// An identification (MSG 1), without its newline.
+pub fn callsign_line(hex: &str, t: f64, callsign: &str) -> String {
     msg(1, hex, t, &format!(",{callsign},,,,,,,,,,,0"))
 }
 

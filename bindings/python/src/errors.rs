@@ -78,11 +78,7 @@ pub fn guard<T>(f: impl FnOnce() -> Result<T>) -> PyResult<T> {
     match catch_unwind(AssertUnwindSafe(f)) {
         Ok(r) => r.map_err(PyErr::from),
         Err(payload) => {
-            let what = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "a panic without a message".to_string());
+            let what = ascent::error::panic_message(&*payload);
             Err(InternalError::new_err(format!(
                 "internal error in ascent (please report it): {what}"
             )))
