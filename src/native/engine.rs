@@ -92,6 +92,9 @@ pub struct CpuEngine {
     stats: CpuStats,
     /// One per pool worker, and the last for the calling thread.
     scratch: Vec<Mutex<Scratch>>,
+    /// The pool's threads, joined when the engine is dropped: a program (or a C library
+    /// unloaded after it) is left with none of them running.
+    workers: Vec<std::thread::JoinHandle<()>>,
 }
 
 impl CpuEngine {
@@ -113,11 +116,23 @@ impl CpuEngine {
                 "chunk of {chunk} aircraft: it must be between 1 and {MAX_CHUNK}"
             )));
         }
+        let mut workers = Vec::new();
         let pool = if threads > 1 {
             Some(
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(threads)
                     .thread_name(|i| format!("ascent-cpu-{i}"))
+                    .spawn_handler(|t| {
+                        let mut b = std::thread::Builder::new();
+                        if let Some(name) = t.name() {
+                            b = b.name(name.to_string());
+                        }
+                        if let Some(size) = t.stack_size() {
+                            b = b.stack_size(size);
+                        }
+                        workers.push(b.spawn(|| t.run())?);
+                        Ok(())
+                    })
                     .build()
                     .map_err(|e| {
                         Error::Config(format!("cannot start {threads} CPU workers: {e}"))
@@ -147,6 +162,7 @@ impl CpuEngine {
             scratch: (0..=threads)
                 .map(|_| Mutex::new(Scratch::default()))
                 .collect(),
+            workers,
         })
     }
 
@@ -260,6 +276,16 @@ impl CpuEngine {
             }
         }
         Ok(())
+    }
+}
+
+impl Drop for CpuEngine {
+    /// Ends the pool and waits for its threads to exit (they are idle between calls).
+    fn drop(&mut self) {
+        drop(self.pool.take());
+        for w in self.workers.drain(..) {
+            let _ = w.join();
+        }
     }
 }
 
