@@ -5,7 +5,8 @@
 #
 # The header depends on cbindgen's version, so one is pinned: CBINDGEN (default: the one in
 # CBINDGEN_ROOT/bin, else on PATH) must be it. `--install` installs it first when missing
-# (`cargo install cbindgen --locked` into CBINDGEN_ROOT, default target/tools).
+# (`cargo install cbindgen --locked` into CBINDGEN_ROOT, default target/tools); `--install-only`
+# does only that (scripts/test.sh can run it in the background while Rust compiles).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -13,11 +14,13 @@ CBINDGEN_VERSION=0.29.4
 root=$(realpath -m "${CBINDGEN_ROOT:-${CARGO_TARGET_DIR:-target}/tools}")
 check=0
 install=0
+only=0
 for a in "$@"; do
     case "$a" in
         --check) check=1 ;;
         --install) install=1 ;;
-        *) echo "usage: scripts/c-header.sh [--check] [--install]" >&2; exit 2 ;;
+        --install-only) install=1; only=1 ;;
+        *) echo "usage: scripts/c-header.sh [--check] [--install | --install-only]" >&2; exit 2 ;;
     esac
 done
 
@@ -42,6 +45,11 @@ if [ "$have" != "$CBINDGEN_VERSION" ]; then
         echo "  cargo install cbindgen --locked --version $CBINDGEN_VERSION --root $root" >&2
         exit 1
     fi
+fi
+
+if [ "$only" = 1 ]; then
+    echo "c-header: cbindgen $CBINDGEN_VERSION at $cbindgen"
+    exit 0
 fi
 
 out=$(mktemp "${TMPDIR:-/tmp}/ascent-h.XXXXXX")

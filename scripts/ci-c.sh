@@ -6,7 +6,9 @@
 # 2. `scripts/install-c.sh` into a temporary prefix (the dev profile: the test build's artifacts);
 # 3. with nothing but `pkg-config --cflags --libs ascent` (and `ascent-static`), compiled with
 #    -Wall -Wextra -Wpedantic -Werror: the header alone as C11 and as C++17,
-#    examples/c/predict.c (dynamic and static), docs/C.md's worked example, examples/cpp/session.cpp;
+#    examples/c/predict.c (dynamic and static), docs/C.md's worked example, examples/cpp/session.cpp,
+#    capi/tests/c/errors.c (a NULL pointer, a wrong size, an unknown model, a bad safetensors
+#    file: each its status and message);
 # 4. their outputs against the CLI's: predict.c and the worked example against
 #    `ascent predict --backend cpu` on examples/kbtp-sample.txt (1e-5 km), session.cpp's alerts
 #    against `ascent watch --out-jsonl` on a SIMULATED replay with scripted encounters (the same
@@ -57,11 +59,14 @@ cc -std=c11 "${warn[@]}" "$tmp/forecast.c" $(pkg-config --cflags --libs ascent) 
 cc -std=c11 "${warn[@]}" examples/c/predict.c $(pkg-config --cflags --libs ascent) -o "$tmp/predict"
 cc -std=c11 "${warn[@]}" examples/c/predict.c $(pkg-config --cflags --libs ascent-static) -o "$tmp/predict-static"
 c++ -std=c++17 "${warn[@]}" examples/cpp/session.cpp $(pkg-config --cflags --libs ascent) -o "$tmp/session"
+cc -std=c11 "${warn[@]}" capi/tests/c/errors.c $(pkg-config --cflags --libs ascent) -o "$tmp/errors"
 if ldd "$tmp/predict-static" | grep -q libascent; then
     echo "ci-c: the static build links libascent.so" >&2
     exit 1
 fi
-echo "ci-c: the header (C11, C++17), docs/C.md's example and both examples compiled with ${warn[*]}"
+echo "ci-c: the header (C11, C++17), docs/C.md's example, both examples and errors.c compiled with ${warn[*]}"
+printf 'not safetensors' > "$tmp/bad.safetensors"
+"$tmp/errors" "$tmp/bad.safetensors" > "$tmp/errors.txt" || { cat "$tmp/errors.txt" >&2; exit 1; }
 
 # Forecasts against `ascent predict --backend cpu`.
 scene=examples/kbtp-sample.txt
@@ -94,11 +99,12 @@ python3 scripts/c-compare.py alerts "$tmp/session.jsonl" "$tmp/replay.jsonl"
 vg=(valgrind --quiet --error-exitcode=1 --leak-check=full --show-leak-kinds=definite,indirect,possible
     --errors-for-leak-kinds=definite,indirect,possible --suppressions=scripts/valgrind-c.supp)
 "${vg[@]}" "$tmp/header-c"
+"${vg[@]}" "$tmp/errors" "$tmp/bad.safetensors" > "$tmp/errors-vg.txt" || { cat "$tmp/errors-vg.txt" >&2; exit 1; }
 "${vg[@]}" "$tmp/forecast" "$scene" > "$tmp/forecast-vg.txt"
 python3 scripts/c-compare.py rows "$tmp/forecast-vg.txt" "$tmp/cli.json"
 "${vg[@]}" "$tmp/predict" "$scene" > "$tmp/predict-vg.json"
 python3 scripts/c-compare.py predict "$tmp/predict-vg.json" "$tmp/cli.json"
 "${vg[@]}" "$tmp/session" "$tmp/short.sbs" h11-k5 1 > "$tmp/session-vg.jsonl"
 python3 scripts/c-compare.py alerts "$tmp/session-vg.jsonl" "$tmp/short.jsonl" 1e-4
-echo "ci-c: clean under Valgrind (header check, worked example, predict.c, session.cpp)"
+echo "ci-c: clean under Valgrind (header check, errors.c, worked example, predict.c, session.cpp)"
 echo "ci-c: done in $((SECONDS - start)) s"
