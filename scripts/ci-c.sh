@@ -2,7 +2,8 @@
 # The C ABI's stage of CI (issue 44, docs/C.md):
 #
 # 1. include/ascent.h is what capi/src makes (cbindgen, the version scripts/c-header.sh pins,
-#    installed into target/tools when missing);
+#    installed into target/tools when missing), and the crate's own tests (`cargo test -p
+#    ascent-capi`: every error path, predict and the session against the library);
 # 2. `scripts/install-c.sh` into a temporary prefix (the dev profile: the test build's artifacts);
 # 3. with nothing but `pkg-config --cflags --libs ascent` (and `ascent-static`), compiled with
 #    -Wall -Wextra -Wpedantic -Werror: the header alone as C11 and as C++17,
@@ -27,6 +28,7 @@ for tool in cc c++ pkg-config python3 valgrind; do
 done
 
 bash scripts/c-header.sh --install --check
+cargo test --quiet -p ascent-capi
 
 target=$(realpath -m "${CARGO_TARGET_DIR:-target}")
 if [ -z "${ASCENT_BIN:-}" ]; then

@@ -20,6 +20,15 @@ fn cpu_threads() -> usize {
         .count()
 }
 
+/// The count once it is `n` (a new thread names itself once it runs), or after 10 s.
+fn settles_at(n: usize) -> usize {
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(10);
+    while cpu_threads() != n && std::time::Instant::now() < until {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    cpu_threads()
+}
+
 #[test]
 fn freeing_ends_the_cpu_threads() {
     let m = common::model();
@@ -42,8 +51,9 @@ fn freeing_ends_the_cpu_threads() {
         )
     };
     assert_eq!(s, S::Ok, "{}", common::last());
-    assert_eq!(cpu_threads(), 4, "3 workers and the pair's helper");
+    assert_eq!(settles_at(4), 4, "3 workers and the pair's helper");
     unsafe { ascent_predictor_free(p) };
+    // No wait: the free has joined them.
     assert_eq!(cpu_threads(), 0, "every thread ended by the free");
 
     let o = AscentSessionOptions {
@@ -58,7 +68,7 @@ fn freeing_ends_the_cpu_threads() {
         "{}",
         common::last()
     );
-    assert_eq!(cpu_threads(), 3);
+    assert_eq!(settles_at(3), 3);
     unsafe {
         ascent_session_free(s);
         ascent_model_free(m);
