@@ -17,7 +17,9 @@
 # - the live map of `watch --http` in Chromium on a replay, its counts against the JSONL;
 # - the Python trainer's quick tests when present (its packages download while Rust compiles);
 # - the Python bindings: `pip install bindings/python` (dev profile, sharing the test build's
-#   artifacts), then their pytest suite against the CLI.
+#   artifacts), then their pytest suite against the CLI;
+# - the C ABI (capi/): the header's staleness, its tests, `install-c.sh`, the C and C++ examples
+#   built with pkg-config against the CLI's outputs and under Valgrind (scripts/ci-c.sh).
 #
 # ASCENT_REQUIRE_GPU=1 turns a missing GPU adapter into a test failure (CI sets it); without it,
 # GPU tests print SKIPPED and pass. ASCENT_REQUIRE_DUMP1090=1 does the same for the live-feed
@@ -144,8 +146,8 @@ python_bindings() {
 }
 
 stage "format (cargo fmt --all --check)" cargo fmt --all --check
-stage "lint (cargo clippy --all-targets; the bindings' crate too)" \
-  bash -c 'cargo clippy --all-targets -- -D warnings && cargo clippy -p ascent-python --all-targets -- -D warnings'
+stage "lint (cargo clippy --all-targets; the bindings' crates too)" \
+  bash -c 'cargo clippy --all-targets -- -D warnings && cargo clippy -p ascent-python --all-targets -- -D warnings && cargo clippy -p ascent-capi --all-targets -- -D warnings'
 stage "build every test, example and binary (one profile)" build_all
 stage "all tests, GPU tests on lavapipe (Vulkan): the default variant, full matrix" \
   with WGPU_BACKEND=vulkan cargo test
@@ -166,3 +168,5 @@ if [ -n "$python_install" ]; then
   stage "the trainer's quick tests (Python), against this build's CLI" python_tests
 fi
 stage "the Python bindings: pip install bindings/python, pytest against the CLI" python_bindings
+stage "the C ABI: header staleness, capi tests, install-c.sh, C/C++ examples against the CLI and under Valgrind" \
+  with ASCENT_BIN="$PWD/target/debug/ascent" bash scripts/ci-c.sh
