@@ -27,6 +27,7 @@
 #   SIM_HOURS         simulated hours for pretraining [60] (+ a tenth for its validation)
 #   PRETRAIN_EPOCHS   [8]     PRETRAIN_STRIDE [2]     PRETRAIN_INIT  weights to start from [none]
 #   FINETUNE_EPOCHS   [30]    FINETUNE_LR [0.0003]    PATIENCE [4]
+#   FINETUNE_STRIDE   every n-th window of the recording fine-tunes and validates (long recordings) [1]
 #   TEST_FRACTION     the share of TRACKS' time span (the latest) held out for the final score:
 #                     no epoch, temperature or setting is chosen on it [0.33]; 0 for none
 #   VAL_FRACTION      the share of the rest's windows (the latest ones) that validate [0.25]
@@ -40,7 +41,7 @@
 # A quick try: FINETUNE_EPOCHS=2 scripts/new-airport.sh ... (from the generalist: a few minutes)
 set -euo pipefail
 if [ $# -ne 3 ]; then
-  sed -n '2,40p' "$0" | sed 's/^# \{0,1\}//' >&2
+  sed -n '2,41p' "$0" | sed 's/^# \{0,1\}//' >&2
   exit 2
 fi
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -60,6 +61,7 @@ PRETRAIN_EPOCHS=${PRETRAIN_EPOCHS:-8}
 PRETRAIN_STRIDE=${PRETRAIN_STRIDE:-2}
 FINETUNE_EPOCHS=${FINETUNE_EPOCHS:-30}
 FINETUNE_LR=${FINETUNE_LR:-0.0003}
+FINETUNE_STRIDE=${FINETUNE_STRIDE:-1}
 PATIENCE=${PATIENCE:-4}
 VAL_FRACTION=${VAL_FRACTION:-0.25}
 TEST_FRACTION=${TEST_FRACTION:-0.33}
@@ -163,7 +165,7 @@ step 4 "fine-tuning on the recorded tracks before the held-out part${EXTRA_DATA:
 # --config: a PRETRAINED of another shape than CONFIG is refused before any data is read.
 (cd "$ROOT/training" && "$PYTHON" -m ascent_train --data "$WORK/tracks" --config "$CONFIG" \
   --init "$START_WEIGHTS" --scene "$SCENE" --field "$SCENE" --out "$OUT" \
-  --epochs "$FINETUNE_EPOCHS" --lr "$FINETUNE_LR" --patience "$PATIENCE" --batch "$BATCH" --stride 1 \
+  --epochs "$FINETUNE_EPOCHS" --lr "$FINETUNE_LR" --patience "$PATIENCE" --batch "$BATCH" --stride "$FINETUNE_STRIDE" \
   --val-split-time "$VAL_FRACTION" --write-split "$WORK/split" --calibrate --threads "$THREADS" --seed "$SEED" \
   "${extra[@]}" \
   --note "fine-tuned on $(basename "$TRACKS") (recorded)${EXTRA_DATA:+ and $EXTRA_DATA} from $(if [ "$PRETRAINED" = none ]; then echo "$NAME pretraining on SIMULATED traffic"; else echo "$(basename "$PRETRAINED")"; fi)")
@@ -244,7 +246,7 @@ EOF
   (cd "$ROOT/training" && "$PYTHON" -m ascent_train --data "$WORK/all" --val-data "$WORK/split/val" \
     --config "$CONFIG" --init "$START_WEIGHTS" --scene "$SCENE" --field "$SCENE" --out "$OUT" \
     --epochs "$FINETUNE_EPOCHS" --stop-after-epoch "$BEST" --temperature "$TEMP" --lr "$FINETUNE_LR" \
-    --batch "$BATCH" --stride 1 --threads "$THREADS" --seed "$SEED" "${extra[@]}" \
+    --batch "$BATCH" --stride "$FINETUNE_STRIDE" --val-stride 1 --threads "$THREADS" --seed "$SEED" "${extra[@]}" \
     --note "fine-tuned on all of $(basename "$TRACKS") (recorded)${EXTRA_DATA:+ and $EXTRA_DATA} from $(if [ "$PRETRAINED" = none ]; then echo "$NAME pretraining on SIMULATED traffic"; else echo "$(basename "$PRETRAINED")"; fi), with the recipe of $WORK/scored.safetensors (epoch $BEST, T = $TEMP)")
   echo "DELIVERED: OUT is trained on all of TRACKS with the recipe the tables chose (epoch $BEST of $FINETUNE_EPOCHS, T = $TEMP carried over); the tables score the model that recipe gave without the held-out part, $WORK/scored.safetensors: what OUT does on later traffic is measured by them, not by a figure of its own" | tee -a "$WORK/report.txt"
 fi
