@@ -14,7 +14,8 @@
 # ascent], PYTHON [training/.venv/bin/python], FIELD_SEED [41], DAYS [8], DAY_HOURS [10],
 # BUDGETS [1 4 10 30 70] (hours; at most (DAYS - 1) · DAY_HOURS), FINETUNE_EPOCHS [6], PATIENCE
 # [2], THREADS [all cores]. Fine-tuning strides grow with the budget (1 up to a day, 2 to three, 4
-# beyond) so a week costs what a day does. About 25 minutes on 2 cores with the defaults (23 min measured, beside other builds); the PNG: `cargo run --example plot_curve -- OUT/curve.tsv OUT.png`.
+# beyond) so a week costs what a day does. About 25 minutes on 2 cores with the defaults (23
+# measured, beside other builds). The PNG: cargo run --example plot_curve -- OUT/curve.tsv F.png
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 out=${1:?usage: learning-curve.sh OUT}
