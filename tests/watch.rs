@@ -876,44 +876,65 @@ fn an_address_reporting_two_places_at_once_is_neither_forecast_nor_alerted() {
 }
 
 #[test]
-fn a_formation_inside_the_volume_says_so_and_is_an_advisory_once_together() {
+fn pairs_inside_the_volume_say_so_and_those_together_on_purpose_are_advisories() {
     let d = dir("formation");
     let log = d.join("formation.sbs");
     let mut s = String::new();
-    // A lead and its wingman 120 m behind and 30 m above, east at 60 m/s for 100 s: inside the
-    // volume (1,500 ft, 450 ft) all along.
-    for k in 0..100 {
+    // A0F001 and its wingman A0F002 fly in formation from the first report, 120 m behind and
+    // 30 m above, east at 60 m/s: inside the volume (1,500 ft, 450 ft) all along. 4 km south,
+    // A0F004 closes on A0F003 from 1.5 km behind at 15 m/s (29 kt) until it is 120 m behind,
+    // then holds there: it flies into the volume.
+    for k in 0..170 {
         let t = T0 + k as f64 + 0.3;
-        let x = -3.0 + 0.06 * k as f64;
+        let x = -5.0 + 0.06 * k as f64;
         s += &msg3("A0F001", t, [x, 2.0, 0.9]);
         s += &msg3("A0F002", t + 0.1, [x - 0.12, 2.0, 0.93]);
+        let gap = (1.5 - 0.015 * k as f64).max(0.12);
+        s += &msg3("A0F003", t + 0.2, [x, -2.0, 1.2]);
+        s += &msg3("A0F004", t + 0.3, [x - gap, -2.0, 1.2]);
     }
     std::fs::write(&log, s).unwrap();
     let jsonl = d.join("out.jsonl");
     let o = replay(&log, &jsonl);
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{stderr}");
-    let mut first = None;
-    let (mut urgent, mut together) = (0, 0);
+    let (mut formation, mut join_warned, mut join_together) = (0, 0, 0);
+    let mut first_inside = None;
     for r in records(&jsonl) {
         let t = r["time_s"].as_f64().unwrap();
         for al in r["alerts"].as_array().unwrap() {
-            assert_eq!(al["inside_now"], true, "t = {t}: {al}");
-            assert_eq!(al["first_loss_s"], 0.0, "{al}");
-            let first = *first.get_or_insert(t);
+            let ids = al["ids"].as_array().unwrap();
             let tier = al["tier"].as_str().unwrap();
-            if t - first >= 30.0 {
-                assert_eq!(tier, "advisory", "t = {t}, together since {first}: {al}");
-                together += 1;
-            } else if tier == "warning" {
-                urgent += 1;
+            if ids.contains(&"a0f001".into()) {
+                // Together from the start: inside, told once, never alarmed.
+                assert_eq!(al["inside_now"], true, "t = {t}: {al}");
+                assert_eq!(al["first_loss_s"], 0.0, "{al}");
+                assert!(tier == "none" || tier == "advisory", "t = {t}: {al}");
+                formation += 1;
+            } else if al["inside_now"] == true {
+                let since = *first_inside.get_or_insert(t);
+                if t - since >= 30.0 {
+                    assert_eq!(tier, "advisory", "t = {t}, inside since {since}: {al}");
+                    join_together += 1;
+                } else if tier == "warning" {
+                    join_warned += 1;
+                }
             }
         }
     }
-    assert!(urgent > 0, "first inside: a warning, as any loss is");
-    assert!(together > 30, "{together} updates together");
-    assert!(stderr.contains("a0f001 and a0f002: inside the volume now, tier warning"));
+    assert!(formation > 100, "{formation} formation updates");
+    assert!(
+        join_warned > 0,
+        "flying into the volume: a warning, as any loss is"
+    );
+    assert!(
+        join_together > 20,
+        "{join_together} updates together after 30 s inside"
+    );
     assert!(stderr
         .contains("a0f001 and a0f002: inside the volume now, together on purpose, tier advisory"));
+    assert!(stderr.contains("a0f003 and a0f004: inside the volume now, tier warning"));
+    assert!(stderr
+        .contains("a0f003 and a0f004: inside the volume now, together on purpose, tier advisory"));
     assert!(!stderr.contains("first loss in 0 s"), "{stderr}");
 }

@@ -223,6 +223,8 @@ struct Candidate {
     alert: conflict::Alert,
     /// (range km, vertical km, closing km/s) now ([`geometry`]).
     now: [f64; 3],
+    /// How fast they move relative to each other, kt ([`crate::live::update::relative_kt`]).
+    relative_kt: f64,
 }
 
 impl Candidate {
@@ -331,6 +333,11 @@ pub fn evaluate(
                         ids: [a.id.clone(), b.id.clone()],
                         alert: al.clone(),
                         now: geometry(&a.history, &b.history, config.hist_dt_s),
+                        relative_kt: crate::live::update::relative_kt(
+                            &a.history,
+                            &b.history,
+                            config.hist_dt_s,
+                        ),
                     }
                 })
                 .collect()
@@ -501,6 +508,7 @@ fn grade(
                     b: c.ids[1].as_str(),
                     grade: policy.grade(|s| c.within(s)),
                     inside_now: c.alert.inside_now,
+                    relative_kt: c.relative_kt,
                 }
             })
             .collect();

@@ -7,7 +7,8 @@
 //! A pair inside the separation volume at every update for [`TierPolicy::together_s`] is flying
 //! together on purpose (a glider on tow behind its towplane, a formation, two gliders circling
 //! in one thermal): it stays an advisory while it stays inside, so the cockpit is told once, not
-//! alarmed all the way.
+//! alarmed all the way. So is a pair first alerted already inside the volume and moving together
+//! ([`TOGETHER_RELATIVE_KT`]): a tow lifting off.
 
 use std::collections::{BTreeMap, VecDeque};
 
@@ -113,7 +114,7 @@ impl TierPolicy {
 }
 
 /// One update's alert of a pair, as [`Tiers::update`] takes it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PairGrade<'a> {
     /// The two aircraft's ids (either order).
     pub a: &'a str,
@@ -122,7 +123,16 @@ pub struct PairGrade<'a> {
     pub grade: Tier,
     /// Inside the volume now ([`crate::conflict::Alert::inside_now`]).
     pub inside_now: bool,
+    /// How fast one moves relative to the other, horizontally, over the last seconds, kt
+    /// ([`crate::live::update::relative_kt`]).
+    pub relative_kt: f64,
 }
+
+/// A pair first alerted inside the volume, moving relative to each other slower than this, kt,
+/// is together on purpose from its first update: a glider and its towplane lifting off, a
+/// formation taking off or coming into coverage together. A pair that flew into the volume was
+/// alerted before it was inside.
+pub const TOGETHER_RELATIVE_KT: f64 = 20.0;
 
 /// One pair's recent grades and its tier.
 #[derive(Clone, Debug, Default)]
@@ -174,14 +184,17 @@ impl Tiers {
         let mut now: BTreeMap<(String, String), (Tier, bool)> = BTreeMap::new();
         for al in alerts {
             let (a, b) = (al.a, al.b);
-            let key = if a <= b { (a, b) } else { (b, a) };
-            now.insert(
-                (key.0.to_string(), key.1.to_string()),
-                (al.grade, al.inside_now),
-            );
-        }
-        for key in now.keys() {
-            self.pairs.entry(key.clone()).or_default();
+            let key = (a.min(b).to_string(), a.max(b).to_string());
+            if !self.pairs.contains_key(&key) {
+                // New and already inside, barely moving apart: together from the start.
+                let together = al.inside_now && al.relative_kt < TOGETHER_RELATIVE_KT;
+                let st = PairState {
+                    inside_since_s: together.then_some(time_s - pol.together_s),
+                    ..PairState::default()
+                };
+                self.pairs.insert(key.clone(), st);
+            }
+            now.insert(key, (al.grade, al.inside_now));
         }
         for (key, st) in self.pairs.iter_mut() {
             let (mut g, inside) = now.get(key).copied().unwrap_or((Tier::None, false));
@@ -279,6 +292,7 @@ mod tests {
                 b: "a00002",
                 grade: graded(p, s),
                 inside_now: false,
+                relative_kt: 200.0,
             })
             .into_iter()
             .collect();
@@ -361,6 +375,7 @@ mod tests {
             b,
             grade: Tier::Warning,
             inside_now: false,
+            relative_kt: 200.0,
         };
         t.update(0.0, &[warn("b", "a")]);
         let got = t.update(1.0, &[warn("a", "b")]);
@@ -395,6 +410,7 @@ mod tests {
             b: "glider",
             grade,
             inside_now,
+            relative_kt: 150.0,
         };
         // Inside from t = 0, a warning at every update: a warning until 30 s inside, then an
         // advisory at once, for as long as they stay inside.
@@ -439,5 +455,33 @@ mod tests {
                 k >= 1
             );
         }
+    }
+
+    #[test]
+    fn a_pair_first_alerted_inside_and_moving_together_is_together_at_once() {
+        let grade = |relative_kt, inside_now| PairGrade {
+            a: "tow",
+            b: "glider",
+            grade: Tier::Warning,
+            inside_now,
+            relative_kt,
+        };
+        // A tow lifting off: inside from its first update, 2 kt apart: an advisory from its
+        // second update (the first raises nothing, as any alert's), never more.
+        let mut t = Tiers::new(TierPolicy::default()).unwrap();
+        for k in 0..10 {
+            let want = if k == 0 { Tier::None } else { Tier::Advisory };
+            assert_eq!(t.update(k as f64, &[grade(2.0, true)]), [want], "t = {k}");
+            assert!(t.together("tow", "glider", k as f64));
+        }
+        // First seen inside but closing fast: a loss, warned as any.
+        let mut t = Tiers::new(TierPolicy::default()).unwrap();
+        t.update(0.0, &[grade(120.0, true)]);
+        assert_eq!(t.update(1.0, &[grade(120.0, true)]), [Tier::Warning]);
+        // Alerted outside first, then inside slowly (an overtaking): not together until 30 s.
+        let mut t = Tiers::new(TierPolicy::default()).unwrap();
+        t.update(0.0, &[grade(10.0, false)]);
+        assert_eq!(t.update(1.0, &[grade(10.0, true)]), [Tier::Warning]);
+        assert!(!t.together("tow", "glider", 1.0));
     }
 }

@@ -302,7 +302,12 @@ impl Session {
             self.config.hist_dt_s,
             t,
         )?;
-        let graded = update::graded(&update.aircraft, &update.alerts, &self.opts.tiers);
+        let graded = update::graded(
+            &update.aircraft,
+            &update.alerts,
+            &self.opts.tiers,
+            self.config.hist_dt_s,
+        );
         let tiers = self.tiers.update(t, &graded);
         let every = self.opts.every_s;
         let mut jumped = None;

@@ -38,22 +38,45 @@ pub struct Update {
     pub fell_back: Option<String>,
 }
 
-/// Each alert's pair of ids, its grade under `policy` ([`TierPolicy::grade`]) and whether the
-/// pair is inside the volume now: what [`crate::conflict::tier::Tiers::update`] takes.
+/// Each alert's pair of ids, its grade under `policy` ([`TierPolicy::grade`]), whether the pair
+/// is inside the volume now and how fast they move relative to each other: what
+/// [`crate::conflict::tier::Tiers::update`] takes. `hist_dt_s` is the histories' step.
 pub fn graded<'a>(
     aircraft: &'a [Tracked],
     alerts: &[Alert],
     policy: &TierPolicy,
+    hist_dt_s: f64,
 ) -> Vec<PairGrade<'a>> {
     alerts
         .iter()
-        .map(|al| PairGrade {
-            a: aircraft[al.a].id.as_str(),
-            b: aircraft[al.b].id.as_str(),
-            grade: policy.grade(|s| al.within(s)),
-            inside_now: al.inside_now,
+        .map(|al| {
+            let (a, b) = (&aircraft[al.a], &aircraft[al.b]);
+            PairGrade {
+                a: a.id.as_str(),
+                b: b.id.as_str(),
+                grade: policy.grade(|s| al.within(s)),
+                inside_now: al.inside_now,
+                relative_kt: relative_kt(&a.history, &b.history, hist_dt_s),
+            }
         })
         .collect()
+}
+
+/// How fast `b` moves relative to `a`, horizontally, over the last 5 s of their histories (or
+/// all of them, if shorter), kt; 0 for a history of one point.
+pub fn relative_kt(a: &crate::History, b: &crate::History, hist_dt_s: f64) -> f64 {
+    let n = a.points.len().min(b.points.len());
+    if n < 2 || hist_dt_s.is_nan() || hist_dt_s <= 0.0 {
+        return 0.0;
+    }
+    let m = ((5.0 / hist_dt_s).round() as usize).clamp(1, n - 1);
+    let rel = |i: usize| {
+        let (p, q) = (a.points[i], b.points[i]);
+        [f64::from(q[0] - p[0]), f64::from(q[1] - p[1])]
+    };
+    let (now, then) = (rel(n - 1), rel(n - 1 - m));
+    let km_s = (now[0] - then[0]).hypot(now[1] - then[1]) / (m as f64 * hist_dt_s);
+    km_s / crate::data::envelope::KT_KM_S
 }
 
 /// How the forward pass runs: on `predictor`, and, when `fallback` holds the weights and options
