@@ -271,7 +271,23 @@ fn a_field_added_and_removed_while_watching_takes_effect_without_a_restart() {
     let d = common::Scratch::new("fields-reload");
     let fields = d.join("fields");
     std::fs::create_dir(&fields).unwrap();
-    field_file(&fields, "A", A_LAT, "");
+    // A's own model, in a file of its own (outside the folder the watch looks at), replaced
+    // while the watch runs: by another model, then by half a file, which is refused.
+    let weights = Path::new(env!("CARGO_MANIFEST_DIR")).join("weights");
+    let model = d.join("a-model.safetensors");
+    let deliver = |from: &[u8]| {
+        let tmp = d.join("incoming.tmp");
+        std::fs::write(&tmp, from).unwrap();
+        std::fs::rename(&tmp, &model).unwrap();
+    };
+    let general = std::fs::read(weights.join("ascent-general-h11-k5.safetensors")).unwrap();
+    deliver(&general);
+    field_file(
+        &fields,
+        "A",
+        A_LAT,
+        &format!(r#", "weights": "{}""#, model.display()),
+    );
     // A00005 flies where only B reaches: tracked while B exists, nobody's before and after.
     let log = d.join("border.sbs");
     std::fs::write(&log, border_log(240)).unwrap();
@@ -287,6 +303,8 @@ fn a_field_added_and_removed_while_watching_takes_effect_without_a_restart() {
         "--fields",
         fields.to_str().unwrap(),
         "--fields-poll-s",
+        "0.2",
+        "--weights-poll-s",
         "0.2",
         "--every",
         "2",
@@ -306,6 +324,10 @@ fn a_field_added_and_removed_while_watching_takes_effect_without_a_restart() {
         |s: f64| std::thread::sleep(Duration::from_secs_f64(s).saturating_sub(start.elapsed()));
     at(3.0);
     field_file(&fields, "B", B_LAT, "");
+    at(6.0);
+    deliver(&std::fs::read(weights.join("ascent-kbtp-h11-k5.safetensors")).unwrap());
+    at(8.0);
+    deliver(&general[..general.len() / 2]);
     at(10.0);
     std::fs::write(fields.join("broken.json"), "{\"name\": ").unwrap();
     at(12.0);
@@ -327,7 +349,25 @@ fn a_field_added_and_removed_while_watching_takes_effect_without_a_restart() {
         err.contains("fields: reloaded: 1 fields (1 of the 2 before kept, 0 new)"),
         "{err}"
     );
+    // A's model was replaced once and refused once, between updates.
+    let name = model.display().to_string();
+    assert_eq!(
+        err.matches(&format!("model: reloaded {name}")).count(),
+        1,
+        "{err}"
+    );
+    assert_eq!(
+        err.matches(&format!("warning: {name} not reloaded"))
+            .count(),
+        1,
+        "{err}"
+    );
     let recs = records(&jsonl);
+    assert!(
+        recs.windows(2)
+            .all(|w| w[1]["time_s"].as_f64().unwrap() - w[0]["time_s"].as_f64().unwrap() == 2.0),
+        "an update was dropped"
+    );
     let only_b = fields_of(&recs, "a00005");
     assert!(only_b.len() >= 5, "{only_b:?}");
     assert!(only_b.iter().all(|f| f.1 == "B"), "{only_b:?}");

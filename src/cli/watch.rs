@@ -55,8 +55,9 @@ pub struct Args {
     fields_poll_s: f64,
     #[command(flatten)]
     model: super::ModelArgs,
-    /// Seconds between two looks at the --weights file, which is read again, between updates,
-    /// when it was replaced (an atomic rename) and on SIGHUP (0.1 to 3600).
+    /// Seconds between two looks at the --weights file and the weights that --fields files
+    /// name, each read again, between updates, when it was replaced (an atomic rename), and all
+    /// of them on SIGHUP (0.1 to 3600).
     #[arg(long, default_value_t = super::watch_fields::POLL_S, allow_negative_numbers = true)]
     weights_poll_s: f64,
     #[arg(long, value_enum, default_value = "auto")]
@@ -354,14 +355,20 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 reload(&mut session, source, &mut models, &a);
             }
         }
-        if reloader.due() {
-            reload_model(
-                &reloader,
-                &mut models,
-                &mut model_status,
-                fit_scene.as_ref(),
-                a.backend,
-            );
+        if let Some(tick) = reloader.tick() {
+            if tick.hangup || tick.changed {
+                reload_model(
+                    &reloader,
+                    &mut models,
+                    &mut model_status,
+                    fit_scene.as_ref(),
+                    a.backend,
+                );
+            }
+            // The weights that field files name: replaced ones, or all on SIGHUP.
+            for line in models.reload_changed(tick.hangup) {
+                eprintln!("{line}");
+            }
         }
         let t = session.next_time_s();
         let step = session.step_models(&mut models.forwards())?;
@@ -576,7 +583,7 @@ fn reload_model(
 ) {
     let Some(path) = reloader.path() else {
         eprintln!(
-            "model: SIGHUP: the model is {}, built in: nothing to reload (run with --weights FILE)",
+            "model: SIGHUP: the watch's model is {}, built in: nothing to reload (run with --weights FILE)",
             status.info.name
         );
         return;

@@ -30,6 +30,8 @@ pub struct Models {
     pub weights: Vec<Weights>,
     pub predictors: Vec<Predictor>,
     by_path: BTreeMap<PathBuf, usize>,
+    /// Each field model's file as it was when last read (what a reload compares).
+    stamps: BTreeMap<PathBuf, Option<super::watch_model::Stamp>>,
     backend: super::Backend,
     pub opts: PredictorOptions,
 }
@@ -50,6 +52,7 @@ impl Models {
             weights: vec![weights],
             predictors: vec![predictor],
             by_path: BTreeMap::new(),
+            stamps: BTreeMap::new(),
             backend,
             opts: PredictorOptions::default(),
         }
@@ -69,6 +72,7 @@ impl Models {
             "{}: a watch runs at most {MAX_MODELS} distinct weights files (docs/LIMITS.md)",
             spec.source
         );
+        let stamp = super::watch_model::stamp(&key);
         let w = Weights::load(path).with_context(|| format!("{}: \"weights\"", spec.source))?;
         let (a, b) = (&self.weights[0].config, &w.config);
         anyhow::ensure!(
@@ -82,8 +86,47 @@ impl Models {
         let p = super::runner::open(&w, self.backend, &self.opts)?;
         self.weights.push(w);
         self.predictors.push(p);
+        self.stamps.insert(key.clone(), stamp);
         self.by_path.insert(key, self.weights.len() - 1);
         Ok(self.weights.len() - 1)
+    }
+
+    /// Reads again the field models' files that were replaced since they were read (all of
+    /// them with `all`, a SIGHUP), each into its place, so its fields run it from the next
+    /// update; one that does not load or has another shape keeps the running model. Returns
+    /// what to say of each.
+    pub fn reload_changed(&mut self, all: bool) -> Vec<String> {
+        let mut said = Vec::new();
+        for (path, &m) in &self.by_path {
+            let now = super::watch_model::stamp(path);
+            let before = self.stamps.get(path).cloned().flatten();
+            if now.is_none() || (!all && now == before) {
+                continue;
+            }
+            self.stamps.insert(path.clone(), now);
+            let taken = super::watch_model::candidate(path, &self.weights[m], None).and_then(
+                |(w, info)| {
+                    let p = super::runner::open(&w, self.backend, &self.opts)?;
+                    Ok((w, p, info))
+                },
+            );
+            match taken {
+                Ok((w, p, info)) => {
+                    self.weights[m] = w;
+                    self.predictors[m] = p;
+                    said.push(format!(
+                        "model: reloaded {} (sha256 {}), its fields' model from the next update",
+                        info.name,
+                        &info.sha256[..16]
+                    ));
+                }
+                Err(e) => said.push(format!(
+                    "warning: {} not reloaded, its fields keep the running model: {e:#}",
+                    path.display()
+                )),
+            }
+        }
+        said
     }
 
     /// The forward passes of one update, `[m]` running model `m`.

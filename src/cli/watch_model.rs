@@ -91,13 +91,14 @@ pub fn catch_hangup() {
 
 /// What tells a file was replaced: its length, modification time and (on unix) inode.
 #[derive(Clone, Debug, PartialEq, Eq)]
-struct Stamp {
+pub struct Stamp {
     len: u64,
     modified: Option<std::time::SystemTime>,
     inode: u64,
 }
 
-fn stamp(path: &Path) -> Option<Stamp> {
+/// The file's stamp, if it can be read.
+pub fn stamp(path: &Path) -> Option<Stamp> {
     let m = std::fs::metadata(path).ok()?;
     #[cfg(unix)]
     let inode = std::os::unix::fs::MetadataExt::ino(&m);
@@ -141,24 +142,33 @@ impl Reloader {
         self.path.as_deref()
     }
 
-    /// Whether to reload now: a SIGHUP since the last call, or the file changed since the
-    /// last look (a missing file is no change: a rename in progress, or a mistake the next
-    /// look sees mended).
-    pub fn due(&mut self) -> bool {
+    /// A look, when one is due (every `poll_s`, or at once after a SIGHUP): whether a SIGHUP
+    /// came and whether the file changed since the last look (a missing file is no change: a
+    /// rename in progress, or a mistake the next look sees mended).
+    pub fn tick(&mut self) -> Option<Tick> {
         let hangup = HANGUP.swap(false, Ordering::SeqCst);
-        if hangup || self.looked.elapsed().as_secs_f64() >= self.poll_s {
-            self.looked = web_time::Instant::now();
-            if let Some(p) = &self.path {
-                if let Some(s) = stamp(p) {
-                    if self.last.as_ref() != Some(&s) {
-                        self.last = Some(s);
-                        return true;
-                    }
-                }
+        if !hangup && self.looked.elapsed().as_secs_f64() < self.poll_s {
+            return None;
+        }
+        self.looked = web_time::Instant::now();
+        let mut changed = false;
+        if let Some(s) = self.path.as_deref().and_then(stamp) {
+            if self.last.as_ref() != Some(&s) {
+                self.last = Some(s);
+                changed = true;
             }
         }
-        hangup
+        Some(Tick { hangup, changed })
     }
+}
+
+/// One look of the [`Reloader`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Tick {
+    /// A SIGHUP came: every weights file is read again.
+    pub hangup: bool,
+    /// The `--weights` file was replaced.
+    pub changed: bool,
 }
 
 /// Reads `path` as the watch's model if it may replace `running`: the same shape, and (where
