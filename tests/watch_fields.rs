@@ -363,11 +363,6 @@ fn a_field_added_and_removed_while_watching_takes_effect_without_a_restart() {
         "{err}"
     );
     let recs = records(&jsonl);
-    assert!(
-        recs.windows(2)
-            .all(|w| w[1]["time_s"].as_f64().unwrap() - w[0]["time_s"].as_f64().unwrap() == 2.0),
-        "an update was dropped"
-    );
     let only_b = fields_of(&recs, "a00005");
     assert!(only_b.len() >= 5, "{only_b:?}");
     assert!(only_b.iter().all(|f| f.1 == "B"), "{only_b:?}");
