@@ -7,9 +7,11 @@
 //! the padding lanes and uses a vectorized `exp`; the weighted sum of values runs over blocks of
 //! 16 channels. Compiled for AVX-512 and AVX2 and picked at run time; any T and head width work
 //! (the blocks are padded with zeros). The default model's shape (head width 16, T ≤ 16) takes a
-//! path where every block is one AVX-512 register (or two AVX2 ones), written with intrinsics: the
-//! keys transposed by one masked gather per channel, a vectorized `exp`. It measured 4× faster than
-//! what the compiler made of the portable version (BENCHMARKS.md).
+//! path where every block is one AVX-512 register (or two AVX2 ones, or four NEON ones on
+//! aarch64), written with intrinsics: the keys transposed by one masked gather per channel (NEON
+//! has no gather: through a 16×16 array on the stack), a vectorized `exp`. On x86 it measured 4×
+//! faster than what the compiler made of the portable version (BENCHMARKS.md). aarch64 has no
+//! `multiversion` clone: NEON is its baseline, so the portable loops are already compiled for it.
 
 use multiversion::multiversion;
 
@@ -49,33 +51,23 @@ pub fn attention(
     s.vb.resize(t * cb, [0.0; L]);
     s.scores.resize(jb, [0.0; L]);
     let w = 3 * d;
-    #[cfg(target_arch = "x86_64")]
     if dh == L && t <= L {
         let resolved = isa.resolve();
-        if resolved != Resolved::Portable {
-            for a in 0..n {
-                let rows = &qkv[a * t * w..(a + 1) * t * w];
-                let out = &mut o[a * t * d..(a + 1) * t * d];
-                for h in 0..heads {
-                    // SAFETY: the instruction set was detected (resolve); rows holds t rows of
-                    // 3d values and out t rows of d, and head h's 16 channels lie inside each.
-                    unsafe {
-                        match resolved {
-                            Resolved::Avx512 => avx512::head(rows, t, d, h, scale, out),
-                            _ => avx2::head(rows, t, d, h, scale, out),
-                        }
-                    }
-                }
-            }
-            return;
-        }
-    }
-    if dh == L && t <= L {
         for a in 0..n {
             let rows = &qkv[a * t * w..(a + 1) * t * w];
             let out = &mut o[a * t * d..(a + 1) * t * d];
             for h in 0..heads {
-                one_block_head(rows, t, d, h, scale, out);
+                // SAFETY (each arm): the instruction set was detected (resolve); rows holds t rows
+                // of 3d values and out t rows of d, and head h's 16 channels lie inside each.
+                match resolved {
+                    #[cfg(target_arch = "x86_64")]
+                    Resolved::Avx512 => unsafe { avx512::head(rows, t, d, h, scale, out) },
+                    #[cfg(target_arch = "x86_64")]
+                    Resolved::Avx2 => unsafe { avx2::head(rows, t, d, h, scale, out) },
+                    #[cfg(target_arch = "aarch64")]
+                    Resolved::Neon => unsafe { neon::head(rows, t, d, h, scale, out) },
+                    _ => one_block_head(rows, t, d, h, scale, out),
+                }
             }
         }
         return;
@@ -428,6 +420,128 @@ mod avx2 {
             let out = o.as_mut_ptr().add(i * d + h * L);
             _mm256_storeu_ps(out, acc.0[0]);
             _mm256_storeu_ps(out.add(8), acc.0[1]);
+        }
+    }
+}
+
+/// The NEON version of [`one_block_head`]: each 16-lane block is four 128-bit registers.
+#[cfg(target_arch = "aarch64")]
+mod neon {
+    use std::arch::aarch64::*;
+
+    use super::super::simd::{EXP_MIN, EXP_POLY, LN2_HI, LN2_LO};
+    use super::L;
+
+    /// A 16-lane block.
+    type V = [float32x4_t; 4];
+
+    #[inline(always)]
+    unsafe fn splat(x: f32) -> V {
+        [vdupq_n_f32(x); 4]
+    }
+
+    #[inline(always)]
+    unsafe fn load(p: *const f32) -> V {
+        [
+            vld1q_f32(p),
+            vld1q_f32(p.add(4)),
+            vld1q_f32(p.add(8)),
+            vld1q_f32(p.add(12)),
+        ]
+    }
+
+    #[inline(always)]
+    unsafe fn store(p: *mut f32, v: V) {
+        for (q, vq) in v.iter().enumerate() {
+            vst1q_f32(p.add(4 * q), *vq);
+        }
+    }
+
+    /// `c + a·b`, one rounding per lane.
+    #[inline(always)]
+    unsafe fn fma(a: V, b: V, c: V) -> V {
+        let mut out = c;
+        for q in 0..4 {
+            out[q] = vfmaq_f32(c[q], a[q], b[q]);
+        }
+        out
+    }
+
+    /// `e^x` for x ≤ 0: the polynomial of [`super::super::simd::exp16`], 2ⁿ through the exponent
+    /// bits.
+    #[inline(always)]
+    unsafe fn exp(x: float32x4_t) -> float32x4_t {
+        let x = vmaxq_f32(x, vdupq_n_f32(EXP_MIN));
+        let n = vrndmq_f32(vfmaq_f32(
+            vdupq_n_f32(0.5),
+            x,
+            vdupq_n_f32(std::f32::consts::LOG2_E),
+        ));
+        let r = vfmsq_f32(x, n, vdupq_n_f32(LN2_HI));
+        let r = vfmsq_f32(r, n, vdupq_n_f32(LN2_LO));
+        let mut p = vdupq_n_f32(EXP_POLY[0]);
+        for &c in &EXP_POLY[1..] {
+            p = vfmaq_f32(vdupq_n_f32(c), p, r);
+        }
+        let y = vfmaq_f32(vaddq_f32(r, vdupq_n_f32(1.0)), vmulq_f32(p, r), r);
+        // n is integral and in [−126, 128]: the conversion is exact.
+        let bits = vshlq_n_s32::<23>(vaddq_s32(vcvtq_s32_f32(n), vdupq_n_s32(127)));
+        vmulq_f32(y, vreinterpretq_f32_s32(bits))
+    }
+
+    /// Head `h` of one aircraft, as [`super::avx512::head`] does on x86.
+    ///
+    /// # Safety
+    /// NEON must be available; `t ≤ 16`, the head width is 16 and `16·(h+1) ≤ d`.
+    #[target_feature(enable = "neon")]
+    pub unsafe fn head(rows: &[f32], t: usize, d: usize, h: usize, scale: f32, o: &mut [f32]) {
+        let w = 3 * d;
+        assert!(t <= L && L * (h + 1) <= d && rows.len() >= t * w && o.len() >= t * d);
+        const LANES: [u32; L] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15];
+        let limit = vdupq_n_u32(t as u32);
+        let mut mask = [vdupq_n_u32(0); 4];
+        for (q, m) in mask.iter_mut().enumerate() {
+            *m = vcltq_u32(vld1q_u32(LANES.as_ptr().add(4 * q)), limit);
+        }
+        // kt[c] lane j = k_j[c]; lanes j ≥ t stay 0.
+        let mut km = [[0.0f32; L]; L];
+        for j in 0..t {
+            let k = &rows[j * w + d + h * L..j * w + d + (h + 1) * L];
+            for (c, &kc) in k.iter().enumerate() {
+                km[c][j] = kc;
+            }
+        }
+        let mut kt = [splat(0.0); L];
+        for (ktc, kmc) in kt.iter_mut().zip(&km) {
+            *ktc = load(kmc.as_ptr());
+        }
+        let base = rows.as_ptr();
+        let (zero, ninf) = (vdupq_n_f32(0.0), vdupq_n_f32(f32::NEG_INFINITY));
+        let mut e = [0.0f32; L];
+        for i in 0..t {
+            let q = base.add(i * w + h * L);
+            let mut sc = splat(0.0);
+            for (c, ktc) in kt.iter().enumerate() {
+                sc = fma(splat(*q.add(c) * scale), *ktc, sc);
+            }
+            for (v, m) in sc.iter_mut().zip(&mask) {
+                *v = vbslq_f32(*m, *v, ninf);
+            }
+            let max = vdupq_n_f32(vmaxvq_f32(vmaxq_f32(
+                vmaxq_f32(sc[0], sc[1]),
+                vmaxq_f32(sc[2], sc[3]),
+            )));
+            let mut ex = splat(0.0);
+            for ((x, v), m) in ex.iter_mut().zip(&sc).zip(&mask) {
+                *x = vbslq_f32(*m, exp(vsubq_f32(*v, max)), zero);
+            }
+            let inv = 1.0 / vaddvq_f32(vaddq_f32(vaddq_f32(ex[0], ex[1]), vaddq_f32(ex[2], ex[3])));
+            store(e.as_mut_ptr(), ex);
+            let mut acc = splat(0.0);
+            for (j, &ej) in e.iter().enumerate().take(t) {
+                acc = fma(splat(ej * inv), load(base.add(j * w + 2 * d + h * L)), acc);
+            }
+            store(o.as_mut_ptr().add(i * d + h * L), acc);
         }
     }
 }

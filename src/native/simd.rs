@@ -1,6 +1,6 @@
 //! Fixed-width blocks for the native kernels' own loops: `[f32; L]` arrays whose element-wise
-//! operations the compiler turns into one AVX-512 (or two AVX2) instructions inside the
-//! `multiversion` functions that use them.
+//! operations the compiler turns into one AVX-512 (or two AVX2, or four NEON) instructions inside
+//! the `multiversion` functions that use them.
 
 /// Lanes of a block: one 512-bit register of f32.
 pub const L: usize = 16;
@@ -8,9 +8,11 @@ pub const L: usize = 16;
 /// Which code the hand-vectorized kernels (attention, layer norm) run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Isa {
-    /// The widest this processor has: AVX-512, else AVX2 with FMA, else portable.
+    /// The widest this processor has: AVX-512, else AVX2 with FMA, else portable (x86-64); NEON,
+    /// else portable (aarch64).
     Best,
-    /// AVX2 with FMA if present, else portable (tests run it on AVX-512 machines too).
+    /// AVX2 with FMA if present, else portable (tests run it on AVX-512 machines too; on
+    /// aarch64 it is portable, so the tests' three choices cover both paths there as well).
     Avx2,
     /// Plain Rust that the compiler vectorizes as it can.
     Portable,
@@ -21,6 +23,8 @@ pub enum Isa {
 pub enum Resolved {
     Avx512,
     Avx2,
+    /// aarch64's Advanced SIMD: four 128-bit registers per 16-lane block, fused multiply-add.
+    Neon,
     Portable,
 }
 
@@ -36,6 +40,13 @@ impl Isa {
                 Isa::Best | Isa::Avx2 if avx2 => return Resolved::Avx2,
                 _ => {}
             }
+        }
+        // NEON is in the aarch64 baseline, but it is detected as the x86 extensions are, so that
+        // a build for a target without it (or a kernel that masks it) falls back instead of
+        // faulting.
+        #[cfg(target_arch = "aarch64")]
+        if self == Isa::Best && std::arch::is_aarch64_feature_detected!("neon") {
+            return Resolved::Neon;
         }
         Resolved::Portable
     }
