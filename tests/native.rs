@@ -112,12 +112,12 @@ fn short_and_long_histories_many_modes_narrow_model() {
     }
 }
 
-#[test]
-fn same_results_whatever_the_thread_count() {
+/// Every chunk size at 1 to 4 threads gives the same bits as 1 thread, for each of `batches`.
+fn same_bits_at_every_thread_count(batches: &[usize]) {
     let cfg = Config::default();
     let s = seed("threads", 5);
     let w = Weights::random(&cfg, s).unwrap();
-    for batch in [1, 3, 64, 333] {
+    for &batch in batches {
         let hs = random_tracks(&cfg, batch, s + batch as u64);
         for chunk in [None, Some(1), Some(7), Some(64), Some(200)] {
             let base = engine(&w, Some(1), chunk).predict(&hs).unwrap();
@@ -138,6 +138,17 @@ fn same_results_whatever_the_thread_count() {
             }
         }
     }
+}
+
+/// Split from the large batch so that scripts/check-aarch64.sh can run it under qemu in seconds.
+#[test]
+fn same_results_whatever_the_thread_count() {
+    same_bits_at_every_thread_count(&[1, 3, 64]);
+}
+
+#[test]
+fn same_results_whatever_the_thread_count_at_333_aircraft() {
+    same_bits_at_every_thread_count(&[333]);
 }
 
 #[test]
