@@ -156,6 +156,11 @@ fn open(a: &Args, w: &Weights) -> anyhow::Result<(Predictor, Setup)> {
             chunk: a.chunk,
             isa: a.isa.into(),
         },
+        // `auto` times its candidates on the first batch size benchmarked.
+        auto: ascent::predictor::AutoOptions {
+            batch: a.batch.first().copied().unwrap_or(32),
+            ..Default::default()
+        },
     };
     let p = super::runner::open(w, a.backend, &opts)?;
     let setup = match &p {

@@ -58,6 +58,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             threads: a.threads,
             ..Default::default()
         },
+        // `auto` times its candidates on this command's own batch.
+        auto: ascent::predictor::AutoOptions {
+            batch: histories.len(),
+            ..Default::default()
+        },
         ..Default::default()
     };
     let mut runner = super::runner::open(&weights, a.backend, &opts)?;

@@ -11,7 +11,8 @@ pub enum Backend {
     Cpu,
     /// The f64 CPU reference (slow; the numerical oracle).
     Reference,
-    /// A hardware GPU when one exists, otherwise the native CPU backend.
+    /// The faster of a hardware GPU (when one exists) and the native CPU backend, timed on a
+    /// forward pass at start-up (under a second); the CPU backend when there is no GPU.
     Auto,
 }
 
@@ -26,25 +27,46 @@ impl From<Backend> for ascent::Backend {
     }
 }
 
-/// Builds the predictor and says on stderr which backend runs (and, for `auto`, why the GPU was
-/// passed over).
+/// `ASCENT_AUTO_SOFTWARE=1`: `--backend auto` also measures a software adapter (llvmpipe,
+/// lavapipe) against the CPU backend when there is no hardware one (for tests, and to see it lose).
+pub const AUTO_SOFTWARE_ENV: &str = "ASCENT_AUTO_SOFTWARE";
+
+/// Builds the predictor and says on stderr which backend runs (and, for `auto`, what it measured
+/// or why the GPU was passed over).
 pub fn open(
     weights: &Weights,
     backend: Backend,
     opts: &PredictorOptions,
 ) -> anyhow::Result<Predictor> {
-    let p = match backend {
+    Ok(open_reporting(weights, backend, opts)?.0)
+}
+
+/// [`open`], with `auto`'s line (the measurement, or why the GPU was passed over) for `watch`'s
+/// status; `None` for the other backends.
+pub fn open_reporting(
+    weights: &Weights,
+    backend: Backend,
+    opts: &PredictorOptions,
+) -> anyhow::Result<(Predictor, Option<String>)> {
+    let (p, line) = match backend {
         Backend::Auto => {
-            let (p, why) = Predictor::auto(weights, opts)?;
-            if let Some(why) = why {
-                eprintln!("backend auto: {why}; running the native CPU backend");
+            let mut opts = opts.clone();
+            opts.auto.software |= std::env::var_os(AUTO_SOFTWARE_ENV).is_some_and(|v| v == "1");
+            let (p, report) = Predictor::choose(weights, &opts)?;
+            let line = report.line();
+            match (&report.measured, &line) {
+                (Some(_), Some(line)) => eprintln!("backend auto: {line}"),
+                (_, Some(line)) => {
+                    eprintln!("backend auto: {line}; running the native CPU backend")
+                }
+                _ => {}
             }
-            p
+            (p, line)
         }
-        b => Predictor::new(weights, b.into(), opts)?,
+        b => (Predictor::new(weights, b.into(), opts)?, None),
     };
     eprintln!("backend: {}", p.describe());
-    Ok(p)
+    Ok((p, line))
 }
 
 /// Forecasts `histories` with `p`, which `open` built for `backend`. Under `auto` a GPU failure

@@ -261,8 +261,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         _ => unreachable!("clap requires one input"),
     };
     let popts = ascent::PredictorOptions::default();
-    let predictor = super::runner::open(&weights, a.backend, &popts)?;
+    let (predictor, backend_auto) = super::runner::open_reporting(&weights, a.backend, &popts)?;
     let mut models = watch_fields::Models::new(weights, predictor, a.backend);
+    models.backend_auto = backend_auto;
     let region = match specs {
         Some(specs) => Some(watch_fields::region(
             specs,
@@ -466,6 +467,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 flarm: cockpit.flarm.as_ref().map(|f| &f.stats),
                 http: live_map.as_ref().map(|m| m.stats()),
                 backend: &backend,
+                backend_auto: models.backend_auto.as_deref(),
                 latency_ms: latency,
                 late_ms: step.late_ms,
                 updates_skipped: session.updates_skipped(),
@@ -583,13 +585,14 @@ fn reload_model(
     };
     let taken =
         super::watch_model::candidate(path, &models.weights[0], scene).and_then(|(w, info)| {
-            let p = super::runner::open(&w, backend, &models.opts)?;
-            Ok((w, p, info))
+            let (p, auto) = super::runner::open_reporting(&w, backend, &models.opts)?;
+            Ok((w, p, auto, info))
         });
     match taken {
-        Ok((w, p, info)) => {
+        Ok((w, p, auto, info)) => {
             models.weights[0] = w;
             models.predictors[0] = p;
+            models.backend_auto = auto;
             status.reloads += 1;
             eprintln!(
                 "model: reloaded {} (sha256 {}, trained at {}): it runs from the next update",

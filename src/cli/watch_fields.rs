@@ -32,6 +32,8 @@ pub struct Models {
     by_path: BTreeMap<PathBuf, usize>,
     backend: super::Backend,
     pub opts: PredictorOptions,
+    /// How `--backend auto` chose model 0's backend (its measurement), for the status.
+    pub backend_auto: Option<String>,
 }
 
 /// What every model of one watch must share with model 0: the tracker builds one history
@@ -52,6 +54,7 @@ impl Models {
             by_path: BTreeMap::new(),
             backend,
             opts: PredictorOptions::default(),
+            backend_auto: None,
         }
     }
 

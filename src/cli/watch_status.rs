@@ -31,6 +31,10 @@ pub struct Status<'a> {
     pub flarm: Option<&'a FlarmStats>,
     pub http: Option<ServerStats>,
     pub backend: &'a str,
+    /// How `--backend auto` chose the backend: both candidates' times on a forward pass
+    /// (`measured a forward pass of 32 aircraft: gpu ... ms, cpu ... ms; kept the CPU`), or why
+    /// the GPU was passed over; `null` for the other backends.
+    pub backend_auto: Option<&'a str>,
     pub latency_ms: Stages,
     /// How late this update started against the feed's clock, wall-clock ms (a live feed, or a
     /// replay at `--speed N`; 0 on time).
