@@ -12,6 +12,7 @@ mod info;
 mod input;
 mod live_map;
 mod model;
+mod package_docs;
 mod predict;
 mod runner;
 mod scene;
@@ -58,6 +59,9 @@ enum Command {
     Watch(Box<watch::Args>),
     /// Time `predict` (upload, forward, readback) per batch size on the GPU engine or the CPU.
     Bench(bench::Args),
+    /// Write the man pages and shell completions (for the Debian package).
+    #[command(hide = true)]
+    PackageDocs(package_docs::Args),
 }
 
 /// Runs one parsed command line.
@@ -72,6 +76,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Model(a) => model::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Watch(a) => watch::run(*a),
+        Command::PackageDocs(a) => package_docs::run(a),
     }
 }
 
