@@ -6,9 +6,12 @@
 # ascent-watch.service with its settings /etc/default/ascent (a conffile: an upgrade keeps the
 # user's), the maintainer scripts (packaging/debian/), the copyright and a changelog.
 #
-# Written with dpkg-deb rather than cargo-deb: cargo-deb is not in Debian, and building it from
-# source took longer than this whole script (README, "Debian package"); the tree below is all a
-# binary package is.
+# Written with dpkg-deb rather than cargo-deb. cargo-deb itself is quick to get (`cargo install
+# cargo-deb --locked`: 42 s, 69 crates, on the 2-core CI machine), but it is one more tool fetched
+# on every CI run, the man pages and completions need this script's generation step anyway, and
+# its automatic dependencies (dpkg-shlibdeps) need the target's C library registered with dpkg
+# when cross-building arm64; dpkg-deb is in every Debian system, and the tree below is all a
+# binary package is. The dependencies are read off the binary instead (objdump).
 #
 # PROFILE=dev packages the dev-profile binaries a test build already made (CI); the default,
 # release, is what to ship. OUT=DIR is where the .deb files go (default target/deb).
