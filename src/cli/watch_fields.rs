@@ -34,6 +34,8 @@ pub struct Models {
     stamps: BTreeMap<PathBuf, Option<super::watch_model::Stamp>>,
     backend: super::Backend,
     pub opts: PredictorOptions,
+    /// How `--backend auto` chose model 0's backend (its measurement), for the status.
+    pub backend_auto: Option<String>,
 }
 
 /// What every model of one watch must share with model 0: the tracker builds one history
@@ -55,6 +57,7 @@ impl Models {
             stamps: BTreeMap::new(),
             backend,
             opts: PredictorOptions::default(),
+            backend_auto: None,
         }
     }
 
