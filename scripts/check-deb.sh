@@ -60,6 +60,8 @@ ascent predict --backend cpu examples/kbtp-sample.txt >/dev/null 2>&1 || fail "t
 
 say "4/5 the unit: systemd-analyze verify, not enabled, nothing started"
 systemd-analyze verify /lib/systemd/system/ascent-watch.service
+# The nightly fine-tuning's units beside it (not in the package: they need a checkout).
+systemd-analyze verify packaging/systemd/ascent-learn.service packaging/systemd/ascent-learn.timer
 if [ -d /run/systemd/system ]; then
   [ "$(systemctl is-enabled ascent-watch.service 2>/dev/null || true)" = disabled ] || fail "the unit is not left disabled"
   systemctl is-active --quiet ascent-watch.service && fail "installing started ascent-watch"

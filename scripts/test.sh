@@ -15,6 +15,9 @@
 #   WebGPU (a second WGSL compiler; needs chromium, node and npm);
 # - the web page's forecast in Chromium against the native CPU backend (builds for wasm32);
 # - the live map of `watch --http` in Chromium on a replay, its counts against the JSONL;
+# - aarch64: the cross build, the numerical tests under qemu-aarch64 and its forecasts against
+#   the x86-64 build's (scripts/check-aarch64.sh); the Debian packages built, linted, installed,
+#   verified and purged (scripts/check-deb.sh);
 # - the Python trainer's quick tests when present (its packages download while Rust compiles);
 # - the Python bindings: `pip install bindings/python` (dev profile, sharing the test build's
 #   artifacts), then their pytest suite against the CLI;
@@ -164,6 +167,10 @@ stage "every WGSL module on Chromium's WebGPU (Dawn/Tint)" bash scripts/check-wg
 stage "the web page (WebAssembly + WebGPU) against the native CPU backend" bash scripts/check-web.sh
 stage "the live map of watch --http in Chromium, against the JSONL of the same updates" \
   bash scripts/check-live-map.sh
+stage "aarch64: cross build, numerical tests and forecasts under qemu-aarch64 against x86-64" \
+  bash scripts/check-aarch64.sh
+stage "the Debian packages (amd64, arm64): build, lintian, install, verify, purge" \
+  with PROFILE=dev bash scripts/check-deb.sh
 if [ -n "$python_install" ]; then
   stage "the trainer's quick tests (Python), against this build's CLI" python_tests
 fi
