@@ -149,8 +149,8 @@ python_bindings() {
 }
 
 stage "format (cargo fmt --all --check)" cargo fmt --all --check
-stage "lint (cargo clippy --all-targets; the bindings' crates too)" \
-  bash -c 'cargo clippy --all-targets -- -D warnings && cargo clippy -p ascent-python --all-targets -- -D warnings && cargo clippy -p ascent-capi --all-targets -- -D warnings'
+stage "lint (cargo clippy --all-targets; the bindings' crates and the aarch64 target too)" \
+  bash -c 'cargo clippy --all-targets -- -D warnings && cargo clippy -p ascent-python --all-targets -- -D warnings && cargo clippy -p ascent-capi --all-targets -- -D warnings && cargo clippy --target aarch64-unknown-linux-gnu --all-targets -- -D warnings'
 stage "build every test, example and binary (one profile)" build_all
 stage "all tests, GPU tests on lavapipe (Vulkan): the default variant, full matrix" \
   with WGPU_BACKEND=vulkan cargo test
