@@ -77,17 +77,7 @@ const result = await withChromium({ chromium: a.chromium, timeoutS: a.timeoutS, 
     const samples = [];
     let last = null;
     while (samples.length < a.samples) {
-      const s = await page.evaluate(() => ({
-        status: document.body.dataset.status,
-        time: Number(document.body.dataset.time),
-        aircraft: Number(document.body.dataset.aircraft),
-        alerts: Number(document.body.dataset.alerts),
-        inView: Number(document.body.dataset.inView),
-        labelsCut: Number(document.body.dataset.labelsCut),
-        autoFit: document.body.dataset.autoFit,
-        insideNow: Number(document.body.dataset.insideNow),
-        insideListed: Number(document.body.dataset.insideListed),
-      }));
+      const s = await page.evaluate(sampled);
       if (s.status !== "live") break; // the replay ended: the stream is down
       if (s.time !== last) {
         samples.push(s);
@@ -100,17 +90,7 @@ const result = await withChromium({ chromium: a.chromium, timeoutS: a.timeoutS, 
       await page.waitForFunction(
         (n) => Number(document.body.dataset.insideNow) >= n, { timeout: left(), polling: 20 },
         a.minInside);
-      samples.push(await page.evaluate(() => ({
-        status: document.body.dataset.status,
-        time: Number(document.body.dataset.time),
-        aircraft: Number(document.body.dataset.aircraft),
-        alerts: Number(document.body.dataset.alerts),
-        inView: Number(document.body.dataset.inView),
-        labelsCut: Number(document.body.dataset.labelsCut),
-        autoFit: document.body.dataset.autoFit,
-        insideNow: Number(document.body.dataset.insideNow),
-        insideListed: Number(document.body.dataset.insideListed),
-      })));
+      samples.push(await page.evaluate(sampled));
     }
     const view = a.checkView ? await checkView(page, left, a.shots) : null;
     // --hold-s: the page stays open (scripts/soak-cockpit.py), its state read every 10 s.
@@ -129,6 +109,14 @@ const result = await withChromium({ chromium: a.chromium, timeoutS: a.timeoutS, 
     return { drawn, samples, shot, view, hold };
   });
 console.log(JSON.stringify(result));
+
+// One update as the page drew it: the counts the script compares with the JSONL.
+function sampled() {
+  const d = document.body.dataset;
+  return { status: d.status, time: Number(d.time), aircraft: Number(d.aircraft),
+    alerts: Number(d.alerts), inView: Number(d.inView), labelsCut: Number(d.labelsCut),
+    autoFit: d.autoFit, insideNow: Number(d.insideNow), insideListed: Number(d.insideListed) };
+}
 
 // The page's view contract, as read after one draw.
 function state() {
